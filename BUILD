@@ -1,0 +1,1 @@
+# carnet-bench: see README.md for the layout.

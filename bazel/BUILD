@@ -1,0 +1,1 @@
+# Project build macros (defs.bzl).

@@ -1,0 +1,94 @@
+load("//bazel:defs.bzl", "carnet_cc_library", "carnet_cc_test")
+
+package(default_visibility = ["//visibility:public"])
+
+carnet_cc_library(
+    name = "status_macros",
+    hdrs = ["status_macros.h"],
+    deps = ["@absl"],
+)
+
+carnet_cc_test(
+    name = "status_macros_test",
+    srcs = ["status_macros_test.cc"],
+    deps = [":status_macros"],
+)
+
+carnet_cc_library(
+    name = "atomic_file",
+    srcs = ["atomic_file.cc"],
+    hdrs = ["atomic_file.h"],
+    deps = [
+        ":status_macros",
+        "@absl",
+    ],
+)
+
+carnet_cc_test(
+    name = "atomic_file_test",
+    srcs = ["atomic_file_test.cc"],
+    deps = [":atomic_file"],
+)
+
+carnet_cc_library(
+    name = "seeding",
+    srcs = ["seeding.cc"],
+    hdrs = ["seeding.h"],
+)
+
+carnet_cc_test(
+    name = "seeding_test",
+    srcs = ["seeding_test.cc"],
+    deps = [":seeding"],
+)
+
+carnet_cc_library(
+    name = "progress",
+    srcs = ["progress.cc"],
+    hdrs = ["progress.h"],
+    deps = ["@absl"],
+)
+
+carnet_cc_test(
+    name = "progress_test",
+    srcs = ["progress_test.cc"],
+    deps = [":progress"],
+)
+
+carnet_cc_library(
+    name = "torch_runtime",
+    srcs = ["torch_runtime.cc"],
+    hdrs = ["torch_runtime.h"],
+    deps = ["@libtorch"],
+)
+
+carnet_cc_test(
+    name = "torch_runtime_test",
+    srcs = ["torch_runtime_test.cc"],
+    deps = [
+        ":torch_runtime",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_library(
+    name = "pt_file",
+    srcs = ["pt_file.cc"],
+    hdrs = ["pt_file.h"],
+    deps = [
+        ":atomic_file",
+        ":status_macros",
+        "@absl",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_test(
+    name = "pt_file_test",
+    srcs = ["pt_file_test.cc"],
+    data = ["@shared//:golden"],
+    deps = [
+        ":pt_file",
+        "@libtorch",
+    ],
+)
