@@ -1,0 +1,19 @@
+load("//bazel:defs.bzl", "carnet_cc_binary", "carnet_cc_library", "carnet_cc_test")
+
+package(default_visibility = ["//visibility:public"])
+
+carnet_cc_library(
+    name = "stats",
+    srcs = ["stats.cc"],
+    hdrs = ["stats.h"],
+    deps = [
+        "//core:seeding",
+        "@absl",
+    ],
+)
+
+carnet_cc_test(
+    name = "stats_test",
+    srcs = ["stats_test.cc"],
+    deps = [":stats"],
+)

@@ -1,0 +1,173 @@
+#include "reports/stats.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "absl/strings/str_cat.h"
+#include "core/seeding.h"
+
+namespace carnet::reports {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+absl::Status CheckBootstrapArgs(const std::vector<double>& values, const char* what, int resamples,
+                                double level) {
+  if (values.empty()) return absl::InvalidArgumentError(absl::StrCat("bootstrap: ", what, " has no values"));
+  if (resamples < 1) return absl::InvalidArgumentError(absl::StrCat("bootstrap: resamples = ", resamples));
+  if (!(level > 0 && level < 1)) return absl::InvalidArgumentError(absl::StrCat("bootstrap: level = ", level));
+  return absl::OkStatus();
+}
+
+// Mean of one resample of `values`. Indices come from rng() % n: the modulo
+// bias is below n / 2^64, and unlike std::uniform_int_distribution the result
+// is the same with every standard library.
+double ResampleMean(const std::vector<double>& values, std::mt19937_64& rng) {
+  const uint64_t n = values.size();
+  double sum = 0;
+  for (uint64_t i = 0; i < n; ++i) sum += values[rng() % n];
+  return sum / static_cast<double>(n);
+}
+
+Interval PercentileInterval(std::vector<double> stats, double level) {
+  std::sort(stats.begin(), stats.end());
+  const double tail = (1 - level) / 2;
+  return {Quantile(stats, tail), Quantile(stats, 1 - tail)};
+}
+
+// Continued fraction of I_x(a, b) (modified Lentz), converging fast for
+// x < (a + 1) / (a + b + 2).
+double BetaContinuedFraction(double a, double b, double x) {
+  constexpr int kMaxIterations = 1000;
+  constexpr double kEpsilon = 1e-15;
+  constexpr double kTiny = 1e-300;
+  const double qab = a + b, qap = a + 1, qam = a - 1;
+  double c = 1;
+  double d = 1 - qab * x / qap;
+  if (std::fabs(d) < kTiny) d = kTiny;
+  d = 1 / d;
+  double h = d;
+  for (int m = 1; m <= kMaxIterations; ++m) {
+    const int m2 = 2 * m;
+    double aa = m * (b - m) * x / ((qam + m2) * (a + m2));
+    d = 1 + aa * d;
+    if (std::fabs(d) < kTiny) d = kTiny;
+    c = 1 + aa / c;
+    if (std::fabs(c) < kTiny) c = kTiny;
+    d = 1 / d;
+    h *= d * c;
+    aa = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2));
+    d = 1 + aa * d;
+    if (std::fabs(d) < kTiny) d = kTiny;
+    c = 1 + aa / c;
+    if (std::fabs(c) < kTiny) c = kTiny;
+    d = 1 / d;
+    const double delta = d * c;
+    h *= delta;
+    if (std::fabs(delta - 1) < kEpsilon) break;
+  }
+  return h;
+}
+
+}  // namespace
+
+double Mean(const std::vector<double>& values) {
+  if (values.empty()) return kNaN;
+  double sum = 0;
+  for (double v : values) sum += v;
+  return sum / static_cast<double>(values.size());
+}
+
+double SampleStd(const std::vector<double>& values) {
+  if (values.size() < 2) return kNaN;
+  const double mean = Mean(values);
+  double ss = 0;
+  for (double v : values) ss += (v - mean) * (v - mean);
+  return std::sqrt(ss / static_cast<double>(values.size() - 1));
+}
+
+double Quantile(const std::vector<double>& sorted, double q) {
+  if (sorted.empty()) return kNaN;
+  const double pos = q * static_cast<double>(sorted.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(pos));
+  const size_t hi = std::min(lo + 1, sorted.size() - 1);
+  const double frac = pos - static_cast<double>(lo);
+  return sorted[lo] + frac * (sorted[hi] - sorted[lo]);
+}
+
+absl::StatusOr<Interval> BootstrapMeanCi(const std::vector<double>& values, uint64_t seed, int resamples,
+                                         double level) {
+  if (absl::Status s = CheckBootstrapArgs(values, "sample", resamples, level); !s.ok()) return s;
+  std::mt19937_64 rng(DeriveSeed(seed, "bootstrap_mean"));
+  std::vector<double> means(resamples);
+  for (double& m : means) m = ResampleMean(values, rng);
+  return PercentileInterval(std::move(means), level);
+}
+
+absl::StatusOr<Interval> BootstrapMeanDiffCi(const std::vector<double>& a, const std::vector<double>& b,
+                                             uint64_t seed, int resamples, double level) {
+  if (absl::Status s = CheckBootstrapArgs(a, "first sample", resamples, level); !s.ok()) return s;
+  if (absl::Status s = CheckBootstrapArgs(b, "second sample", resamples, level); !s.ok()) return s;
+  std::mt19937_64 rng(DeriveSeed(seed, "bootstrap_mean_diff"));
+  std::vector<double> diffs(resamples);
+  for (double& d : diffs) {
+    const double mean_a = ResampleMean(a, rng);
+    d = mean_a - ResampleMean(b, rng);
+  }
+  return PercentileInterval(std::move(diffs), level);
+}
+
+absl::StatusOr<Summary> Summarize(const std::vector<double>& values, uint64_t seed) {
+  Summary s;
+  s.n = static_cast<int>(values.size());
+  s.mean = Mean(values);
+  s.std = SampleStd(values);
+  auto ci = BootstrapMeanCi(values, seed);
+  if (!ci.ok()) return ci.status();
+  s.ci = *ci;
+  return s;
+}
+
+double RegularizedIncompleteBeta(double a, double b, double x) {
+  if (!(a > 0 && b > 0) || !(x >= 0 && x <= 1)) return kNaN;
+  if (x == 0 || x == 1) return x;
+  // x^a (1-x)^b / (a B(a, b)), in logs to avoid overflow.
+  const double log_front =
+      std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) + b * std::log1p(-x);
+  if (x < (a + 1) / (a + b + 2)) return std::exp(log_front) * BetaContinuedFraction(a, b, x) / a;
+  return 1 - std::exp(log_front) * BetaContinuedFraction(b, a, 1 - x) / b;
+}
+
+double StudentTCdf(double t, double df) {
+  if (!(df > 0) || std::isnan(t)) return kNaN;
+  if (std::isinf(t)) return t > 0 ? 1 : 0;
+  // P(|T| > |t|) = I_{df / (df + t^2)}(df / 2, 1 / 2).
+  const double tail = 0.5 * RegularizedIncompleteBeta(df / 2, 0.5, df / (df + t * t));
+  return t > 0 ? 1 - tail : tail;
+}
+
+absl::StatusOr<WelchResult> WelchTTest(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() < 2 || b.size() < 2) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("Welch t-test needs >= 2 values per group, got ", a.size(), " and ", b.size()));
+  }
+  const double na = a.size(), nb = b.size();
+  const double va = std::pow(SampleStd(a), 2) / na, vb = std::pow(SampleStd(b), 2) / nb;
+  const double diff = Mean(a) - Mean(b);
+  WelchResult r;
+  if (va + vb == 0) {
+    r.df = na + nb - 2;
+    if (diff == 0) return r;  // t = 0, p = 1
+    r.t = diff > 0 ? std::numeric_limits<double>::infinity() : -std::numeric_limits<double>::infinity();
+    r.p = 0;
+    return r;
+  }
+  r.t = diff / std::sqrt(va + vb);
+  r.df = (va + vb) * (va + vb) / (va * va / (na - 1) + vb * vb / (nb - 1));
+  r.p = RegularizedIncompleteBeta(r.df / 2, 0.5, r.df / (r.df + r.t * r.t));
+  return r;
+}
+
+}  // namespace carnet::reports

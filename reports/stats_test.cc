@@ -1,0 +1,149 @@
+#include "reports/stats.h"
+
+#include <cmath>
+#include <random>
+
+#include "gtest/gtest.h"
+
+namespace carnet::reports {
+namespace {
+
+TEST(StatsTest, MeanAndSampleStd) {
+  const std::vector<double> v = {2, 4, 4, 4, 5, 5, 7, 9};
+  EXPECT_DOUBLE_EQ(Mean(v), 5.0);
+  EXPECT_NEAR(SampleStd(v), std::sqrt(32.0 / 7.0), 1e-12);
+  EXPECT_TRUE(std::isnan(SampleStd({3.0})));
+  EXPECT_TRUE(std::isnan(Mean({})));
+}
+
+TEST(StatsTest, QuantileInterpolatesLikeRType7) {
+  const std::vector<double> v = {1, 2, 3, 4};
+  EXPECT_DOUBLE_EQ(Quantile(v, 0.25), 1.75);
+  EXPECT_DOUBLE_EQ(Quantile(v, 0.5), 2.5);
+  EXPECT_DOUBLE_EQ(Quantile(v, 0.0), 1.0);
+  EXPECT_DOUBLE_EQ(Quantile(v, 1.0), 4.0);
+}
+
+TEST(StatsTest, IncompleteBetaClosedForms) {
+  for (double x : {0.05, 0.3, 0.5, 0.77, 0.99}) {
+    EXPECT_NEAR(RegularizedIncompleteBeta(1, 1, x), x, 1e-12);
+    EXPECT_NEAR(RegularizedIncompleteBeta(3.5, 1, x), std::pow(x, 3.5), 1e-12);
+    EXPECT_NEAR(RegularizedIncompleteBeta(1, 2.5, x), 1 - std::pow(1 - x, 2.5), 1e-12);
+  }
+  EXPECT_NEAR(RegularizedIncompleteBeta(3, 3, 0.5), 0.5, 1e-12);
+  // I_0.4(2, 3) = sum_{j=2..4} C(4, j) 0.4^j 0.6^(4-j) = 0.5248.
+  EXPECT_NEAR(RegularizedIncompleteBeta(2, 3, 0.4), 0.5248, 1e-12);
+  EXPECT_EQ(RegularizedIncompleteBeta(2, 3, 0), 0);
+  EXPECT_EQ(RegularizedIncompleteBeta(2, 3, 1), 1);
+}
+
+TEST(StatsTest, StudentTCdfClosedForms) {
+  for (double t : {-7.0, -1.3, 0.0, 0.4, 2.0, 12.5}) {
+    // df = 1 is Cauchy; df = 2 has F(t) = 1/2 + t / (2 sqrt(2 + t^2)).
+    EXPECT_NEAR(StudentTCdf(t, 1), 0.5 + std::atan(t) / M_PI, 1e-12) << t;
+    EXPECT_NEAR(StudentTCdf(t, 2), 0.5 + t / (2 * std::sqrt(2 + t * t)), 1e-12) << t;
+  }
+}
+
+TEST(StatsTest, StudentTCdfMatchesTextbookQuantiles) {
+  // Critical values from the standard t table (one-sided upper quantiles).
+  struct Row { double df, t, cdf; };
+  for (const Row& r : {Row{5, 2.015048, 0.95}, Row{10, 2.228139, 0.975}, Row{20, 2.845340, 0.995},
+                       Row{30, 2.042272, 0.975}, Row{3, 5.840909, 0.995}, Row{120, 1.657651, 0.95},
+                       Row{8, 1.396815, 0.90}}) {
+    EXPECT_NEAR(StudentTCdf(r.t, r.df), r.cdf, 1e-4) << "df=" << r.df;
+    EXPECT_NEAR(StudentTCdf(-r.t, r.df), 1 - r.cdf, 1e-4) << "df=" << r.df;
+  }
+}
+
+TEST(StatsTest, WelchMatchesRDocumentationExamples) {
+  // R: t.test(1:10, y = c(7:20)) -> t = -5.4349, df = 21.982, p-value = 1.855e-05
+  std::vector<double> x, y;
+  for (int i = 1; i <= 10; ++i) x.push_back(i);
+  for (int i = 7; i <= 20; ++i) y.push_back(i);
+  auto r = WelchTTest(x, y);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_NEAR(r->t, -5.4349, 1e-4);
+  EXPECT_NEAR(r->df, 21.982, 1e-3);
+  EXPECT_NEAR(r->p, 1.855e-05, 1e-8);
+  // R: t.test(1:10, y = c(7:20, 200)) -> t = -1.6329, df = 14.165, p-value = 0.1245
+  y.push_back(200);
+  r = WelchTTest(x, y);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_NEAR(r->t, -1.6329, 1e-4);
+  EXPECT_NEAR(r->df, 14.165, 1e-3);
+  EXPECT_NEAR(r->p, 0.1245, 1e-4);
+}
+
+TEST(StatsTest, WelchEdgeCases) {
+  EXPECT_FALSE(WelchTTest({1.0}, {1.0, 2.0}).ok());
+  auto same = WelchTTest({3, 3, 3}, {3, 3});
+  ASSERT_TRUE(same.ok());
+  EXPECT_EQ(same->t, 0);
+  EXPECT_EQ(same->p, 1);
+  auto apart = WelchTTest({4, 4, 4}, {3, 3});
+  ASSERT_TRUE(apart.ok());
+  EXPECT_TRUE(std::isinf(apart->t) && apart->t > 0);
+  EXPECT_EQ(apart->p, 0);
+}
+
+TEST(StatsTest, BootstrapIsDeterministicAndBracketsTheMean) {
+  const std::vector<double> v = {76.1, 77.3, 77.0, 78.2, 76.8};
+  auto a = BootstrapMeanCi(v, kBootstrapSeed);
+  auto b = BootstrapMeanCi(v, kBootstrapSeed);
+  auto c = BootstrapMeanCi(v, kBootstrapSeed + 1);
+  ASSERT_TRUE(a.ok() && b.ok() && c.ok());
+  EXPECT_EQ(a->low, b->low);
+  EXPECT_EQ(a->high, b->high);
+  EXPECT_NE(a->low, c->low);
+  EXPECT_LT(a->low, Mean(v));
+  EXPECT_GT(a->high, Mean(v));
+  EXPECT_GE(a->low, 76.1);
+  EXPECT_LE(a->high, 78.2);
+  auto one = BootstrapMeanCi({5.0}, kBootstrapSeed);
+  ASSERT_TRUE(one.ok());
+  EXPECT_EQ(one->low, 5.0);
+  EXPECT_EQ(one->high, 5.0);
+  EXPECT_FALSE(BootstrapMeanCi({}, kBootstrapSeed).ok());
+}
+
+TEST(StatsTest, BootstrapCiWidthMatchesNormalTheory) {
+  // For n = 400 draws of N(0, 1) the 95% CI of the mean is about
+  // +-1.96 / sqrt(400) = +-0.098 around the sample mean.
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> normal(0, 1);
+  std::vector<double> v(400);
+  for (double& x : v) x = normal(rng);
+  auto ci = BootstrapMeanCi(v, kBootstrapSeed);
+  ASSERT_TRUE(ci.ok());
+  const double half_width = (ci->high - ci->low) / 2;
+  const double expected = 1.96 * SampleStd(v) / std::sqrt(400.0);
+  EXPECT_NEAR(half_width, expected, 0.1 * expected);
+  EXPECT_NEAR((ci->high + ci->low) / 2, Mean(v), 0.01);
+}
+
+TEST(StatsTest, BootstrapDiffCiCoversTheDifference) {
+  const std::vector<double> a = {77.1, 76.5, 77.6, 77.0, 77.2};
+  const std::vector<double> b = {71.0, 71.9, 71.3, 70.8, 71.6};
+  auto ci = BootstrapMeanDiffCi(a, b, kBootstrapSeed);
+  ASSERT_TRUE(ci.ok());
+  const double diff = Mean(a) - Mean(b);
+  EXPECT_LT(ci->low, diff);
+  EXPECT_GT(ci->high, diff);
+  // The difference of extremes bounds every resampled difference.
+  EXPECT_GE(ci->low, 76.5 - 71.9);
+  EXPECT_LE(ci->high, 77.6 - 70.8);
+}
+
+TEST(StatsTest, SummarizeCombinesEverything) {
+  auto s = Summarize({1, 2, 3, 4, 5});
+  ASSERT_TRUE(s.ok());
+  EXPECT_EQ(s->n, 5);
+  EXPECT_DOUBLE_EQ(s->mean, 3);
+  EXPECT_NEAR(s->std, std::sqrt(2.5), 1e-12);
+  EXPECT_LT(s->ci.low, 3);
+  EXPECT_GT(s->ci.high, 3);
+}
+
+}  // namespace
+}  // namespace carnet::reports
