@@ -17,3 +17,22 @@ carnet_cc_test(
     srcs = ["stats_test.cc"],
     deps = [":stats"],
 )
+
+carnet_cc_library(
+    name = "published",
+    srcs = ["published.cc"],
+    hdrs = ["published.h"],
+    deps = [
+        "//core:atomic_file",
+        "//core:status_macros",
+        "@absl",
+        "@nlohmann_json",
+    ],
+)
+
+carnet_cc_test(
+    name = "published_test",
+    srcs = ["published_test.cc"],
+    data = ["@shared//:spec"],
+    deps = [":published"],
+)
