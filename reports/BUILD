@@ -36,3 +36,24 @@ carnet_cc_test(
     data = ["@shared//:spec"],
     deps = [":published"],
 )
+
+carnet_cc_library(
+    name = "run_dir",
+    srcs = ["run_dir.cc"],
+    hdrs = ["run_dir.h"],
+    deps = [
+        "//core:atomic_file",
+        "//core:status_macros",
+        "@absl",
+        "@nlohmann_json",
+    ],
+)
+
+carnet_cc_test(
+    name = "run_dir_test",
+    srcs = ["run_dir_test.cc"],
+    deps = [
+        ":run_dir",
+        "//core:atomic_file",
+    ],
+)

@@ -1,0 +1,99 @@
+#include "reports/run_dir.h"
+
+#include <cmath>
+#include <cstdlib>
+
+#include "core/atomic_file.h"
+#include "gtest/gtest.h"
+
+namespace carnet::reports {
+namespace {
+
+std::string MakeRunDir(const std::string& name, const std::string& result, const std::string& metrics) {
+  const std::string dir = std::string(std::getenv("TEST_TMPDIR")) + "/" + name;
+  EXPECT_TRUE(MakeDirs(dir).ok());
+  if (!result.empty()) {
+    EXPECT_TRUE(WriteFileAtomically(dir + "/result.json", result).ok());
+  }
+  if (!metrics.empty()) {
+    EXPECT_TRUE(WriteFileAtomically(dir + "/metrics.csv", metrics).ok());
+  }
+  return dir;
+}
+
+constexpr char kResult[] = R"({"run": "r", "spec_hash": "ab", "seed": 7, "status": "finished",
+  "stages": [{"name": "joint", "kind": "carnet_joint", "best_epoch": 2, "epochs_run": 3,
+              "best": {"val_loss": 0.25}, "test": {"loss": 0.27}},
+             {"name": "imitation", "kind": "imitation", "best_epoch": 1, "epochs_run": 2,
+              "best": {"val_loss": 1.1, "val_accuracy": 61.5}, "test": {"loss": 1.2, "accuracy": 60.25}}],
+  "metrics": {"val_accuracy": 61.5, "test_accuracy": 60.25}})";
+
+constexpr char kMetrics[] =
+    "stage,epoch,train_loss,val_loss,val_metric,lr,epoch_seconds,ms_ssim\n"
+    "joint,1,0.5,0.6,0.6,1e-4,3.5,0.4\n"
+    "joint,3,0.2,0.35,0.35,5e-5,3.4,0.7\n"
+    "joint,2,0.3,0.25,0.25,1e-4,3.6,\n"
+    "imitation,1,1.0,1.1,61.5,1e-3,1.0,nan\n";
+
+TEST(RunDirTest, ReadsAFinishedRun) {
+  const std::string dir = MakeRunDir("finished", kResult, kMetrics);
+  EXPECT_TRUE(RunFinished(dir));
+  auto run = LoadRun(dir);
+  ASSERT_TRUE(run.ok()) << run.status();
+  ASSERT_EQ(run->metrics.size(), 4u);
+  EXPECT_EQ(run->metrics[1].stage, "joint");
+  EXPECT_EQ(run->metrics[1].epoch, 3);
+  EXPECT_DOUBLE_EQ(run->metrics[1].lr, 5e-5);
+  EXPECT_DOUBLE_EQ(run->metrics[1].extra.at("ms_ssim"), 0.7);
+  EXPECT_TRUE(std::isnan(run->metrics[2].extra.at("ms_ssim")));
+
+  std::vector<EpochRow> joint = StageRows(run->metrics, "joint");
+  ASSERT_EQ(joint.size(), 3u);
+  EXPECT_EQ(joint[0].epoch, 1);
+  EXPECT_EQ(joint[2].epoch, 3);
+  EXPECT_DOUBLE_EQ(*RowValue(joint[2], "ms_ssim"), 0.7);
+  EXPECT_DOUBLE_EQ(*RowValue(joint[2], "val_loss"), 0.35);
+  EXPECT_FALSE(RowValue(joint[2], "nope").ok());
+}
+
+TEST(RunDirTest, ExtractsMetricsByName) {
+  auto run = LoadRun(MakeRunDir("extract", kResult, kMetrics));
+  ASSERT_TRUE(run.ok()) << run.status();
+  EXPECT_DOUBLE_EQ(*ExtractMetric(*run, "metrics.val_accuracy"), 61.5);
+  EXPECT_DOUBLE_EQ(*ExtractMetric(*run, "stages.imitation.test.accuracy"), 60.25);
+  EXPECT_DOUBLE_EQ(*ExtractMetric(*run, "stages.joint.best.val_loss"), 0.25);
+  // Last joint epoch is 3: 0.35 - 0.2.
+  EXPECT_NEAR(*ExtractMetric(*run, "gap:joint"), 0.15, 1e-12);
+
+  auto missing = ExtractMetric(*run, "metrics.val_ms_ssim");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find("no key 'metrics.val_ms_ssim'"), std::string::npos) << missing.status();
+  auto no_stage = ExtractMetric(*run, "stages.dqn.best.val_loss");
+  ASSERT_FALSE(no_stage.ok());
+  EXPECT_NE(no_stage.status().message().find("no stage named 'dqn'"), std::string::npos);
+  EXPECT_FALSE(ExtractMetric(*run, "gap:dqn").ok());
+  EXPECT_FALSE(ExtractMetric(*run, "stages.joint.best").ok());  // an object, not a number
+}
+
+TEST(RunDirTest, UnfinishedAndMalformedRunsAreErrors) {
+  const std::string running = MakeRunDir("running", "", "stage,epoch,train_loss,val_loss,val_metric,lr,epoch_seconds\n");
+  EXPECT_FALSE(RunFinished(running));
+  EXPECT_FALSE(LoadRun(running).ok());
+
+  const std::string failed = MakeRunDir("failed", R"({"status": "failed"})", "");
+  EXPECT_FALSE(RunFinished(failed));
+  EXPECT_EQ(LoadRun(failed).status().code(), absl::StatusCode::kFailedPrecondition);
+
+  auto bad_header = ParseMetricsCsv("stage,epoch,loss\n", "m.csv");
+  ASSERT_FALSE(bad_header.ok());
+  EXPECT_NE(bad_header.status().message().find("m.csv: header column 3 should be 'train_loss', got 'loss'"),
+            std::string::npos)
+      << bad_header.status();
+  auto bad_cell = ParseMetricsCsv("stage,epoch,train_loss,val_loss,val_metric,lr,epoch_seconds\nj,1,x,1,1,1,1\n", "m.csv");
+  ASSERT_FALSE(bad_cell.ok());
+  EXPECT_NE(bad_cell.status().message().find("m.csv:2: column 'train_loss': not a number: 'x'"), std::string::npos)
+      << bad_cell.status();
+}
+
+}  // namespace
+}  // namespace carnet::reports
