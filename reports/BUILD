@@ -57,3 +57,26 @@ carnet_cc_test(
         "//core:atomic_file",
     ],
 )
+
+carnet_cc_library(
+    name = "table_writer",
+    srcs = ["table_writer.cc"],
+    hdrs = ["table_writer.h"],
+    deps = [
+        ":published",
+        ":stats",
+        "//core:atomic_file",
+        "//core:status_macros",
+        "@absl",
+    ],
+)
+
+carnet_cc_test(
+    name = "table_writer_test",
+    srcs = ["table_writer_test.cc"],
+    data = ["@shared//:spec"],
+    deps = [
+        ":table_writer",
+        "//core:atomic_file",
+    ],
+)
