@@ -34,3 +34,42 @@ carnet_cc_test(
         "@xxhash",
     ],
 )
+
+carnet_cc_library(
+    name = "dataset",
+    srcs = ["dataset.cc"],
+    hdrs = ["dataset.h"],
+    deps = [
+        ":dataset_writer",
+        "//core:atomic_file",
+        "//core:status_macros",
+        "@absl",
+        "@xxhash",
+    ],
+)
+
+carnet_cc_test(
+    name = "dataset_test",
+    srcs = ["dataset_test.cc"],
+    deps = [
+        ":dataset",
+        ":synthetic",
+        "//core:atomic_file",
+        "@absl",
+        "@nlohmann_json",
+        "@xxhash",
+    ],
+)
+
+carnet_cc_library(
+    name = "synthetic",
+    srcs = ["synthetic.cc"],
+    hdrs = ["synthetic.h"],
+    deps = [
+        ":dataset_writer",
+        "//core:seeding",
+        "//core:status_macros",
+        "@absl",
+        "@nlohmann_json",
+    ],
+)
