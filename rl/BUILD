@@ -16,3 +16,25 @@ carnet_cc_test(
         "//core:seeding",
     ],
 )
+
+carnet_cc_library(
+    name = "prioritized_replay",
+    srcs = ["prioritized_replay.cc"],
+    hdrs = ["prioritized_replay.h"],
+    deps = [
+        ":sum_tree",
+        "//core:status_macros",
+        "@absl",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_test(
+    name = "prioritized_replay_test",
+    srcs = ["prioritized_replay_test.cc"],
+    deps = [
+        ":prioritized_replay",
+        "//core:seeding",
+        "@libtorch",
+    ],
+)

@@ -33,6 +33,8 @@ class SumTree {
   // side.
   int64_t FindPrefixSum(double mass) const;
 
+  int64_t MemoryBytes() const { return static_cast<int64_t>((sum_.size() + min_.size()) * sizeof(double)); }
+
  private:
   int64_t capacity_;
   int64_t leaf_base_;        // power of two >= capacity; leaf i is node leaf_base_ + i
