@@ -80,3 +80,28 @@ carnet_cc_test(
         "//core:atomic_file",
     ],
 )
+
+carnet_cc_library(
+    name = "figures",
+    srcs = ["figures.cc"],
+    hdrs = ["figures.h"],
+    deps = [
+        ":run_dir",
+        ":stats",
+        "//core:atomic_file",
+        "//core:status_macros",
+        "@absl",
+        "@opencv",
+    ],
+)
+
+# Runs gnuplot (Debian gnuplot-nox, installed by ci/setup).
+carnet_cc_test(
+    name = "figures_test",
+    srcs = ["figures_test.cc"],
+    deps = [
+        ":figures",
+        "//core:atomic_file",
+        "@opencv",
+    ],
+)

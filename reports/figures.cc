@@ -1,0 +1,259 @@
+#include "reports/figures.h"
+
+#include <sys/wait.h>
+
+#include <cmath>
+#include <algorithm>
+#include <cstdio>
+#include <map>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_replace.h"
+#include "core/atomic_file.h"
+#include "core/status_macros.h"
+#include "reports/stats.h"
+
+namespace carnet::reports {
+namespace {
+
+// A colour-blind-safe palette (Okabe-Ito), cycled.
+constexpr const char* kColors[] = {"#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000"};
+
+std::string ShellQuote(const std::string& s) { return absl::StrCat("'", absl::StrReplaceAll(s, {{"'", "'\\''"}}), "'"); }
+
+// A gnuplot double-quoted string.
+std::string GpString(const std::string& s) {
+  return absl::StrCat("\"", absl::StrReplaceAll(s, {{"\\", "\\\\"}, {"\"", "\\\""}}), "\"");
+}
+
+struct PngPaths {
+  std::string dir, stem;  // <dir>/<stem>.png
+};
+
+absl::StatusOr<PngPaths> SplitPng(const std::string& png) {
+  if (png.size() < 5 || png.substr(png.size() - 4) != ".png") {
+    return absl::InvalidArgumentError(absl::StrCat("figure path must end in .png: ", png));
+  }
+  const size_t slash = png.rfind('/');
+  PngPaths p;
+  p.dir = slash == std::string::npos ? "." : png.substr(0, slash);
+  p.stem = png.substr(slash == std::string::npos ? 0 : slash + 1);
+  p.stem.resize(p.stem.size() - 4);
+  return p;
+}
+
+std::string Preamble(const std::string& stem, const std::string& title, const GnuplotOptions& options) {
+  return absl::StrCat("set terminal pngcairo size ", options.width, ",", options.height,
+                      " noenhanced font 'DejaVu Sans,10'\n", "set output '", stem, ".png.tmp'\n",
+                      "set title ", GpString(title), "\n", "set grid\n");
+}
+
+// Writes <stem>.gp and <stem>.dat, runs gnuplot in `dir`, publishes the PNG.
+absl::Status RunGnuplot(const PngPaths& p, const std::string& script, const std::string& data,
+                        const GnuplotOptions& options) {
+  RETURN_IF_ERROR(CheckGnuplot(options));
+  RETURN_IF_ERROR(MakeDirs(p.dir));
+  const std::string base = absl::StrCat(p.dir, "/", p.stem);
+  RETURN_IF_ERROR(WriteFileAtomically(base + ".dat", data));
+  RETURN_IF_ERROR(WriteFileAtomically(base + ".gp", script));
+  const std::string log = base + ".gnuplot.log";
+  const std::string cmd = absl::StrCat("cd ", ShellQuote(p.dir), " && ", ShellQuote(options.gnuplot), " ",
+                                       ShellQuote(p.stem + ".gp"), " > ", ShellQuote(p.stem + ".gnuplot.log"),
+                                       " 2>&1");
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) {
+    auto text = ReadFile(log);
+    return absl::InternalError(absl::StrCat("gnuplot failed on ", base, ".gp (exit ", WEXITSTATUS(rc),
+                                            "): ", text.ok() ? *text : ""));
+  }
+  std::remove(log.c_str());
+  if (std::rename((base + ".png.tmp").c_str(), (base + ".png").c_str()) != 0) {
+    return absl::InternalError(absl::StrCat("gnuplot wrote no ", base, ".png.tmp"));
+  }
+  return absl::OkStatus();
+}
+
+cv::Mat ToBgr(const cv::Mat& image) {
+  cv::Mat bgr;
+  if (image.channels() == 1) {
+    cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
+  } else {
+    bgr = image;
+  }
+  return bgr;
+}
+
+}  // namespace
+
+absl::StatusOr<CurveSeries> AggregateCurve(const std::string& name, const std::vector<std::vector<EpochRow>>& runs,
+                                           const std::string& stage, const std::string& column) {
+  std::map<int, std::vector<double>> by_epoch;
+  for (const std::vector<EpochRow>& rows : runs) {
+    for (const EpochRow& row : StageRows(rows, stage)) {
+      ASSIGN_OR_RETURN(double v, RowValue(row, column));
+      if (!std::isnan(v)) by_epoch[row.epoch].push_back(v);
+    }
+  }
+  if (by_epoch.empty()) {
+    return absl::NotFoundError(absl::StrCat("curve '", name, "': no run has values of '", column, "' in stage '",
+                                            stage, "'"));
+  }
+  CurveSeries s;
+  s.name = name;
+  for (const auto& [epoch, values] : by_epoch) {
+    const double mean = Mean(values);
+    const double std = values.size() > 1 ? SampleStd(values) : 0.0;
+    s.epoch.push_back(epoch);
+    s.mean.push_back(mean);
+    s.low.push_back(mean - std);
+    s.high.push_back(mean + std);
+    s.n.push_back(static_cast<int>(values.size()));
+  }
+  return s;
+}
+
+absl::Status CheckGnuplot(const GnuplotOptions& options) {
+  const std::string cmd = absl::StrCat("command -v ", ShellQuote(options.gnuplot), " > /dev/null 2>&1");
+  if (std::system(cmd.c_str()) != 0) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "figures need gnuplot ('", options.gnuplot,
+        "' is not on PATH): install the Debian package gnuplot-nox (apt-get install gnuplot-nox, or run ci/setup)"));
+  }
+  return absl::OkStatus();
+}
+
+std::string CurveData(const CurvePlot& plot) {
+  std::string data;
+  for (size_t i = 0; i < plot.series.size(); ++i) {
+    const CurveSeries& s = plot.series[i];
+    if (i > 0) data += "\n\n";
+    absl::StrAppend(&data, "# ", s.name, ": epoch mean low high n\n");
+    for (size_t e = 0; e < s.epoch.size(); ++e) {
+      absl::StrAppend(&data, absl::StrFormat("%g %.9g %.9g %.9g %d\n", s.epoch[e], s.mean[e], s.low[e], s.high[e],
+                                             s.n[e]));
+    }
+  }
+  return data;
+}
+
+absl::Status PlotCurves(const CurvePlot& plot, const std::string& png, const GnuplotOptions& options) {
+  ASSIGN_OR_RETURN(PngPaths p, SplitPng(png));
+  if (plot.series.empty()) return absl::InvalidArgumentError(absl::StrCat(png, ": a curve plot needs a series"));
+  std::string script = Preamble(p.stem, plot.title, options);
+  absl::StrAppend(&script, "set xlabel ", GpString(plot.x_label), "\nset ylabel ", GpString(plot.y_label),
+                  "\nset key outside right top\n", plot.log_y ? "set logscale y\n" : "", "plot \\\n");
+  const std::string dat = GpString(p.stem + ".dat");
+  for (size_t i = 0; i < plot.series.size(); ++i) {
+    const std::string color = kColors[i % std::size(kColors)];
+    absl::StrAppend(&script, "  ", dat, " index ", i, " using 1:3:4 with filledcurves lc rgb '", color,
+                    "' fs transparent solid 0.2 noborder notitle, \\\n", "  ", dat, " index ", i,
+                    " using 1:2 with linespoints lc rgb '", color, "' lw 2 pt 7 ps 0.6 title ",
+                    GpString(plot.series[i].name), i + 1 < plot.series.size() ? ", \\\n" : "\n");
+  }
+  return RunGnuplot(p, script, CurveData(plot), options);
+}
+
+absl::Status PlotBars(const BarChart& chart, const std::string& png, const GnuplotOptions& options) {
+  ASSIGN_OR_RETURN(PngPaths p, SplitPng(png));
+  if (chart.groups.empty() || chart.values.size() != chart.groups.size()) {
+    return absl::InvalidArgumentError(absl::StrCat(png, ": need one value list per group"));
+  }
+  std::string data = "# category";
+  for (const std::string& g : chart.groups) absl::StrAppend(&data, " ", GpString(g));
+  data += "\n";
+  for (size_t c = 0; c < chart.categories.size(); ++c) {
+    absl::StrAppend(&data, GpString(chart.categories[c]));
+    for (size_t g = 0; g < chart.groups.size(); ++g) {
+      if (chart.values[g].size() != chart.categories.size()) {
+        return absl::InvalidArgumentError(absl::StrCat(png, ": group '", chart.groups[g], "' has ",
+                                                       chart.values[g].size(), " values for ",
+                                                       chart.categories.size(), " categories"));
+      }
+      absl::StrAppend(&data, absl::StrFormat(" %.9g", chart.values[g][c]));
+    }
+    data += "\n";
+  }
+  double top = 0;
+  for (const std::vector<double>& g : chart.values) {
+    for (double v : g) top = std::max(top, v);
+  }
+  std::string script = Preamble(p.stem, chart.title, options);
+  absl::StrAppend(&script, "set ylabel ", GpString(chart.y_label),
+                  "\nset style data histograms\nset style histogram clustered gap 1\n"
+                  "set style fill solid 0.8 border -1\n",
+                  absl::StrFormat("set yrange [0:%.9g]\n", top > 0 ? 1.1 * top : 1),
+                  "set xtics rotate by -30 left\n"
+                  "set key outside right top\nplot \\\n");
+  const std::string dat = GpString(p.stem + ".dat");
+  for (size_t g = 0; g < chart.groups.size(); ++g) {
+    absl::StrAppend(&script, "  ", g == 0 ? dat : "''", " using ", g + 2, g == 0 ? ":xtic(1)" : "", " lc rgb '",
+                    kColors[g % std::size(kColors)], "' title ", GpString(chart.groups[g]),
+                    g + 1 < chart.groups.size() ? ", \\\n" : "\n");
+  }
+  return RunGnuplot(p, script, data, options);
+}
+
+absl::StatusOr<cv::Mat> ComposeStrip(const std::vector<StripRow>& rows, int tile) {
+  constexpr int kLabelWidth = 150, kGap = 4;
+  size_t columns = 0;
+  for (const StripRow& r : rows) columns = std::max(columns, r.images.size());
+  if (rows.empty() || columns == 0) return absl::InvalidArgumentError("image strip: no images");
+  // Tiles keep their aspect ratio; the widest decides the column width.
+  int tile_width = 0;
+  for (const StripRow& r : rows) {
+    for (const cv::Mat& m : r.images) {
+      if (m.empty() || m.depth() != CV_8U || (m.channels() != 1 && m.channels() != 3)) {
+        return absl::InvalidArgumentError(absl::StrCat("image strip row '", r.label,
+                                                       "': images must be 8-bit with 1 or 3 channels"));
+      }
+      tile_width = std::max(tile_width, (m.cols * tile + m.rows - 1) / m.rows);
+    }
+  }
+  const int width = kLabelWidth + static_cast<int>(columns) * (tile_width + kGap);
+  const int height = static_cast<int>(rows.size()) * (tile + kGap) + kGap;
+  cv::Mat canvas(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
+  for (size_t r = 0; r < rows.size(); ++r) {
+    const int y = kGap + static_cast<int>(r) * (tile + kGap);
+    cv::putText(canvas, rows[r].label, cv::Point(6, y + tile / 2 + 5), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    for (size_t c = 0; c < rows[r].images.size(); ++c) {
+      const cv::Mat& m = rows[r].images[c];
+      cv::Mat scaled;
+      const int w = (m.cols * tile + m.rows - 1) / m.rows;
+      cv::resize(ToBgr(m), scaled, cv::Size(w, tile), 0, 0, cv::INTER_NEAREST);
+      const int x = kLabelWidth + static_cast<int>(c) * (tile_width + kGap);
+      scaled.copyTo(canvas(cv::Rect(x, y, w, tile)));
+    }
+  }
+  return canvas;
+}
+
+absl::Status WritePng(const cv::Mat& image, const std::string& png) {
+  std::vector<uchar> bytes;
+  if (!cv::imencode(".png", image, bytes)) return absl::InternalError(absl::StrCat("PNG encoding failed: ", png));
+  const size_t slash = png.rfind('/');
+  if (slash != std::string::npos) RETURN_IF_ERROR(MakeDirs(png.substr(0, slash)));
+  return WriteFileAtomically(png, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+
+absl::Status WriteStrip(const std::vector<StripRow>& rows, const std::string& png, int tile) {
+  ASSIGN_OR_RETURN(cv::Mat canvas, ComposeStrip(rows, tile));
+  return WritePng(canvas, png);
+}
+
+absl::StatusOr<StripRow> LoadStripRow(const std::string& label, const std::vector<std::string>& pngs) {
+  StripRow row{label, {}};
+  for (const std::string& path : pngs) {
+    cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
+    if (m.empty()) return absl::NotFoundError(absl::StrCat("image strip: cannot read ", path));
+    if (m.channels() == 4) cv::cvtColor(m, m, cv::COLOR_BGRA2BGR);
+    row.images.push_back(m);
+  }
+  return row;
+}
+
+}  // namespace carnet::reports

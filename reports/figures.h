@@ -1,0 +1,81 @@
+// PNG figures: curves and bar charts through gnuplot (Debian gnuplot-nox),
+// image strips through OpenCV. Each gnuplot figure keeps its script (.gp) and
+// data (.dat) beside the PNG, so a figure can be restyled without the runs.
+#ifndef CARNET_REPORTS_FIGURES_H_
+#define CARNET_REPORTS_FIGURES_H_
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "reports/run_dir.h"
+
+namespace carnet::reports {
+
+// One variant's curve: per epoch the mean over seeds and a band of +-1
+// sample std (just the mean where only one seed reached that epoch).
+struct CurveSeries {
+  std::string name;
+  std::vector<double> epoch, mean, low, high;
+  std::vector<int> n;  // seeds that reached each epoch (early stopping differs)
+};
+
+// Aggregates column `column` of stage `stage` over the seeds' metrics.csv rows.
+// NaN cells are skipped. NotFound when no seed has a row for `stage`.
+absl::StatusOr<CurveSeries> AggregateCurve(const std::string& name,
+                                           const std::vector<std::vector<EpochRow>>& runs,
+                                           const std::string& stage, const std::string& column);
+
+struct CurvePlot {
+  std::string title;
+  std::string x_label = "epoch";
+  std::string y_label;
+  std::vector<CurveSeries> series;
+  bool log_y = false;
+};
+
+struct BarChart {
+  std::string title;
+  std::string y_label;
+  std::vector<std::string> categories;    // x axis, e.g. the 9 action classes
+  std::vector<std::string> groups;        // one bar per group in each category, e.g. train/val/test
+  std::vector<std::vector<double>> values;  // values[group][category]
+};
+
+struct GnuplotOptions {
+  std::string gnuplot = "gnuplot";  // the binary, found on PATH
+  int width = 800, height = 500;
+};
+
+// FailedPrecondition naming the Debian package when gnuplot cannot be run.
+absl::Status CheckGnuplot(const GnuplotOptions& options = {});
+
+// Write <png> (and <stem>.gp, <stem>.dat beside it).
+absl::Status PlotCurves(const CurvePlot& plot, const std::string& png, const GnuplotOptions& options = {});
+absl::Status PlotBars(const BarChart& chart, const std::string& png, const GnuplotOptions& options = {});
+
+// The gnuplot data file of a curve plot: one block per series (columns epoch,
+// mean, low, high), blocks separated by two blank lines (gnuplot "index").
+std::string CurveData(const CurvePlot& plot);
+
+// A grid of grayscale or BGR images: one row per entry, a label at the left,
+// every tile scaled (nearest) to `tile` pixels high. Images may differ in
+// size; 8-bit, 1 or 3 channels.
+struct StripRow {
+  std::string label;
+  std::vector<cv::Mat> images;
+};
+absl::StatusOr<cv::Mat> ComposeStrip(const std::vector<StripRow>& rows, int tile = 96);
+absl::Status WriteStrip(const std::vector<StripRow>& rows, const std::string& png, int tile = 96);
+// Reads PNG files (e.g. a run's samples/) for a strip row.
+absl::StatusOr<StripRow> LoadStripRow(const std::string& label, const std::vector<std::string>& pngs);
+
+// Writes an image as PNG atomically.
+absl::Status WritePng(const cv::Mat& image, const std::string& png);
+
+}  // namespace carnet::reports
+
+#endif  // CARNET_REPORTS_FIGURES_H_

@@ -1,0 +1,146 @@
+#include "reports/figures.h"
+
+#include <cstdlib>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/atomic_file.h"
+#include "gtest/gtest.h"
+
+namespace carnet::reports {
+namespace {
+
+std::string OutDir() {
+  // Undeclared outputs survive the test, so the PNGs can be looked at.
+  const char* dir = std::getenv("TEST_UNDECLARED_OUTPUTS_DIR");
+  return dir != nullptr ? dir : std::getenv("TEST_TMPDIR");
+}
+
+EpochRow Row(const std::string& stage, int epoch, double train, double val) {
+  EpochRow r;
+  r.stage = stage;
+  r.epoch = epoch;
+  r.train_loss = train;
+  r.val_loss = val;
+  return r;
+}
+
+// Pixels of exactly this BGR colour.
+int CountColor(const cv::Mat& image, cv::Vec3b bgr) {
+  int n = 0;
+  for (int y = 0; y < image.rows; ++y) {
+    for (int x = 0; x < image.cols; ++x) n += image.at<cv::Vec3b>(y, x) == bgr;
+  }
+  return n;
+}
+
+TEST(FiguresTest, AggregateCurveAveragesSeedsPerEpoch) {
+  // Seed 2 stopped early (no epoch 3); the other stage is ignored.
+  const std::vector<std::vector<EpochRow>> runs = {
+      {Row("joint", 1, 0.9, 1.0), Row("joint", 2, 0.7, 0.8), Row("joint", 3, 0.5, 0.7), Row("imitation", 1, 2, 2)},
+      {Row("joint", 2, 0.6, 0.6), Row("joint", 1, 0.8, 0.8)}};
+  auto curve = AggregateCurve("CARNet", runs, "joint", "val_loss");
+  ASSERT_TRUE(curve.ok()) << curve.status();
+  EXPECT_EQ(curve->epoch, (std::vector<double>{1, 2, 3}));
+  EXPECT_EQ(curve->n, (std::vector<int>{2, 2, 1}));
+  EXPECT_NEAR(curve->mean[0], 0.9, 1e-12);
+  EXPECT_NEAR(curve->mean[1], 0.7, 1e-12);
+  EXPECT_NEAR(curve->mean[2], 0.7, 1e-12);
+  // Two values 1.0 and 0.8: sample std 0.1414.
+  EXPECT_NEAR(curve->low[0], 0.9 - std::sqrt(0.02), 1e-12);
+  EXPECT_NEAR(curve->high[0], 0.9 + std::sqrt(0.02), 1e-12);
+  EXPECT_EQ(curve->low[2], curve->high[2]);  // one seed: no band
+  EXPECT_FALSE(AggregateCurve("x", runs, "dqn", "val_loss").ok());
+  EXPECT_FALSE(AggregateCurve("x", runs, "joint", "no_such_column").ok());
+}
+
+TEST(FiguresTest, CurveDataIsOneBlockPerSeries) {
+  CurvePlot plot;
+  plot.series = {{"A", {1, 2}, {0.5, 0.25}, {0.4, 0.2}, {0.6, 0.3}, {2, 2}}, {"B", {1}, {1}, {1}, {1}, {1}}};
+  EXPECT_EQ(CurveData(plot),
+            "# A: epoch mean low high n\n1 0.5 0.4 0.6 2\n2 0.25 0.2 0.3 2\n\n\n# B: epoch mean low high n\n1 1 1 1 1\n");
+}
+
+TEST(FiguresTest, PlotsCurvesWithBandsThroughGnuplot) {
+  std::vector<std::vector<EpochRow>> wm, carnet;
+  for (int seed = 0; seed < 3; ++seed) {
+    wm.emplace_back();
+    carnet.emplace_back();
+    for (int e = 1; e <= 20; ++e) {
+      const double noise = 0.02 * (seed - 1);
+      wm.back().push_back(Row("imitation", e, 1.0 / e + noise, 1.2 / e + 0.3 + noise));
+      carnet.back().push_back(Row("imitation", e, 0.8 / e + noise, 1.0 / e + 0.2 + 2 * noise));
+    }
+  }
+  CurvePlot plot;
+  plot.title = "Imitation: validation loss (mean +- std over 3 seeds)";
+  plot.y_label = "validation loss";
+  plot.series = {*AggregateCurve("World Models", wm, "imitation", "val_loss"),
+                 *AggregateCurve("CARNet-128", carnet, "imitation", "val_loss")};
+  const std::string png = OutDir() + "/curves.png";
+  ASSERT_TRUE(PlotCurves(plot, png).ok()) << PlotCurves(plot, png);
+  cv::Mat image = cv::imread(png, cv::IMREAD_COLOR);
+  ASSERT_FALSE(image.empty());
+  EXPECT_EQ(image.cols, 800);
+  EXPECT_EQ(image.rows, 500);
+  // Both series' line colours are drawn (#0072B2 and #D55E00, as BGR).
+  EXPECT_GT(CountColor(image, {178, 114, 0}), 200);
+  EXPECT_GT(CountColor(image, {0, 94, 213}), 200);
+  EXPECT_TRUE(ReadFile(OutDir() + "/curves.gp").ok());
+  EXPECT_FALSE(ReadFile(png + ".tmp").ok());
+}
+
+TEST(FiguresTest, PlotsGroupedBars) {
+  BarChart chart;
+  chart.title = "Action classes per split";
+  chart.y_label = "fraction of windows";
+  chart.categories = {"brake/left", "brake/straight", "brake/right", "coast/left", "coast/straight",
+                      "coast/right", "accel/left", "accel/straight", "accel/right"};
+  chart.groups = {"train", "val", "test"};
+  chart.values = {{0.05, 0.2, 0.05, 0.05, 0.3, 0.05, 0.05, 0.2, 0.05},
+                  {0.04, 0.22, 0.04, 0.06, 0.28, 0.06, 0.05, 0.2, 0.05},
+                  {0.06, 0.18, 0.06, 0.05, 0.3, 0.05, 0.04, 0.22, 0.04}};
+  const std::string png = OutDir() + "/classes.png";
+  ASSERT_TRUE(PlotBars(chart, png).ok()) << PlotBars(chart, png);
+  cv::Mat image = cv::imread(png, cv::IMREAD_COLOR);
+  ASSERT_FALSE(image.empty());
+  // Bars are filled at 80%: a sizeable area of the first group's tint.
+  EXPECT_GT(CountColor(image, image.at<cv::Vec3b>(0, 0)), 100000);  // white background
+  chart.values[1].pop_back();
+  EXPECT_FALSE(PlotBars(chart, png).ok());
+}
+
+TEST(FiguresTest, MissingGnuplotIsAClearError) {
+  GnuplotOptions options;
+  options.gnuplot = "gnuplot-that-is-not-installed";
+  absl::Status s = CheckGnuplot(options);
+  EXPECT_EQ(s.code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_NE(s.message().find("install the Debian package gnuplot-nox"), std::string::npos) << s;
+  CurvePlot plot;
+  plot.series = {{"A", {1}, {1}, {1}, {1}, {1}}};
+  EXPECT_EQ(PlotCurves(plot, OutDir() + "/none.png", options).code(), absl::StatusCode::kFailedPrecondition);
+}
+
+TEST(FiguresTest, StripPlacesTilesInRowsWithLabels) {
+  cv::Mat black(32, 32, CV_8UC1, cv::Scalar(0));
+  cv::Mat gray(32, 32, CV_8UC1, cv::Scalar(128));
+  cv::Mat red(16, 16, CV_8UC3, cv::Scalar(0, 0, 255));
+  auto strip = ComposeStrip({{"input", {black, gray}}, {"reconstruction", {red}}}, 64);
+  ASSERT_TRUE(strip.ok()) << strip.status();
+  // Label column 150, two columns of 64 + 4, rows of 64 + 4 plus a top gap.
+  EXPECT_EQ(strip->cols, 150 + 2 * 68);
+  EXPECT_EQ(strip->rows, 2 * 68 + 4);
+  EXPECT_EQ(strip->at<cv::Vec3b>(4 + 10, 150 + 10), cv::Vec3b(0, 0, 0));
+  EXPECT_EQ(strip->at<cv::Vec3b>(4 + 63, 150 + 68 + 63), cv::Vec3b(128, 128, 128));
+  EXPECT_EQ(strip->at<cv::Vec3b>(72 + 30, 150 + 30), cv::Vec3b(0, 0, 255));
+  EXPECT_EQ(strip->at<cv::Vec3b>(72 + 30, 150 + 68 + 30), cv::Vec3b(255, 255, 255));  // missing tile: blank
+  ASSERT_TRUE(WriteStrip({{"input", {black, gray}}, {"reconstruction", {red}}}, OutDir() + "/strip.png", 64).ok());
+  auto row = LoadStripRow("again", {OutDir() + "/strip.png"});
+  ASSERT_TRUE(row.ok()) << row.status();
+  EXPECT_EQ(row->images[0].cols, strip->cols);
+  EXPECT_FALSE(LoadStripRow("x", {OutDir() + "/missing.png"}).ok());
+  EXPECT_FALSE(ComposeStrip({}, 64).ok());
+}
+
+}  // namespace
+}  // namespace carnet::reports
