@@ -73,3 +73,67 @@ carnet_cc_library(
         "@nlohmann_json",
     ],
 )
+
+carnet_cc_library(
+    name = "action_classes",
+    srcs = ["action_classes.cc"],
+    hdrs = ["action_classes.h"],
+)
+
+carnet_cc_test(
+    name = "action_classes_test",
+    srcs = ["action_classes_test.cc"],
+    deps = [":action_classes"],
+)
+
+carnet_cc_library(
+    name = "permutation",
+    srcs = ["permutation.cc"],
+    hdrs = ["permutation.h"],
+)
+
+carnet_cc_test(
+    name = "permutation_test",
+    srcs = ["permutation_test.cc"],
+    deps = [":permutation"],
+)
+
+carnet_cc_library(
+    name = "windows",
+    srcs = ["windows.cc"],
+    hdrs = ["windows.h"],
+    deps = ["@absl"],
+)
+
+carnet_cc_test(
+    name = "windows_test",
+    srcs = ["windows_test.cc"],
+    deps = [":windows"],
+)
+
+carnet_cc_library(
+    name = "splits",
+    srcs = ["splits.cc"],
+    hdrs = ["splits.h"],
+    deps = [
+        ":action_classes",
+        ":dataset",
+        ":permutation",
+        ":windows",
+        "//core:status_macros",
+        "@absl",
+        "@nlohmann_json",
+    ],
+)
+
+carnet_cc_test(
+    name = "splits_test",
+    srcs = ["splits_test.cc"],
+    deps = [
+        ":permutation",
+        ":splits",
+        ":synthetic",
+        "@absl",
+        "@nlohmann_json",
+    ],
+)
