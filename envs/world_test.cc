@@ -1,0 +1,51 @@
+#include "envs/world.h"
+
+#include <cstdlib>
+#include <set>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "envs/offscreen_renderer.h"
+#include "gtest/gtest.h"
+
+namespace carnet::envs {
+namespace {
+
+TEST(WorldTest, CompilesAndRendersFrontView) {
+  auto spec = LoadTownSpec("town01");
+  auto appearance = LoadAppearance("default");
+  ASSERT_TRUE(spec.ok() && appearance.ok());
+  auto town = BuildTown(*spec, 0);
+  ASSERT_TRUE(town.ok());
+  WorldOptions options;
+  options.image_width = options.image_height = 128;
+  auto world = World::Create(*town, *appearance, options);
+  ASSERT_TRUE(world.ok()) << world.status();
+  World& w = **world;
+  const Lane& lane = w.town().graph.lanes[0];
+  const Vec2 p = lane.points[5], q = lane.points[6];
+  w.ego().Place(w.model(), w.data(), p.x, p.y, std::atan2(q.y - p.y, q.x - p.x));
+  mj_forward(w.model(), w.data());
+  RenderOptions ro;
+  ro.width = ro.height = 128;
+  ro.skybox = true;
+  ro.fog = true;
+  auto r = OffscreenRenderer::Create(w.model(), ro);
+  ASSERT_TRUE(r.ok()) << r.status();
+  (*r)->UpdateScene(w.data());
+  cv::Mat img(128, 128, CV_8UC3);
+  ASSERT_TRUE((*r)->Render(w.data(), w.ego_camera("front"), 128, 128, img.data, nullptr).ok());
+  std::vector<int32_t> ids(128 * 128);
+  ASSERT_TRUE((*r)->RenderGeomIds(w.data(), w.ego_camera("front"), 128, 128, ids.data()).ok());
+  // The pixel just below the centre of the front view is road.
+  EXPECT_EQ(w.geom_class()[ids[100 * 128 + 64]], kClassRoad);
+  if (const char* dir = std::getenv("TEST_UNDECLARED_OUTPUTS_DIR")) {
+    cv::Mat bgr;
+    cv::cvtColor(img, bgr, cv::COLOR_RGB2BGR);
+    cv::imwrite(std::string(dir) + "/front.png", bgr);
+  }
+}
+
+}  // namespace
+}  // namespace carnet::envs
