@@ -137,3 +137,37 @@ carnet_cc_test(
         "@nlohmann_json",
     ],
 )
+
+carnet_cc_binary(
+    name = "verify",
+    srcs = ["verify_main.cc"],
+    deps = [
+        ":dataset",
+        ":splits",
+        "//core:progress",
+        "//core:seeding",
+        "@absl",
+        "@nlohmann_json",
+    ],
+)
+
+carnet_cc_binary(
+    name = "make_synthetic",
+    srcs = ["make_synthetic_main.cc"],
+    deps = [
+        ":synthetic",
+        "@absl",
+    ],
+)
+
+# The tools end to end: verify passes on a fresh dataset and fails, naming
+# the shard, once a byte of it is changed.
+sh_test(
+    name = "verify_test",
+    size = "small",
+    srcs = ["verify_test.sh"],
+    data = [
+        ":make_synthetic",
+        ":verify",
+    ],
+)

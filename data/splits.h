@@ -15,6 +15,10 @@
 
 namespace carnet::data {
 
+// The name of the split's stream in a run's SeedTree:
+// SplitLogs(n, seeds.Seed(kSplitSeedName)).
+inline constexpr char kSplitSeedName[] = "data/split";
+
 struct SplitFractions {
   double train = 0.70, val = 0.15, test = 0.15;
 };
