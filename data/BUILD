@@ -171,3 +171,31 @@ sh_test(
         ":verify",
     ],
 )
+
+carnet_cc_library(
+    name = "loader",
+    srcs = ["loader.cc"],
+    hdrs = ["loader.h"],
+    deps = [
+        ":action_classes",
+        ":dataset",
+        ":permutation",
+        ":windows",
+        "//core:seeding",
+        "//core:status_macros",
+        "@absl",
+        "@libtorch",
+        "@opencv",
+    ],
+)
+
+carnet_cc_test(
+    name = "loader_test",
+    srcs = ["loader_test.cc"],
+    deps = [
+        ":loader",
+        ":synthetic",
+        "@absl",
+        "@libtorch",
+    ],
+)
