@@ -105,3 +105,79 @@ carnet_cc_test(
         "@opencv",
     ],
 )
+
+carnet_cc_library(
+    name = "json_fields",
+    srcs = ["json_fields.cc"],
+    hdrs = ["json_fields.h"],
+    deps = [
+        "@absl",
+        "@nlohmann_json",
+    ],
+)
+
+carnet_cc_library(
+    name = "experiment_record",
+    srcs = ["experiment_record.cc"],
+    hdrs = ["experiment_record.h"],
+    deps = [
+        ":json_fields",
+        ":run_dir",
+        ":table_writer",
+        "//core:status_macros",
+        "@absl",
+        "@nlohmann_json",
+    ],
+)
+
+carnet_cc_library(
+    name = "render_lib",
+    srcs = ["render.cc"],
+    hdrs = ["render.h"],
+    deps = [
+        ":experiment_record",
+        ":figures",
+        ":published",
+        ":run_dir",
+        ":table_writer",
+        "//core:atomic_file",
+        "//core:status_macros",
+        "@absl",
+        "@nlohmann_json",
+    ],
+)
+
+carnet_cc_test(
+    name = "render_test",
+    srcs = ["render_test.cc"],
+    data = ["@shared//:spec"],
+    deps = [
+        ":render_lib",
+        "//core:atomic_file",
+        "@nlohmann_json",
+        "@opencv",
+    ],
+)
+
+carnet_cc_binary(
+    name = "render",
+    srcs = ["render_main.cc"],
+    data = ["@shared//:spec"],
+    deps = [
+        ":published",
+        ":render_lib",
+        "@absl",
+    ],
+)
+
+carnet_cc_test(
+    name = "json_fields_test",
+    srcs = ["json_fields_test.cc"],
+    deps = [":json_fields"],
+)
+
+carnet_cc_test(
+    name = "experiment_record_test",
+    srcs = ["experiment_record_test.cc"],
+    deps = [":experiment_record"],
+)

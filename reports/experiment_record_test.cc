@@ -1,0 +1,55 @@
+#include "reports/experiment_record.h"
+
+#include "gtest/gtest.h"
+
+namespace carnet::reports {
+namespace {
+
+using nlohmann::json;
+
+json Minimal() {
+  return json::parse(R"({"experiment": "e", "title": "T", "profile": "smoke",
+    "variants": [{"id": "a", "model": "A"}, {"id": "b", "model": "B", "paper_model": "World Models"}],
+    "runs": [{"variant": "a", "seed": 5, "dir": "runs/a/s0"}],
+    "tables": [{"name": "t", "title": "T", "metric": "metrics.val_accuracy", "metric_label": "Acc",
+                "claims": [{"claim": "c", "test": "no_gain", "a": "a", "b": "b"}]}],
+    "figures": [{"kind": "curves", "name": "f", "title": "F", "stage": "s", "column": "val_loss"},
+                {"kind": "strips", "name": "g", "title": "G", "samples": "samples/x", "max_images": 4}]})");
+}
+
+TEST(ExperimentRecordTest, ParsesAndRoundTrips) {
+  auto r = ParseExperimentRecord(Minimal(), "experiment.json");
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->variants[1].paper_model, "World Models");
+  EXPECT_EQ(r->runs[0].seed, 5u);
+  ASSERT_EQ(r->tables.size(), 1u);
+  EXPECT_EQ(r->tables[0].layout.decimals, 2);
+  EXPECT_EQ(r->tables[0].layout.claims[0].kind, ClaimTest::Kind::kNoGain);
+  EXPECT_EQ(r->figures[0].y_label, "val_loss");  // defaults to the column
+  EXPECT_EQ(r->figures[1].max_images, 4);
+  const json again = ExperimentRecordJson(*r, Minimal()["tables"], Minimal()["figures"]);
+  auto r2 = ParseExperimentRecord(again, "again");
+  ASSERT_TRUE(r2.ok()) << r2.status();
+  EXPECT_EQ(again, ExperimentRecordJson(*r2, Minimal()["tables"], Minimal()["figures"]));
+}
+
+TEST(ExperimentRecordTest, RejectsUnknownKeysKindsAndVariants) {
+  json j = Minimal();
+  j["tables"][0]["colour"] = "red";
+  EXPECT_EQ(ParseExperimentRecord(j, "e.json").status().message().rfind("e.json.tables[0].colour: unknown key", 0), 0u);
+  j = Minimal();
+  j["figures"][0]["kind"] = "pie";
+  EXPECT_NE(ParseExperimentRecord(j, "e.json").status().message().find("'pie' is not one of"), std::string::npos);
+  j = Minimal();
+  j["tables"][0]["claims"][0]["b"] = "zz";
+  EXPECT_NE(ParseExperimentRecord(j, "e.json").status().message().find("unknown variant 'zz'"), std::string::npos);
+  j = Minimal();
+  j["tables"][0]["claims"][0]["test"] = "more";
+  EXPECT_FALSE(ParseExperimentRecord(j, "e.json").ok());
+  j = Minimal();
+  j["variants"][1]["id"] = "a";
+  EXPECT_NE(ParseExperimentRecord(j, "e.json").status().message().find("duplicate variant 'a'"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace carnet::reports

@@ -1,0 +1,214 @@
+#include "reports/render.h"
+
+#include <dirent.h>
+
+#include <algorithm>
+#include <map>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "core/atomic_file.h"
+#include "core/status_macros.h"
+#include "reports/experiment_record.h"
+#include "reports/run_dir.h"
+#include "reports/table_writer.h"
+
+namespace carnet::reports {
+namespace {
+
+using nlohmann::json;
+
+struct FinishedRun {
+  uint64_t seed;
+  std::string rel_dir;  // relative to the output directory
+  RunRecord record;
+};
+
+using RunsByVariant = std::map<std::string, std::vector<FinishedRun>>;
+
+// The training run directory of a planned run, once its outcome is recorded.
+std::string FinishedRunDir(const std::string& out_dir, const PlannedRunRecord& planned) {
+  auto outcome = ReadJsonFile(absl::StrCat(out_dir, "/", planned.dir, "/", kOutcomeFile));
+  if (!outcome.ok() || !outcome->is_object() || !(*outcome)["run_dir"].is_string()) return "";
+  const std::string rel = (*outcome)["run_dir"].get<std::string>();
+  return RunFinished(absl::StrCat(out_dir, "/", rel)) ? rel : "";
+}
+
+std::vector<const VariantInfo*> Selected(const ExperimentRecord& record, const std::vector<std::string>& subset) {
+  std::vector<const VariantInfo*> out;
+  if (subset.empty()) {
+    for (const VariantInfo& v : record.variants) out.push_back(&v);
+    return out;
+  }
+  for (const std::string& id : subset) {
+    for (const VariantInfo& v : record.variants) {
+      if (v.id == id) out.push_back(&v);
+    }
+  }
+  return out;
+}
+
+std::vector<std::string> SortedPngs(const std::string& dir) {
+  std::vector<std::string> files;
+  DIR* d = opendir(dir.c_str());
+  if (d == nullptr) return files;
+  while (dirent* e = readdir(d)) {
+    const std::string name = e->d_name;
+    if (name.size() > 4 && name.substr(name.size() - 4) == ".png") files.push_back(dir + "/" + name);
+  }
+  closedir(d);
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+absl::StatusOr<RenderedTable> MakeTable(const ExperimentRecord& record, const TableSpec& spec,
+                                        const RunsByVariant& runs, const Published& published) {
+  TableInput in = spec.layout;
+  in.context = absl::StrCat(record.context, record.context.empty() ? "" : " ", "Profile `", record.profile, "`.");
+  for (const VariantInfo* v : Selected(record, spec.variants)) {
+    VariantResult row{v->id, v->model, v->paper_model, {}};
+    auto it = runs.find(v->id);
+    if (it != runs.end()) {
+      for (const FinishedRun& run : it->second) {
+        ASSIGN_OR_RETURN(double value, ExtractMetric(run.record, spec.metric));
+        row.runs.push_back({run.seed, value, run.rel_dir});
+      }
+    }
+    in.rows.push_back(std::move(row));
+  }
+  return RenderTable(in, published);
+}
+
+// Returns the figure's path, "" when its inputs are absent (reason in *skip).
+absl::StatusOr<std::string> MakeFigure(const std::string& out_dir, const ExperimentRecord& record,
+                                       const FigureSpec& spec, const RunsByVariant& runs,
+                                       const GnuplotOptions& gnuplot, std::string* skip) {
+  const std::string rel = absl::StrCat("figures/", spec.name, ".png");
+  const std::string png = absl::StrCat(out_dir, "/", rel);
+  if (spec.kind == "curves") {
+    CurvePlot plot;
+    plot.title = spec.title;
+    plot.y_label = spec.y_label;
+    plot.log_y = spec.log_y;
+    for (const VariantInfo* v : Selected(record, spec.variants)) {
+      auto it = runs.find(v->id);
+      if (it == runs.end()) continue;
+      std::vector<std::vector<EpochRow>> metrics;
+      for (const FinishedRun& run : it->second) metrics.push_back(run.record.metrics);
+      auto series = AggregateCurve(absl::StrCat(v->model, " (n=", metrics.size(), ")"), metrics, spec.stage,
+                                   spec.column);
+      if (series.ok()) {
+        plot.series.push_back(std::move(*series));
+      } else if (!absl::IsNotFound(series.status())) {
+        return series.status();
+      }
+    }
+    if (plot.series.empty()) {
+      *skip = absl::StrCat("no finished run has stage '", spec.stage, "' with column '", spec.column, "'");
+      return std::string();
+    }
+    RETURN_IF_ERROR(PlotCurves(plot, png, gnuplot));
+    return rel;
+  }
+  if (spec.kind == "class_histogram") {
+    for (const VariantInfo& v : record.variants) {
+      auto it = runs.find(v.id);
+      if (it == runs.end() || it->second.empty()) continue;
+      const std::string path = absl::StrCat(it->second.front().record.dir, "/", spec.file);
+      auto splits = ReadJsonFile(path);
+      if (!splits.ok()) continue;
+      BarChart chart;
+      chart.title = spec.title;
+      chart.y_label = "fraction of windows";
+      for (const char* acc : {"brake", "coast", "accel"}) {
+        for (const char* steer : {"left", "straight", "right"}) chart.categories.push_back(absl::StrCat(acc, "/", steer));
+      }
+      for (const char* split : {"train", "val", "test"}) {
+        const json& s = (*splits)[split];
+        if (!s.is_object() || !s["window_action_classes"].is_array() || s["window_action_classes"].size() != 9) {
+          return absl::DataLossError(absl::StrCat(path, ": ", split, ".window_action_classes is not 9 counts"));
+        }
+        double total = 0;
+        std::vector<double> counts;
+        for (const json& c : s["window_action_classes"]) counts.push_back(c.get<double>());
+        for (double c : counts) total += c;
+        for (double& c : counts) c = total > 0 ? c / total : 0;
+        chart.groups.push_back(absl::StrCat(split, " (", static_cast<int64_t>(total), ")"));
+        chart.values.push_back(counts);
+      }
+      RETURN_IF_ERROR(PlotBars(chart, png, gnuplot));
+      return rel;
+    }
+    *skip = absl::StrCat("no finished run has ", spec.file);
+    return std::string();
+  }
+  // strips
+  std::vector<StripRow> rows;
+  for (const VariantInfo* v : Selected(record, spec.variants)) {
+    auto it = runs.find(v->id);
+    if (it == runs.end() || it->second.empty()) continue;
+    std::vector<std::string> pngs = SortedPngs(absl::StrCat(it->second.front().record.dir, "/", spec.samples));
+    if (pngs.empty()) continue;
+    if (static_cast<int>(pngs.size()) > spec.max_images) pngs.resize(spec.max_images);
+    ASSIGN_OR_RETURN(StripRow row, LoadStripRow(v->model, pngs));
+    rows.push_back(std::move(row));
+  }
+  if (rows.empty()) {
+    *skip = absl::StrCat("no finished run has PNGs in ", spec.samples, "/");
+    return std::string();
+  }
+  RETURN_IF_ERROR(WriteStrip(rows, png));
+  return rel;
+}
+
+}  // namespace
+
+absl::StatusOr<RenderSummary> RenderExperiment(const std::string& out_dir, const Published& published,
+                                               const GnuplotOptions& gnuplot) {
+  ASSIGN_OR_RETURN(ExperimentRecord record, LoadExperimentRecord(out_dir));
+  RenderSummary summary;
+  summary.runs_planned = static_cast<int>(record.runs.size());
+  RunsByVariant runs;
+  for (const PlannedRunRecord& planned : record.runs) {
+    const std::string rel = FinishedRunDir(out_dir, planned);
+    if (rel.empty()) continue;
+    ASSIGN_OR_RETURN(RunRecord run, LoadRun(absl::StrCat(out_dir, "/", rel)));
+    runs[planned.variant].push_back({planned.seed, rel, std::move(run)});
+    ++summary.runs_finished;
+  }
+
+  std::string readme = absl::StrCat("# ", record.title, "\n\n", record.context, record.context.empty() ? "" : "\n\n",
+                                    "Experiment `", record.experiment, "`, profile `", record.profile, "`: ",
+                                    summary.runs_finished, " of ", summary.runs_planned,
+                                    " planned runs finished. Regenerate tables and figures without training: "
+                                    "`bazel run //reports:render -- --out=<this directory>`.\n\n");
+  for (const TableSpec& spec : record.tables) {
+    ASSIGN_OR_RETURN(RenderedTable table, MakeTable(record, spec, runs, published));
+    RETURN_IF_ERROR(WriteTable(out_dir + "/tables", spec.layout.name, table));
+    for (const char* ext : {".md", ".tex", ".csv", "_claims.csv"}) {
+      summary.tables.push_back(absl::StrCat("tables/", spec.layout.name, ext));
+    }
+    absl::StrAppend(&readme, table.markdown, "\nFiles: [Markdown](tables/", spec.layout.name,
+                    ".md), [LaTeX](tables/", spec.layout.name, ".tex), [CSV](tables/", spec.layout.name,
+                    ".csv), [claims CSV](tables/", spec.layout.name, "_claims.csv).\n\n");
+  }
+  if (!record.figures.empty()) absl::StrAppend(&readme, "## Figures\n\n");
+  for (const FigureSpec& spec : record.figures) {
+    std::string skip;
+    auto figure = MakeFigure(out_dir, record, spec, runs, gnuplot, &skip);
+    if (!figure.ok()) {
+      summary.figure_errors.push_back(absl::StrCat(spec.name, ": ", figure.status().ToString()));
+      absl::StrAppend(&readme, "- ", spec.title, ": not drawn: ", figure.status().message(), "\n");
+    } else if (figure->empty()) {
+      summary.skipped.push_back(absl::StrCat(spec.name, ": ", skip));
+      absl::StrAppend(&readme, "- ", spec.title, ": not drawn: ", skip, "\n");
+    } else {
+      summary.figures.push_back(*figure);
+      absl::StrAppend(&readme, "### ", spec.title, "\n\n![", spec.title, "](", *figure, ")\n\n");
+    }
+  }
+  RETURN_IF_ERROR(WriteFileAtomically(out_dir + "/README.md", readme));
+  return summary;
+}
+
+}  // namespace carnet::reports

@@ -1,0 +1,174 @@
+#include "reports/render.h"
+
+#include <cstdlib>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "absl/strings/str_cat.h"
+#include "core/atomic_file.h"
+#include "gtest/gtest.h"
+#include "nlohmann/json.hpp"
+
+namespace carnet::reports {
+namespace {
+
+using nlohmann::json;
+
+void Write(const std::string& path, const std::string& text) {
+  const std::string dir = path.substr(0, path.rfind('/'));
+  ASSERT_TRUE(MakeDirs(dir).ok());
+  ASSERT_TRUE(WriteFileAtomically(path, text).ok());
+}
+
+// A finished training run as the engine leaves it, under <out>/<planned>/.
+void MakeRun(const std::string& out, const std::string& planned, uint64_t seed, double accuracy, bool with_samples) {
+  const std::string run = absl::StrCat(planned, "/run-", seed);
+  Write(absl::StrCat(out, "/", planned, "/outcome.json"), json{{"run_dir", run}}.dump());
+  Write(absl::StrCat(out, "/", run, "/result.json"),
+        json{{"run", "run"}, {"spec_hash", "00"}, {"seed", seed}, {"status", "finished"},
+             {"stages", json::array()}, {"metrics", {{"val_accuracy", accuracy}, {"test_accuracy", accuracy - 1}}}}
+            .dump());
+  std::string csv = "stage,epoch,train_loss,val_loss,val_metric,lr,epoch_seconds\n";
+  for (int e = 1; e <= 4; ++e) {
+    absl::StrAppend(&csv, "imitation,", e, ",", 1.0 / e, ",", 1.2 / e + 0.01 * (seed % 3), ",", accuracy - 4 + e,
+                    ",0.001,1\n");
+  }
+  Write(absl::StrCat(out, "/", run, "/metrics.csv"), csv);
+  Write(absl::StrCat(out, "/", run, "/splits.json"),
+        json{{"train", {{"window_action_classes", {1, 8, 1, 2, 20, 2, 1, 6, 1}}}},
+             {"val", {{"window_action_classes", {0, 2, 0, 1, 4, 1, 0, 2, 0}}}},
+             {"test", {{"window_action_classes", {0, 2, 1, 0, 5, 0, 0, 1, 1}}}}}
+            .dump());
+  if (with_samples) {
+    for (int i = 0; i < 3; ++i) {
+      cv::Mat m(16, 16, CV_8UC1, cv::Scalar(40 * i + 40));
+      ASSERT_TRUE(MakeDirs(absl::StrCat(out, "/", run, "/samples/reconstructions")).ok());
+      ASSERT_TRUE(cv::imwrite(absl::StrCat(out, "/", run, "/samples/reconstructions/", i, ".png"), m));
+    }
+  }
+}
+
+json Record() {
+  return json::parse(R"json({
+    "experiment": "imitation_sim", "title": "Imitation learning, simulated", "profile": "smoke",
+    "context": "Data: simulator, 64x64.",
+    "variants": [{"id": "wm", "model": "World Models", "paper_model": "World Models"},
+                 {"id": "carnet128", "model": "CARNet (latent size = 128)", "paper_model": "CARNet (latent size = 128)"}],
+    "runs": [{"variant": "wm", "seed": 11, "dir": "runs/wm/s0"}, {"variant": "wm", "seed": 12, "dir": "runs/wm/s1"},
+             {"variant": "wm", "seed": 13, "dir": "runs/wm/s2"},
+             {"variant": "carnet128", "seed": 11, "dir": "runs/carnet128/s0"},
+             {"variant": "carnet128", "seed": 12, "dir": "runs/carnet128/s1"},
+             {"variant": "carnet128", "seed": 13, "dir": "runs/carnet128/s2"}],
+    "tables": [{"name": "imitation_sim", "title": "Imitation (Table VI)", "metric": "metrics.val_accuracy",
+                "metric_label": "Classification Accuracy %", "metric_note": "best validation accuracy",
+                "unit": "points", "published_table": "imitation_carla",
+                "claims": [{"claim": "CARNet-128 beats World Models on simulated imitation accuracy (about +6 points)",
+                            "test": "greater", "a": "carnet128", "b": "wm"}]}],
+    "figures": [{"kind": "curves", "name": "val_accuracy", "title": "Validation accuracy", "stage": "imitation",
+                 "column": "val_metric", "y_label": "accuracy %"},
+                {"kind": "class_histogram", "name": "classes", "title": "Action classes"},
+                {"kind": "strips", "name": "reconstructions", "title": "Reconstructions", "samples": "samples/reconstructions"},
+                {"kind": "strips", "name": "dreams", "title": "Dream rollouts", "samples": "samples/dreams"}]
+  })json");
+}
+
+std::string MakeExperiment(const std::string& name) {
+  const std::string out = absl::StrCat(std::getenv("TEST_TMPDIR"), "/", name);
+  Write(out + "/experiment.json", Record().dump(2));
+  MakeRun(out, "runs/wm/s0", 11, 70.5, true);
+  MakeRun(out, "runs/wm/s1", 12, 71.5, false);
+  MakeRun(out, "runs/carnet128/s0", 11, 76.0, true);
+  MakeRun(out, "runs/carnet128/s1", 12, 77.0, false);
+  MakeRun(out, "runs/carnet128/s2", 13, 78.0, false);
+  // runs/wm/s2 never finished: its directory has a spec but no outcome.
+  Write(out + "/runs/wm/s2/run_spec.json", "{}");
+  return out;
+}
+
+TEST(RenderTest, RebuildsTablesFiguresAndIndexFromRunDirectories) {
+  const std::string out = MakeExperiment("exp");
+  auto published = LoadPublished(kDefaultPublishedPath);
+  ASSERT_TRUE(published.ok()) << published.status();
+  auto summary = RenderExperiment(out, *published);
+  ASSERT_TRUE(summary.ok()) << summary.status();
+  EXPECT_EQ(summary->runs_planned, 6);
+  EXPECT_EQ(summary->runs_finished, 5);
+  EXPECT_EQ(summary->figures,
+            (std::vector<std::string>{"figures/val_accuracy.png", "figures/classes.png", "figures/reconstructions.png"}));
+  ASSERT_EQ(summary->skipped.size(), 1u);
+  EXPECT_EQ(summary->skipped[0], "dreams: no finished run has PNGs in samples/dreams/");
+  EXPECT_TRUE(summary->figure_errors.empty());
+
+  EXPECT_EQ(*ReadFile(out + "/tables/imitation_sim.csv"),
+            "variant,model,n,mean,std,ci95_low,ci95_high,paper_mean,paper_std,seeds,values,run_dirs\n"
+            "wm,World Models,2,71,0.707107,70.5,71.5,71.37,0.52,11;12,70.5;71.5,runs/wm/s0/run-11;runs/wm/s1/run-12\n"
+            "carnet128,CARNet (latent size = 128),3,77,1,76,78,77.08,0.51,11;12;13,76;77;78,"
+            "runs/carnet128/s0/run-11;runs/carnet128/s1/run-12;runs/carnet128/s2/run-13\n");
+  const std::string md = *ReadFile(out + "/tables/imitation_sim.md");
+  EXPECT_NE(md.find("Data: simulator, 64x64. Profile `smoke`."), std::string::npos) << md;
+  EXPECT_NE(md.find("- **holds here**: CARNet-128 beats World Models"), std::string::npos) << md;
+  const std::string readme = *ReadFile(out + "/README.md");
+  EXPECT_EQ(readme.rfind("# Imitation learning, simulated\n\nData: simulator, 64x64.\n\nExperiment `imitation_sim`, "
+                         "profile `smoke`: 5 of 6 planned runs finished.",
+                         0),
+            0u)
+      << readme;
+  EXPECT_NE(readme.find("![Validation accuracy](figures/val_accuracy.png)"), std::string::npos);
+  EXPECT_NE(readme.find("- Dream rollouts: not drawn: no finished run has PNGs in samples/dreams/"),
+            std::string::npos);
+
+  // The strip has one row per variant with samples: World Models and CARNet.
+  cv::Mat strip = cv::imread(out + "/figures/reconstructions.png", cv::IMREAD_COLOR);
+  ASSERT_FALSE(strip.empty());
+  EXPECT_EQ(strip.rows, 2 * (96 + 4) + 4);
+  EXPECT_EQ(strip.at<cv::Vec3b>(4 + 50, 150 + 50), cv::Vec3b(40, 40, 40));
+  cv::Mat curves = cv::imread(out + "/figures/val_accuracy.png", cv::IMREAD_COLOR);
+  EXPECT_EQ(curves.cols, 800);
+  EXPECT_EQ(*ReadFile(out + "/figures/val_accuracy.dat"),
+            "# World Models (n=2): epoch mean low high n\n"
+            "1 68 67.2928932 68.7071068 2\n2 69 68.2928932 69.7071068 2\n3 70 69.2928932 70.7071068 2\n"
+            "4 71 70.2928932 71.7071068 2\n\n\n"
+            "# CARNet (latent size = 128) (n=3): epoch mean low high n\n"
+            "1 74 73 75 3\n2 75 74 76 3\n3 76 75 77 3\n4 77 76 78 3\n");
+}
+
+TEST(RenderTest, RenderingTwiceGivesTheSameBytes) {
+  const std::string a = MakeExperiment("twice_a");
+  const std::string b = MakeExperiment("twice_b");
+  auto published = LoadPublished(kDefaultPublishedPath);
+  ASSERT_TRUE(RenderExperiment(a, *published).ok());
+  ASSERT_TRUE(RenderExperiment(b, *published).ok());
+  ASSERT_TRUE(RenderExperiment(b, *published).ok());
+  for (const char* file : {"README.md", "tables/imitation_sim.md", "tables/imitation_sim.tex", "tables/imitation_sim.csv",
+                           "tables/imitation_sim_claims.csv", "figures/val_accuracy.png", "figures/classes.png",
+                           "figures/reconstructions.png"}) {
+    EXPECT_EQ(*ReadFile(absl::StrCat(a, "/", file)), *ReadFile(absl::StrCat(b, "/", file))) << file;
+  }
+}
+
+TEST(RenderTest, MissingGnuplotStillWritesTablesAndNamesThePackage) {
+  const std::string out = MakeExperiment("no_gnuplot");
+  auto published = LoadPublished(kDefaultPublishedPath);
+  GnuplotOptions gnuplot;
+  gnuplot.gnuplot = "no-such-gnuplot";
+  auto summary = RenderExperiment(out, *published, gnuplot);
+  ASSERT_TRUE(summary.ok()) << summary.status();
+  EXPECT_TRUE(ReadFile(out + "/tables/imitation_sim.tex").ok());
+  ASSERT_EQ(summary->figure_errors.size(), 2u);  // curves and histogram; the strip is OpenCV
+  EXPECT_NE(summary->figure_errors[0].find("gnuplot-nox"), std::string::npos);
+}
+
+TEST(RenderTest, ATableWithoutFinishedRunsIsAnError) {
+  const std::string out = absl::StrCat(std::getenv("TEST_TMPDIR"), "/empty");
+  Write(out + "/experiment.json", Record().dump());
+  auto published = LoadPublished(kDefaultPublishedPath);
+  auto summary = RenderExperiment(out, *published);
+  ASSERT_FALSE(summary.ok());
+  EXPECT_NE(summary.status().message().find("variant 'wm' has no finished runs"), std::string::npos)
+      << summary.status();
+  EXPECT_FALSE(RenderExperiment(out + "/nowhere", *published).ok());
+}
+
+}  // namespace
+}  // namespace carnet::reports
