@@ -26,3 +26,110 @@ carnet_cc_test(
         "//core:atomic_file",
     ],
 )
+
+carnet_cc_library(
+    name = "golden_testing",
+    testonly = True,
+    hdrs = ["golden_testing.h"],
+    deps = [
+        "//core:pt_file",
+        "@gtest",
+        "@libtorch",
+    ],
+)
+
+# SPEC 1.2's local self-attention layer.
+carnet_cc_library(
+    name = "attention",
+    srcs = ["attention.cc"],
+    hdrs = ["attention.h"],
+    deps = ["@libtorch"],
+)
+
+carnet_cc_test(
+    name = "attention_test",
+    srcs = ["attention_test.cc"],
+    data = ["@shared//:golden"],
+    deps = [
+        ":attention",
+        ":autoencoder",
+        ":golden_testing",
+        ":state_dict",
+        "@libtorch",
+    ],
+)
+
+# The convolutional autoencoder built from an Architecture.
+carnet_cc_library(
+    name = "autoencoder",
+    srcs = ["autoencoder.cc"],
+    hdrs = ["autoencoder.h"],
+    deps = [
+        ":architecture",
+        ":attention",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_test(
+    name = "autoencoder_test",
+    srcs = ["autoencoder_test.cc"],
+    data = ["@shared//:golden"],
+    deps = [
+        ":autoencoder",
+        ":golden_testing",
+        ":state_dict",
+        "//core:torch_runtime",
+        "@libtorch",
+    ],
+)
+
+# Reference state dicts -> our modules (name mapping), our checkpoints.
+carnet_cc_library(
+    name = "state_dict",
+    srcs = ["state_dict.cc"],
+    hdrs = ["state_dict.h"],
+    deps = [
+        "//core:pt_file",
+        "//core:status_macros",
+        "@absl",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_test(
+    name = "state_dict_test",
+    srcs = ["state_dict_test.cc"],
+    data = ["@shared//:golden"],
+    deps = [
+        ":autoencoder",
+        ":golden_testing",
+        ":state_dict",
+        "@libtorch",
+    ],
+)
+
+# SPEC 1.3: autoencoder + GRU/LSTM, sensor fusion, action conditioning.
+carnet_cc_library(
+    name = "carnet",
+    srcs = ["carnet.cc"],
+    hdrs = ["carnet.h"],
+    deps = [
+        ":architecture",
+        ":autoencoder",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_test(
+    name = "carnet_test",
+    srcs = ["carnet_test.cc"],
+    data = ["@shared//:golden"],
+    deps = [
+        ":carnet",
+        ":golden_testing",
+        ":state_dict",
+        "//core:torch_runtime",
+        "@libtorch",
+    ],
+)
