@@ -199,3 +199,78 @@ carnet_cc_test(
         "@libtorch",
     ],
 )
+
+carnet_cc_library(
+    name = "udacity_common",
+    srcs = ["udacity_common.cc"],
+    hdrs = ["udacity_common.h"],
+    deps = [
+        ":dataset_writer",
+        "//core:status_macros",
+        "@absl",
+        "@opencv",
+    ],
+)
+
+carnet_cc_test(
+    name = "udacity_common_test",
+    srcs = ["udacity_common_test.cc"],
+    deps = [
+        ":dataset",
+        ":udacity_common",
+        "@absl",
+        "@opencv",
+    ],
+)
+
+carnet_cc_library(
+    name = "udacity_csv",
+    srcs = ["udacity_csv.cc"],
+    hdrs = ["udacity_csv.h"],
+    deps = [
+        ":dataset_writer",
+        ":udacity_common",
+        "//core:status_macros",
+        "@absl",
+        "@opencv",
+    ],
+)
+
+carnet_cc_test(
+    name = "udacity_csv_test",
+    srcs = ["udacity_csv_test.cc"],
+    deps = [
+        ":dataset",
+        ":udacity_csv",
+        "@absl",
+        "@opencv",
+    ],
+)
+
+carnet_cc_library(
+    name = "ros_message",
+    srcs = ["ros_message.cc"],
+    hdrs = ["ros_message.h"],
+    deps = [
+        "//core:status_macros",
+        "@absl",
+    ],
+)
+
+carnet_cc_test(
+    name = "ros_message_test",
+    srcs = ["ros_message_test.cc"],
+    deps = [":ros_message"],
+)
+
+carnet_cc_test(
+    name = "synthetic_test",
+    srcs = ["synthetic_test.cc"],
+    deps = [
+        ":action_classes",
+        ":dataset",
+        ":synthetic",
+        "//core:atomic_file",
+        "@absl",
+    ],
+)

@@ -2,6 +2,7 @@
 
 #include <ATen/ATen.h>
 
+#include <array>
 #include <condition_variable>
 #include <cstdlib>
 #include <map>
@@ -53,6 +54,14 @@ class BufferPool : public std::enable_shared_from_this<BufferPool> {
   std::mutex mu_;
   std::vector<float*> free_;
 };
+
+// uint8 -> float in [0, 1] as v / 255.0f (exactly what the reference's
+// x.float() / 255 gives), looked up rather than divided.
+const std::array<float, 256> kByteToUnit = [] {
+  std::array<float, 256> t{};
+  for (int v = 0; v < 256; ++v) t[v] = static_cast<float>(v) / 255.0f;
+  return t;
+}();
 
 }  // namespace
 
@@ -143,7 +152,7 @@ struct Loader::Impl {
           src = small.data();
         }
         float* dst = frames + (i * t_frames + k) * out_pixels;
-        for (int64_t p = 0; p < out_pixels; ++p) dst[p] = static_cast<float>(src[p]) / 255.0f;
+        for (int64_t p = 0; p < out_pixels; ++p) dst[p] = kByteToUnit[src[p]];
         float* srow = sensors_out + (i * t_frames + k) * s_cols;
         for (int64_t c = 0; c < s_cols; ++c) srow[c] = row[sensor_columns[c]];
         if (k == t_frames - 1) labels_out[i] = ActionClass(row[throttle], row[steer], row[brake], options.classes);
