@@ -105,3 +105,37 @@ system_library(
     headers = ["xxhash.h"],
     libs = ["xxhash"],
 )
+
+# rosbag storage (Udacity importer, //data:udacity_bag). Its pkg-config file
+# needs pluginlib.pc, which Debian does not ship, so the libraries are listed.
+# rosbag/bag.h includes Debian's (ament-style) pluginlib and class_loader,
+# whose headers sit one directory down.
+system_library(
+    name = "rosbag",
+    debian_package = "librosbag-storage-dev",
+    headers = ["rosbag/bag.h", "rosbag/view.h", "ros/time.h", "ros/serialization.h", "pluginlib/class_loader.hpp"],
+    include_dirs = [
+        "/usr/include/pluginlib",
+        "/usr/include/class_loader",
+        "/usr/include/ament_index_cpp",
+        "/usr/include/rcpputils",
+        "/usr/include/rcutils",
+    ],
+    libs = [
+        "rosbag_storage",
+        "roslz4",
+        "rostime",
+        "roscpp_serialization",
+        "cpp_common",
+        "console_bridge",
+        "boost_filesystem",
+        "boost_system",
+        "bz2",
+        "lz4",
+        "class_loader",
+        "ament_index_cpp",
+        "rcpputils",
+        "rcutils",
+        "tinyxml2",
+    ],
+)

@@ -263,6 +263,45 @@ carnet_cc_test(
     deps = [":ros_message"],
 )
 
+carnet_cc_library(
+    name = "udacity_bag",
+    srcs = ["udacity_bag.cc"],
+    hdrs = ["udacity_bag.h"],
+    deps = [
+        ":dataset_writer",
+        ":ros_message",
+        ":udacity_common",
+        "//core:status_macros",
+        "@absl",
+        "@opencv",
+        "@rosbag",
+    ],
+)
+
+carnet_cc_test(
+    name = "udacity_bag_test",
+    srcs = ["udacity_bag_test.cc"],
+    deps = [
+        ":dataset",
+        ":udacity_bag",
+        "@absl",
+        "@opencv",
+        "@rosbag",
+    ],
+)
+
+carnet_cc_binary(
+    name = "import_udacity",
+    srcs = ["import_udacity_main.cc"],
+    deps = [
+        ":dataset_writer",
+        ":udacity_bag",
+        ":udacity_csv",
+        "@absl",
+        "@nlohmann_json",
+    ],
+)
+
 carnet_cc_test(
     name = "synthetic_test",
     srcs = ["synthetic_test.cc"],
