@@ -89,3 +89,73 @@ carnet_cc_test(
         "@opencv",
     ],
 )
+
+carnet_cc_library(
+    name = "traffic",
+    srcs = ["traffic.cc"],
+    hdrs = ["traffic.h"],
+    deps = [
+        ":road_graph",
+        ":town",
+        "@mujoco",
+    ],
+)
+
+carnet_cc_library(
+    name = "autopilot",
+    srcs = ["autopilot.cc"],
+    hdrs = ["autopilot.h"],
+    deps = [
+        ":road_graph",
+        ":vehicle",
+    ],
+)
+
+carnet_cc_library(
+    name = "driving_env",
+    srcs = ["driving_env.cc"],
+    hdrs = ["driving_env.h"],
+    deps = [
+        ":autopilot",
+        ":offscreen_renderer",
+        ":road_graph",
+        ":traffic",
+        ":vehicle",
+        ":world",
+        "//core:seeding",
+        "//core:status_macros",
+        "@absl",
+        "@mujoco",
+        "@opencv",
+    ],
+)
+
+carnet_cc_test(
+    name = "driving_env_test",
+    srcs = ["driving_env_test.cc"],
+    deps = [
+        ":driving_env",
+        "@opencv",
+    ],
+)
+
+carnet_cc_test(
+    name = "vehicle_test",
+    srcs = ["vehicle_test.cc"],
+    deps = [
+        ":vehicle",
+        ":world",
+    ],
+)
+
+carnet_cc_test(
+    name = "traffic_test",
+    srcs = ["traffic_test.cc"],
+    deps = [":traffic"],
+)
+
+carnet_cc_test(
+    name = "autopilot_test",
+    srcs = ["autopilot_test.cc"],
+    deps = [":autopilot"],
+)

@@ -102,6 +102,10 @@ absl::Status OffscreenRenderer::Draw(mjData* d, int camera_id, int width, int he
   const float* eye = scene_.camera[0].pos;
   const float* fwd = scene_.camera[0].forward;
   const double cull = options_.cull_distance;
+  // Half-angle of the cone around the view direction that holds the frustum.
+  const double tan_half = std::tan(model_->cam_fovy[camera_id] * M_PI / 360.0);
+  const double aspect = static_cast<double>(width) / height;
+  const double half_cone = std::atan(tan_half * std::sqrt(1 + aspect * aspect));
   int n = 0;
   for (int i = 0; i < full_ngeom_; ++i) {
     const mjvGeom& g = full_scene_[i];
@@ -111,8 +115,12 @@ absl::Status OffscreenRenderer::Draw(mjData* d, int camera_id, int width, int he
                                       g.size[2] * g.size[2]);
       const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
       if (g.type != mjGEOM_PLANE && dist - radius > cull) continue;
-      // Entirely behind the camera.
-      if (g.type != mjGEOM_PLANE && dx * fwd[0] + dy * fwd[1] + dz * fwd[2] < -radius) continue;
+      // Entirely outside the view cone.
+      if (g.type != mjGEOM_PLANE && dist > radius) {
+        const double cos_angle = (dx * fwd[0] + dy * fwd[1] + dz * fwd[2]) / dist;
+        const double limit = half_cone + std::asin(radius / dist);
+        if (limit < M_PI && cos_angle < std::cos(limit)) continue;
+      }
     }
     scene_.geoms[n] = g;
     scene_.geoms[n].segid = n;

@@ -361,17 +361,13 @@ absl::StatusOr<Town> BuildTown(const TownSpec& spec, uint64_t seed) {
       for (double side : {-1.0, 1.0}) {
         const Vec2 e = mid + right * (side * (half - 0.25));
         add(kClassMarking, "box", "mark", e.x, e.y, 0.022, yaw, len, 0.08, 0.004, false);
+        if (side > 0) {  // the centre line between the two directions
+          add(kClassMarking, "box", "mark", mid.x, mid.y, 0.022, yaw, len, 0.08, 0.004, false);
+        }
         const Vec2 w = mid + right * (side * (half + spec.sidewalk_width / 2));
         add(kClassSidewalk, "box", "walk", w.x, w.y, 0.075, yaw, len + (st.curved ? 0.3 : 0.0),
             spec.sidewalk_width / 2, 0.075, false);
       }
-    }
-    // Dashed centre line: 3 m dashes every 7 m.
-    for (double a = 2.0; a + 3.0 < total - 1.0; a += 7.0) {
-      const Vec2 p0 = at(a), p1 = at(a + 3.0);
-      const Vec2 mid = (p0 + p1) * 0.5, dir = (p1 - p0).Unit();
-      add(kClassMarking, "box", "mark", mid.x, mid.y, 0.022, std::atan2(dir.y, dir.x), 1.5, 0.08,
-          0.004, false);
     }
   }
   // Stop lines and light poles with one lamp per incoming lane.
@@ -494,7 +490,7 @@ std::string TownWorldXml(const Town& town, const Appearance& a) {
   const double cx = (town.spec.cols - 1) * town.spec.block / 2, cy = (town.spec.rows - 1) * town.spec.block / 2;
   absl::StrAppend(&x, "<geom name=\"other_ground\" type=\"plane\" pos=\"", cx, " ", cy, " 0\" size=\"",
                   town.spec.cols * town.spec.block * 2, " ", town.spec.rows * town.spec.block * 2,
-                  " 1\" material=\"ground\" contype=\"0\" conaffinity=\"1\" group=\"1\" friction=\"1.0 0.005 0.0001\"/>\n");
+                  " 40\" material=\"ground\" contype=\"0\" conaffinity=\"1\" group=\"1\" friction=\"1.0 0.005 0.0001\"/>\n");
   std::map<SegClass, int> count;
   for (const StaticGeom& g : town.geoms) {
     const std::string name = g.name.empty() ? absl::StrCat(ClassPrefix(g.cls), "_", count[g.cls]++) : g.name;

@@ -22,7 +22,7 @@ std::string WorldXml(const Town& town, const Appearance& a, const WorldOptions& 
   absl::StrAppend(&x, "<size njmax=\"300\" nconmax=\"100\"/>\n");
   absl::StrAppend(&x, "<statistic extent=\"", kExtent, "\" center=\"", cx, " ", cy, " 0\"/>\n");
   absl::StrAppend(&x, "<visual>\n<global offwidth=\"", o.image_width, "\" offheight=\"", o.image_height, "\"/>\n");
-  absl::StrAppend(&x, "<quality shadowsize=\"0\" offsamples=\"0\"/>\n");
+  absl::StrAppend(&x, "<quality shadowsize=\"0\" offsamples=\"0\" numslices=\"12\" numstacks=\"8\"/>\n");
   absl::StrAppend(&x, "<map znear=\"", 0.1 / kExtent, "\" zfar=\"", 500 / kExtent, "\" fogstart=\"",
                   a.haze_start / kExtent, "\" fogend=\"", a.haze_end / kExtent, "\"/>\n");
   absl::StrAppend(&x, "<rgba fog=\"", Rgb(a.haze_rgb), " 1\" haze=\"", Rgb(a.haze_rgb), " 1\"/>\n");
