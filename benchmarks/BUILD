@@ -13,3 +13,14 @@ carnet_cc_binary(
         "@nlohmann_json",
     ],
 )
+
+# Simulator env steps/s (physics + rendering + observation); one JSON line.
+carnet_cc_binary(
+    name = "env_step",
+    srcs = ["env_step.cc"],
+    deps = [
+        "//envs:driving_env",
+        "@absl",
+        "@nlohmann_json",
+    ],
+)
