@@ -39,12 +39,13 @@ ABSL_FLAG(int, synthetic_steps, 16384, "steps of the synthetic dataset written w
 
 namespace {
 
-// VmHWM: the peak resident set of this process, in MiB.
-double PeakRssMiB() {
+// A /proc/self/status memory field ("VmHWM": peak resident set, "VmRSS":
+// current), in MiB.
+double StatusMiB(const std::string& field) {
   std::ifstream in("/proc/self/status");
   std::string line;
   while (std::getline(in, line)) {
-    if (line.rfind("VmHWM:", 0) == 0) return std::atof(line.c_str() + 6) / 1024.0;
+    if (line.rfind(field + ":", 0) == 0) return std::atof(line.c_str() + field.size() + 1) / 1024.0;
   }
   return -1;
 }
@@ -114,6 +115,7 @@ int main(int argc, char** argv) {
   auto windows = carnet::data::MakeWindows((*ds)->LogLengths(), logs, o.window, *camera);
   if (!windows.ok()) return Fail(windows.status());
   const int64_t num_windows = static_cast<int64_t>(windows->size());
+  const double rss_before_loader = StatusMiB("VmRSS");  // libraries, dataset index: no batches yet
   auto loader = carnet::data::Loader::Create(**ds, std::move(*windows), o);
   if (!loader.ok()) return Fail(loader.status());
 
@@ -143,7 +145,8 @@ int main(int argc, char** argv) {
   nlohmann::json out = {
       {"benchmark", "loader"},
       {"windows_per_s", delivered / seconds},
-      {"peak_rss_mib", PeakRssMiB()},
+      {"peak_rss_mib", StatusMiB("VmHWM")},
+      {"rss_before_loader_mib", rss_before_loader},
       // CPU the whole process spent per window: on a busy machine the wall
       // rate understates what 2 free cores give (about 2 * this).
       {"windows_per_cpu_s", delivered / cpu},

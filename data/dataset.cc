@@ -222,27 +222,44 @@ absl::Status Dataset::VerifyContents(const Shard& shard) const {
   if (map == MAP_FAILED) return absl::DataLossError(absl::StrCat(shard.Where(), ": mmap failed: ", std::strerror(errno)));
   ::madvise(map, bytes, MADV_SEQUENTIAL);
   const uint8_t* p = static_cast<const uint8_t*>(map);
-  absl::Status status;
-  const uint64_t hash = XXH3_64bits(p, bytes);
-  if (hash != shard.info->xxh3_64) {
-    status = absl::DataLossError(absl::StrCat(shard.Where(), ": corrupted: XXH3-64 is ", HashToHex(hash),
-                                              ", the manifest expects ", HashToHex(shard.info->xxh3_64)));
-  }
-  for (int64_t i = 0; status.ok() && i < shard.info->num_steps; ++i) {
-    const uint8_t* rec = p + kShardHeaderBytes + i * layout_.record_bytes + layout_.sensors_offset;
-    for (int s = 0; s < layout_.num_sensors; ++s) {
+  // One pass: hash every byte and check every sensor value. Pages already
+  // hashed are dropped from this mapping every few MiB (they stay in the
+  // page cache), so verifying a large shard does not grow resident memory.
+  constexpr size_t kReleaseEvery = size_t{8} << 20;
+  const size_t page = static_cast<size_t>(::sysconf(_SC_PAGESIZE));
+  size_t released = 0;
+  XXH3_state_t* state = XXH3_createState();
+  XXH3_64bits_reset(state);
+  XXH3_64bits_update(state, p, kShardHeaderBytes);
+  absl::Status bad_value;
+  const size_t record = static_cast<size_t>(layout_.record_bytes);
+  for (int64_t i = 0; i < shard.info->num_steps; ++i) {
+    const uint8_t* rec = p + kShardHeaderBytes + i * record;
+    XXH3_64bits_update(state, rec, record);
+    for (int s = 0; bad_value.ok() && s < layout_.num_sensors; ++s) {
       float v;
-      std::memcpy(&v, rec + 4 * s, 4);
+      std::memcpy(&v, rec + layout_.sensors_offset + 4 * s, 4);
       if (!std::isfinite(v)) {
-        status = absl::DataLossError(absl::StrCat(shard.Where(), ": log \"", shard.log->name, "\" step ",
-                                                  shard.info->first_step + i, ": sensor \"", schema().sensors[s],
-                                                  "\" is ", v, ", expected a finite value"));
-        break;
+        bad_value = absl::DataLossError(absl::StrCat(shard.Where(), ": log \"", shard.log->name, "\" step ",
+                                                     shard.info->first_step + i, ": sensor \"", schema().sensors[s],
+                                                     "\" is ", v, ", expected a finite value"));
       }
     }
+    const size_t done = (rec + record - p) / page * page;
+    if (done - released >= kReleaseEvery) {
+      ::madvise(const_cast<uint8_t*>(p) + released, done - released, MADV_DONTNEED);
+      released = done;
+    }
   }
+  const uint64_t hash = XXH3_64bits_digest(state);
+  XXH3_freeState(state);
   ::munmap(map, bytes);
-  return status;
+  // A checksum mismatch explains everything else, so it is reported first.
+  if (hash != shard.info->xxh3_64) {
+    return absl::DataLossError(absl::StrCat(shard.Where(), ": corrupted: XXH3-64 is ", HashToHex(hash),
+                                            ", the manifest expects ", HashToHex(shard.info->xxh3_64)));
+  }
+  return bad_value;
 }
 
 absl::Status Dataset::VerifyShard(int log, int shard_in_log) const {
