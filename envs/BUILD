@@ -159,3 +159,17 @@ carnet_cc_test(
     srcs = ["autopilot_test.cc"],
     deps = [":autopilot"],
 )
+
+carnet_cc_binary(
+    name = "record",
+    srcs = ["record.cc"],
+    deps = [
+        ":driving_env",
+        "//core:progress",
+        "//core:seeding",
+        "//core:status_macros",
+        "//data:dataset_writer",
+        "@absl",
+        "@nlohmann_json",
+    ],
+)
