@@ -173,3 +173,15 @@ carnet_cc_binary(
         "@nlohmann_json",
     ],
 )
+
+carnet_cc_binary(
+    name = "snapshot",
+    srcs = ["snapshot.cc"],
+    deps = [
+        ":driving_env",
+        "//core:atomic_file",
+        "//core:status_macros",
+        "@absl",
+        "@opencv",
+    ],
+)
