@@ -109,7 +109,7 @@ absl::Status OffscreenRenderer::Draw(mjData* d, int camera_id, int width, int he
   int n = 0;
   for (int i = 0; i < full_ngeom_; ++i) {
     const mjvGeom& g = full_scene_[i];
-    if (cull > 0) {
+    if (cull > 0 && g.type != mjGEOM_MESH) {  // meshes here are merged town-wide decoration
       const double dx = g.pos[0] - eye[0], dy = g.pos[1] - eye[1], dz = g.pos[2] - eye[2];
       const double radius = std::sqrt(g.size[0] * g.size[0] + g.size[1] * g.size[1] +
                                       g.size[2] * g.size[2]);

@@ -450,6 +450,42 @@ absl::StatusOr<Town> BuildTown(const TownSpec& spec, uint64_t seed) {
   return town;
 }
 
+namespace {
+
+// Flat decoration drawn as one mesh per material: llvmpipe pays per draw
+// call, and there are hundreds of marking and sidewalk boxes.
+bool Merged(const StaticGeom& g) {
+  return !g.solid && g.type == "box" && g.name.empty() && (g.material == "mark" || g.material == "walk");
+}
+
+// Vertices and faces (4 unshared vertices per side, so normals stay flat).
+std::string MergedMeshXml(const Town& town, const std::string& material) {
+  std::string vertices, faces;
+  int base = 0;
+  static constexpr int kSides[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                                       {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const StaticGeom& g : town.geoms) {
+    if (!Merged(g) || g.material != material) continue;
+    const double c = std::cos(g.yaw), sn = std::sin(g.yaw);
+    double corner[8][3];
+    for (int k = 0; k < 8; ++k) {
+      const double lx = (k & 1 ? 1 : -1) * g.sx, ly = (k & 2 ? 1 : -1) * g.sy, lz = (k & 4 ? 1 : -1) * g.sz;
+      corner[k][0] = g.x + c * lx - sn * ly;
+      corner[k][1] = g.y + sn * lx + c * ly;
+      corner[k][2] = g.z + lz;
+    }
+    for (const auto& side : kSides) {
+      for (int k : side) absl::StrAppend(&vertices, absl::StrFormat("%.3f %.3f %.4f ", corner[k][0], corner[k][1], corner[k][2]));
+      absl::StrAppend(&faces, base, " ", base + 1, " ", base + 2, " ", base, " ", base + 2, " ", base + 3, " ");
+      base += 4;
+    }
+  }
+  if (base == 0) return "";
+  return absl::StrCat("<mesh name=\"merged_", material, "\" vertex=\"", vertices, "\" face=\"", faces, "\"/>\n");
+}
+
+}  // namespace
+
 std::string TownAssetsXml(const Town& town, const Appearance& a) {
   std::string x;
   absl::StrAppend(&x, "<texture name=\"sky\" type=\"skybox\" builtin=\"gradient\" rgb1=\"", Rgb(a.sky_top),
@@ -477,7 +513,8 @@ std::string TownAssetsXml(const Town& town, const Appearance& a) {
   for (size_t i = 0; i < a.vehicles.size(); ++i) {
     material(absl::StrCat("vehicle", i), "", "", a.vehicles[i], 0);
   }
-  (void)town;
+  material("walk_flat", "", "", a.sidewalk, 0);
+  for (const char* m : {"mark", "walk"}) absl::StrAppend(&x, MergedMeshXml(town, m));
   return x;
 }
 
@@ -491,8 +528,15 @@ std::string TownWorldXml(const Town& town, const Appearance& a) {
   absl::StrAppend(&x, "<geom name=\"other_ground\" type=\"plane\" pos=\"", cx, " ", cy, " 0\" size=\"",
                   town.spec.cols * town.spec.block * 2, " ", town.spec.rows * town.spec.block * 2,
                   " 40\" material=\"ground\" contype=\"0\" conaffinity=\"1\" group=\"1\" friction=\"1.0 0.005 0.0001\"/>\n");
+  for (const char* m : {"mark", "walk"}) {
+    if (MergedMeshXml(town, m).empty()) continue;
+    absl::StrAppend(&x, "<geom name=\"", std::string(m) == "mark" ? "mark" : "walk", "_merged\" type=\"mesh\" mesh=\"merged_", m,
+                    "\" material=\"", std::string(m) == "mark" ? "mark" : "walk_flat",
+                    "\" contype=\"0\" conaffinity=\"0\" group=\"1\"/>\n");
+  }
   std::map<SegClass, int> count;
   for (const StaticGeom& g : town.geoms) {
+    if (Merged(g)) continue;
     const std::string name = g.name.empty() ? absl::StrCat(ClassPrefix(g.cls), "_", count[g.cls]++) : g.name;
     std::string material = g.material;
     if (material == "building") material = absl::StrCat("building", g.variant % a.buildings.size());
