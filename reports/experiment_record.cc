@@ -41,9 +41,10 @@ absl::StatusOr<TableSpec> ParseTableSpec(const json& j, const std::string& where
   ASSIGN_OR_RETURN(auto claims, f.Array("claims"));
   for (const auto& [c, path] : claims) {
     JsonFields cf(*c, path);
-    RETURN_IF_ERROR(cf.Check({"claim", "test", "a", "b"}));
+    RETURN_IF_ERROR(cf.Check({"claim", "part", "test", "a", "b"}));
     ClaimTest test;
     ASSIGN_OR_RETURN(test.claim, cf.String("claim"));
+    ASSIGN_OR_RETURN(test.part, cf.String("part", ""));
     ASSIGN_OR_RETURN(std::string kind, cf.String("test"));
     auto parsed = ParseClaimKind(kind);
     if (!parsed.ok()) return absl::InvalidArgumentError(absl::StrCat(cf.Path("test"), ": ", parsed.status().message()));

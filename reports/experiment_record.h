@@ -14,8 +14,8 @@
 //
 // TableSpec: {"name", "title", "metric" (see reports/run_dir.h ExtractMetric),
 //   "metric_label", "metric_note", "unit", "published_table"?, "decimals"?,
-//   "variants"? (subset, in order; default all), "claims"?: [{"claim", "test":
-//   "greater"|"less"|"no_gain", "a", "b"}]}
+//   "variants"? (subset, in order; default all), "claims"?: [{"claim", "part"?,
+//   "test": "greater"|"less"|"no_gain", "a", "b"}]}
 // FigureSpec, by "kind":
 //   "curves": {"name", "title", "stage", "column", "y_label", "log_y"?, "variants"?}
 //     one line per variant: mean over seeds with a +-1 std band, from metrics.csv

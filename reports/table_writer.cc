@@ -144,7 +144,10 @@ std::string Markdown(const TableInput& in, const std::vector<RowStats>& rows, co
   if (!claims.empty()) {
     absl::StrAppend(&md, "\n### Paper claims\n\n");
     for (const ClaimOutcome& o : claims) {
-      absl::StrAppend(&md, "- **", Verdict(o), "**: ", o.test->claim, ". ", Evidence(o, in), ".\n");
+      const std::string what = o.test->part.empty()
+                                   ? o.test->claim
+                                   : absl::StrCat(o.test->part, " (part of the paper's claim \"", o.test->claim, "\")");
+      absl::StrAppend(&md, "- **", Verdict(o), "**: ", what, ". ", Evidence(o, in), ".\n");
     }
   }
   absl::StrAppend(&md, "\n### Sources\n\n| Model | Seed | Value | Run directory |\n|:--|--:|--:|:--|\n");
@@ -197,9 +200,9 @@ std::string Csv(const std::vector<RowStats>& rows) {
 
 std::string ClaimsCsv(const std::vector<ClaimOutcome>& claims) {
   std::string csv =
-      "claim,test,a,b,n_a,n_b,diff,ci95_low,ci95_high,welch_t,welch_df,welch_p,paper_diff,verdict\n";
+      "claim,part,test,a,b,n_a,n_b,diff,ci95_low,ci95_high,welch_t,welch_df,welch_p,paper_diff,verdict\n";
   for (const ClaimOutcome& o : claims) {
-    absl::StrAppend(&csv, CsvField(o.test->claim), ",", KindName(o.test->kind), ",", CsvField(o.test->a), ",",
+    absl::StrAppend(&csv, CsvField(o.test->claim), ",", CsvField(o.test->part), ",", KindName(o.test->kind), ",", CsvField(o.test->a), ",",
                     CsvField(o.test->b), ",", o.a->summary.n, ",", o.b->summary.n, ",", Short(o.diff), ",",
                     Short(o.ci.low), ",", Short(o.ci.high), ",", o.tested ? Short(o.welch.t) : "", ",",
                     o.tested ? Short(o.welch.df) : "", ",", o.tested ? Short(o.welch.p) : "", ",",

@@ -39,6 +39,7 @@ struct ClaimTest {
     kNoGain,   // holds unless mean(a) > mean(b) with Welch p < alpha
   };
   std::string claim;  // the claim's text, exactly as in published.json
+  std::string part;   // the part tested when the claim says two things ("" = all of it)
   Kind kind = Kind::kGreater;
   std::string a, b;   // variant ids
 };

@@ -35,11 +35,11 @@ TableInput ImitationInput() {
   in.rows = {Variant("wm", "World Models", "World Models", {70, 71, 72}),
              Variant("carnet128", "CARNet (latent size = 128)", "CARNet (latent size = 128)", {76, 77, 78, 77}),
              Variant("carnet256", "CARNet (latent size = 256)", "CARNet (latent size = 256)", {77.5})};
-  in.claims = {{"CARNet-128 beats World Models on simulated imitation accuracy (about +6 points)",
+  in.claims = {{"CARNet-128 beats World Models on simulated imitation accuracy (about +6 points)", "",
                 ClaimTest::Kind::kGreater, "carnet128", "wm"},
-               {"latent 256 gives no noticeable gain over 128 on simulated data", ClaimTest::Kind::kNoGain,
+               {"latent 256 gives no noticeable gain over 128 on simulated data", "", ClaimTest::Kind::kNoGain,
                 "carnet256", "carnet128"},
-               {"convolutional self-attention gives no noticeable gain", ClaimTest::Kind::kNoGain, "carnet128",
+               {"convolutional self-attention gives no noticeable gain", "", ClaimTest::Kind::kNoGain, "carnet128",
                 "wm"}};
   return in;
 }
@@ -110,10 +110,10 @@ wm,World Models,3,71,1,70,72,71.37,0.52,100;101;102,70;71;72,runs/wm/s0;runs/wm/
 carnet128,CARNet (latent size = 128),4,77,0.816497,76.25,77.75,77.08,0.51,100;101;102;103,76;77;78;77,runs/carnet128/s0;runs/carnet128/s1;runs/carnet128/s2;runs/carnet128/s3
 carnet256,CARNet (latent size = 256),1,77.5,,77.5,77.5,77.3,0.41,100,77.5,runs/carnet256/s0
 )txt");
-  EXPECT_EQ(table->claims_csv, R"txt(claim,test,a,b,n_a,n_b,diff,ci95_low,ci95_high,welch_t,welch_df,welch_p,paper_diff,verdict
-CARNet-128 beats World Models on simulated imitation accuracy (about +6 points),greater,carnet128,wm,4,3,6,4.83333,7.16667,8.48528,3.85714,0.00123971,5.71,holds here
-latent 256 gives no noticeable gain over 128 on simulated data,no_gain,carnet256,carnet128,1,4,0.5,-0.25,1.25,,,,0.22,cannot be tested here
-convolutional self-attention gives no noticeable gain,no_gain,carnet128,wm,4,3,6,4.83333,7.16667,8.48528,3.85714,0.00123971,5.71,does not hold here
+  EXPECT_EQ(table->claims_csv, R"txt(claim,part,test,a,b,n_a,n_b,diff,ci95_low,ci95_high,welch_t,welch_df,welch_p,paper_diff,verdict
+CARNet-128 beats World Models on simulated imitation accuracy (about +6 points),,greater,carnet128,wm,4,3,6,4.83333,7.16667,8.48528,3.85714,0.00123971,5.71,holds here
+latent 256 gives no noticeable gain over 128 on simulated data,,no_gain,carnet256,carnet128,1,4,0.5,-0.25,1.25,,,,0.22,cannot be tested here
+convolutional self-attention gives no noticeable gain,,no_gain,carnet128,wm,4,3,6,4.83333,7.16667,8.48528,3.85714,0.00123971,5.71,does not hold here
 )txt");
 }
 
@@ -127,11 +127,12 @@ TEST(TableWriterTest, LessClaimUsesTheLowerMean) {
   in.decimals = 3;
   in.rows = {Variant("gru", "GRU", "", {0.010, 0.012, 0.011}), Variant("lstm", "LSTM", "", {0.030, 0.034, 0.032})};
   in.claims = {{"GRU overfits less than LSTM; MS-SSIM avoids the blurry reconstructions of MSE",
-                ClaimTest::Kind::kLess, "gru", "lstm"}};
+                "GRU overfits less than LSTM", ClaimTest::Kind::kLess, "gru", "lstm"}};
   auto table = RenderTable(in, LoadSharedPublished());
   ASSERT_TRUE(table.ok()) << table.status();
-  EXPECT_NE(table->markdown.find("- **holds here**: GRU overfits less than LSTM; MS-SSIM avoids the blurry "
-                                 "reconstructions of MSE. GRU - LSTM = -0.021 loss [95% CI "),
+  EXPECT_NE(table->markdown.find("- **holds here**: GRU overfits less than LSTM (part of the paper's claim \"GRU "
+                                 "overfits less than LSTM; MS-SSIM avoids the blurry reconstructions of MSE\"). "
+                                 "GRU - LSTM = -0.021 loss [95% CI "),
             std::string::npos)
       << table->markdown;
   // No published table: no paper column in LaTeX, "-" in Markdown.
@@ -142,7 +143,7 @@ TEST(TableWriterTest, LessClaimUsesTheLowerMean) {
 TEST(TableWriterTest, RejectsWhatDoesNotTraceToThePaperOrTheRuns) {
   const Published published = LoadSharedPublished();
   TableInput in = ImitationInput();
-  in.claims = {{"CARNet is faster", ClaimTest::Kind::kGreater, "carnet128", "wm"}};
+  in.claims = {{"CARNet is faster", "", ClaimTest::Kind::kGreater, "carnet128", "wm"}};
   auto unknown_claim = RenderTable(in, published);
   ASSERT_FALSE(unknown_claim.ok());
   EXPECT_NE(unknown_claim.status().message().find("claim 'CARNet is faster' is not a claim of published.json"),

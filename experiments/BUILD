@@ -1,0 +1,116 @@
+load("//bazel:defs.bzl", "carnet_cc_binary", "carnet_cc_library", "carnet_cc_test")
+
+package(default_visibility = ["//visibility:public"])
+
+# One spec per paper experiment; planner_test plans every profile of each.
+filegroup(
+    name = "specs",
+    srcs = glob(["specs/*.json"]),
+)
+
+carnet_cc_library(
+    name = "planner",
+    srcs = ["planner.cc"],
+    hdrs = ["planner.h"],
+    deps = [
+        "//core:atomic_file",
+        "//core:seeding",
+        "//core:status_macros",
+        "//reports:experiment_record",
+        "//reports:json_fields",
+        "//reports:run_dir",
+        "@absl",
+        "@nlohmann_json",
+        "@xxhash",
+    ],
+)
+
+carnet_cc_test(
+    name = "planner_test",
+    srcs = ["planner_test.cc"],
+    data = [
+        ":specs",
+        "@shared//:spec",
+    ],
+    deps = [
+        ":planner",
+        "//core:seeding",
+        "//reports:published",
+        "@nlohmann_json",
+    ],
+)
+
+carnet_cc_library(
+    name = "runner_lib",
+    srcs = ["runner.cc"],
+    hdrs = ["runner.h"],
+    deps = [
+        ":planner",
+        "//core:atomic_file",
+        "//core:progress",
+        "//core:status_macros",
+        "//reports:experiment_record",
+        "//reports:run_dir",
+        "@absl",
+        "@nlohmann_json",
+    ],
+)
+
+carnet_cc_binary(
+    name = "runner",
+    srcs = ["runner_main.cc"],
+    data = [
+        ":specs",
+        "//data:make_synthetic",
+        "//train:run",
+        "@shared//:spec",
+    ],
+    deps = [
+        ":planner",
+        ":runner_lib",
+        "//reports:published",
+        "//reports:render_lib",
+        "@absl",
+    ],
+)
+
+carnet_cc_test(
+    name = "runner_test",
+    srcs = ["runner_test.cc"],
+    deps = [
+        ":runner_lib",
+        "//core:atomic_file",
+    ],
+)
+
+# The runner end to end with the real training engine on its toy stages and a
+# synthetic dataset: plan, build data, train 2 variants x 2 seeds, render;
+# then a rerun reuses every run and reproduces the tables byte for byte.
+sh_test(
+    name = "runner_e2e_test",
+    size = "medium",
+    srcs = ["runner_e2e_test.sh"],
+    data = [
+        "testdata/toy_experiment.json",
+        ":runner",
+    ],
+)
+
+# `bazel run //experiments:<name> -- --profile=smoke|cpu|paper [--out=DIR]
+#  [--seeds=N] [--jobs=N] [--dataset=DIR]`
+EXPERIMENTS = [
+    "imitation_sim",
+    "ablation_latent",
+    "ablation_rnn",
+    "ablation_loss",
+    "imitation_real",
+    "sim_to_real",
+    "params",
+]
+
+[sh_binary(
+    name = name,
+    srcs = ["run_experiment.sh"],
+    args = ["--experiment=" + name],
+    data = [":runner"],
+) for name in EXPERIMENTS]

@@ -1,0 +1,209 @@
+#include "experiments/planner.h"
+
+#include <filesystem>
+
+#include "core/seeding.h"
+#include "gtest/gtest.h"
+#include "reports/published.h"
+
+namespace carnet::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> ShippedSpecs() {
+  std::vector<std::string> specs;
+  for (const auto& entry : fs::directory_iterator("experiments/specs")) {
+    const std::string name = entry.path().filename().string();
+    if (name[0] != '_' && entry.path().extension() == ".json") specs.push_back(entry.path().string());
+  }
+  std::sort(specs.begin(), specs.end());
+  return specs;
+}
+
+PlanOptions Options(const std::string& profile, int seeds = 0) {
+  PlanOptions o;
+  o.profile = profile;
+  o.seeds = seeds;
+  o.data_root = "/data";
+  return o;
+}
+
+const PlannedRun& Find(const Plan& plan, const std::string& variant, int repeat) {
+  for (const PlannedRun& r : plan.runs) {
+    if (r.variant == variant && r.repeat == repeat) return r;
+  }
+  ADD_FAILURE() << "no run " << variant << " " << repeat;
+  return plan.runs.front();
+}
+
+TEST(PlannerTest, EveryShippedSpecPlansInEveryProfileAgainstThePaper) {
+  auto published = reports::LoadPublished(reports::kDefaultPublishedPath);
+  ASSERT_TRUE(published.ok()) << published.status();
+  const std::vector<std::string> specs = ShippedSpecs();
+  EXPECT_EQ(specs.size(), 6u);  // params has no training runs and no spec here
+  for (const std::string& path : specs) {
+    for (const char* profile : {"smoke", "cpu", "paper"}) {
+      auto plan = MakePlanFromFile(path, Options(profile));
+      ASSERT_TRUE(plan.ok()) << path << " " << profile << ": " << plan.status();
+      EXPECT_EQ(plan->runs.size(), plan->record.variants.size() * (std::string(profile) == "smoke" ? 2 : 5)) << path;
+      EXPECT_FALSE(plan->record.tables.empty()) << path;
+      for (const auto& table : plan->record.tables) {
+        for (const auto& claim : table.layout.claims) {
+          EXPECT_TRUE(published->HasClaim(claim.claim)) << path << ": " << claim.claim;
+        }
+        if (table.layout.published_table.empty()) continue;
+        auto paper = published->Table(table.layout.published_table);
+        ASSERT_TRUE(paper.ok()) << path << ": " << paper.status();
+        for (const auto& v : plan->record.variants) {
+          if (!v.paper_model.empty()) {
+            EXPECT_NE((*paper)->Find(v.paper_model), nullptr) << path << ": " << v.paper_model;
+          }
+        }
+      }
+      for (const PlannedRun& run : plan->runs) {
+        EXPECT_EQ(run.document.dump().find("\"$"), std::string::npos) << path << ": unresolved dataset in " << run.dir;
+      }
+    }
+  }
+}
+
+TEST(PlannerTest, ExpandsVariantsTimesSeedsWithProfilePatches) {
+  auto plan = MakePlanFromFile("experiments/specs/imitation_sim.json", Options("smoke"));
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_EQ(plan->runs.size(), 8u);  // 4 variants x 2 smoke seeds
+  EXPECT_EQ(plan->runs[0].variant, "wm");
+  EXPECT_EQ(plan->runs[1].variant, "wm");
+  EXPECT_EQ(plan->runs[2].variant, "carnet128");
+  const PlannedRun& run = Find(*plan, "carnet256", 1);
+  EXPECT_EQ(run.seed, DeriveSeed(6001, "repeat1"));
+  EXPECT_EQ(run.seed, RepeatSeed(6001, 1));
+  const Json& doc = run.document;
+  EXPECT_EQ(doc["seed"], run.seed);
+  EXPECT_EQ(doc["name"], "imitation_sim-carnet256-s1");
+  EXPECT_EQ(doc["model"]["architecture"], "ae_64_256");  // the smoke profile's patch for this variant
+  EXPECT_EQ(doc["model"]["ms_ssim_levels"], 3);          // the smoke profile's run patch
+  EXPECT_EQ(doc["threads"], 1);
+  ASSERT_EQ(doc["stages"].size(), 3u);
+  EXPECT_EQ(doc["stages"][1], Json::parse(R"({"name": "joint", "kind": "carnet_joint", "init_from": "ae",
+                                             "epochs": 2, "max_train_batches": 4, "max_eval_batches": 2})"));
+  ASSERT_EQ(plan->datasets.size(), 1u);
+  const DatasetPlan& sim = plan->datasets[0];
+  EXPECT_EQ(sim.dir, "/data/simulator-" + sim.hash);
+  EXPECT_EQ(sim.args["episodes"], 8);
+  EXPECT_EQ(sim.args["width"], 64);
+  EXPECT_EQ(sim.args["cameras"].size(), 4u);
+  EXPECT_EQ(doc["data"]["dataset"], sim.dir);
+  EXPECT_EQ(run.dir, "runs/carnet256/s1-" + run.hash.substr(0, 8));
+  // The paper profile keeps the 256x256 architectures and the engine's stage defaults.
+  auto paper = MakePlanFromFile("experiments/specs/imitation_sim.json", Options("paper"));
+  ASSERT_TRUE(paper.ok());
+  const Json& paper_doc = Find(*paper, "carnet256", 0).document;
+  EXPECT_EQ(paper_doc["model"]["architecture"], "ae_256_256");
+  EXPECT_EQ(paper_doc["device"], "cuda");
+  EXPECT_EQ(paper_doc["stages"][0], Json::parse(R"({"name": "ae", "kind": "ae_pretrain"})"));
+  EXPECT_EQ(paper->datasets[0].args["episodes"], 300);
+}
+
+TEST(PlannerTest, HashesAreStableAndMoreSeedsKeepTheFirstRuns) {
+  auto a = MakePlanFromFile("experiments/specs/ablation_latent.json", Options("cpu", 3));
+  auto b = MakePlanFromFile("experiments/specs/ablation_latent.json", Options("cpu", 5));
+  auto smoke = MakePlanFromFile("experiments/specs/ablation_latent.json", Options("smoke", 3));
+  ASSERT_TRUE(a.ok() && b.ok() && smoke.ok());
+  ASSERT_EQ(a->runs.size(), 9u);
+  ASSERT_EQ(b->runs.size(), 15u);
+  for (const PlannedRun& run : a->runs) {
+    const PlannedRun& same = Find(*b, run.variant, run.repeat);
+    EXPECT_EQ(run.hash, same.hash);
+    EXPECT_EQ(run.dir, same.dir);
+    EXPECT_NE(run.hash, Find(*smoke, run.variant, run.repeat).hash);  // another profile, another run
+  }
+  EXPECT_NE(a->datasets[0].hash, smoke->datasets[0].hash);
+  // Seeds differ between repeats, and two experiments share a dataset recipe.
+  EXPECT_NE(Find(*a, "carnet128", 0).seed, Find(*a, "carnet128", 1).seed);
+  auto imitation = MakePlanFromFile("experiments/specs/imitation_sim.json", Options("cpu"));
+  ASSERT_TRUE(imitation.ok());
+  EXPECT_EQ(imitation->datasets[0].dir, a->datasets[0].dir);
+  EXPECT_EQ(JsonHash(Json::parse(R"({"b": 1, "a": [1, 2]})")), JsonHash(Json::parse(R"({"a": [1, 2], "b": 1})")));
+  EXPECT_EQ(JsonHash(Json::parse("{}")).size(), 16u);
+}
+
+TEST(PlannerTest, ExternalDatasetReplacesTheRecipeAndTheContextSaysSo) {
+  auto stand_in = MakePlanFromFile("experiments/specs/imitation_real.json", Options("smoke"));
+  ASSERT_TRUE(stand_in.ok()) << stand_in.status();
+  EXPECT_NE(stand_in->record.context.find("real = no --dataset given: the simulator with its shifted appearance"),
+            std::string::npos)
+      << stand_in->record.context;
+  PlanOptions o = Options("smoke");
+  o.external_dataset = "/udacity/el_camino";
+  auto real = MakePlanFromFile("experiments/specs/imitation_real.json", o);
+  ASSERT_TRUE(real.ok()) << real.status();
+  const DatasetPlan* d = nullptr;
+  for (const DatasetPlan& p : real->datasets) {
+    if (p.name == "real") d = &p;
+  }
+  ASSERT_NE(d, nullptr);
+  EXPECT_TRUE(d->external);
+  EXPECT_EQ(d->dir, "/udacity/el_camino");
+  EXPECT_EQ(Find(*real, "carnet128", 0).document["data"]["dataset"], "/udacity/el_camino");
+  EXPECT_NE(real->record.context.find("real = the dataset given by --dataset (/udacity/el_camino)"), std::string::npos);
+  auto refused = MakePlanFromFile("experiments/specs/ablation_rnn.json", o);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("takes no --dataset"), std::string::npos);
+}
+
+Json Tiny() {
+  return Json::parse(R"({"experiment": "t", "title": "T", "seed": 3,
+    "datasets": {"d": {"tool": "synthetic", "args": {"logs": 3}}},
+    "base": {"data": {"dataset": "$d"}},
+    "pipelines": {"p": [{"name": "s", "kind": "toy_regression"}]},
+    "variants": [{"id": "a", "model": "A", "pipeline": "p", "stages": {"toy_regression": {"epochs": 9}}}],
+    "profiles": {"smoke": {"description": "D.", "stages": {"*": {"epochs": 2, "max_train_batches": 1}}}},
+    "tables": [{"name": "t", "title": "T", "metric": "metrics.val_loss", "metric_label": "L"}]})");
+}
+
+TEST(PlannerTest, ProfileStagePatchesWinOverVariantStagePatches) {
+  auto plan = MakePlan(Tiny(), "tiny.json", Options("smoke"));
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_EQ(plan->runs.size(), 5u);
+  EXPECT_EQ(plan->runs[0].document["stages"][0]["epochs"], 2);
+  EXPECT_EQ(plan->runs[0].document["stages"][0]["max_train_batches"], 1);
+  EXPECT_EQ(plan->record.context, "D. Data: d = synthetic (recipe " + plan->datasets[0].hash +
+                                      "). 5 seeds derived from experiment seed 3.");
+}
+
+TEST(PlannerTest, SpecErrorsNameTheFileAndKey) {
+  auto expect_error = [](const Json& spec, const std::string& profile, const std::string& message) {
+    auto plan = MakePlan(spec, "tiny.json", Options(profile));
+    ASSERT_FALSE(plan.ok()) << message;
+    EXPECT_NE(plan.status().message().find(message), std::string::npos) << plan.status();
+  };
+  Json j = Tiny();
+  j["colour"] = 1;
+  expect_error(j, "smoke", "tiny.json.colour: unknown key");
+  expect_error(Tiny(), "gpu", "tiny.json: no profile 'gpu' (profiles: smoke)");
+  j = Tiny();
+  j["variants"][0]["pipeline"] = "q";
+  expect_error(j, "smoke", "tiny.json.variants[0].pipeline: no pipeline 'q'");
+  j = Tiny();
+  j["base"]["data"]["dataset"] = "$nope";
+  expect_error(j, "smoke", "unknown dataset '$nope'");
+  j = Tiny();
+  j["datasets"]["d"]["tool"] = "camera";
+  expect_error(j, "smoke", "tiny.json.datasets.d.tool: 'camera' is not one of");
+  j = Tiny();
+  j["profiles"]["smoke"]["stages"]["dqn"] = Json::object();
+  expect_error(j, "smoke", "tiny.json.profiles.smoke.stages.dqn: no pipeline has this stage kind");
+  j = Tiny();
+  j["variants"][0]["stages"] = Json::parse(R"({"imitation": {}})");
+  expect_error(j, "smoke", "tiny.json.variants[0].stages.imitation: pipeline 'p' has no stage of this kind");
+  j = Tiny();
+  j["base"]["seed"] = 1;
+  expect_error(j, "smoke", "must not set \"stages\" or \"seed\"");
+  j = Tiny();
+  j["tables"][0]["variants"] = Json::parse(R"(["z"])");
+  expect_error(j, "smoke", "unknown variant 'z'");
+}
+
+}  // namespace
+}  // namespace carnet::experiments

@@ -1,0 +1,212 @@
+#include "experiments/runner.h"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <deque>
+#include <filesystem>
+#include <map>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
+#include "core/atomic_file.h"
+#include "core/progress.h"
+#include "core/status_macros.h"
+#include "reports/experiment_record.h"
+#include "reports/run_dir.h"
+
+extern char** environ;
+
+namespace carnet::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool Exists(const std::string& path) { return fs::exists(fs::path(path)); }
+
+// Starts `argv` with stdout and stderr appended to `log`.
+absl::StatusOr<pid_t> Spawn(const std::vector<std::string>& argv, const std::string& log) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) return absl::InternalError(absl::StrCat("cannot start ", argv[0], ": ", strerror(rc)));
+  return pid;
+}
+
+absl::Status WaitFor(pid_t pid, const std::string& what, const std::string& log) {
+  int status = 0;
+  if (waitpid(pid, &status, 0) < 0) return absl::InternalError(absl::StrCat("waitpid failed for ", what));
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return absl::OkStatus();
+  return absl::InternalError(absl::StrCat(what, " failed (",
+                                          WIFEXITED(status) ? absl::StrCat("exit ", WEXITSTATUS(status))
+                                                            : absl::StrCat("signal ", WTERMSIG(status)),
+                                          "), see ", log));
+}
+
+std::string ArgValue(const Json& v) {
+  if (v.is_string()) return v.get<std::string>();
+  if (v.is_array()) {
+    std::vector<std::string> parts;
+    for (const Json& e : v) parts.push_back(ArgValue(e));
+    return absl::StrJoin(parts, ",");
+  }
+  return v.dump();
+}
+
+// The run directory //train:run printed last ("finished: DIR" or
+// "already finished: DIR"), relative to `out_dir`.
+absl::StatusOr<std::string> FinishedDirFromLog(const std::string& log, const std::string& out_dir) {
+  ASSIGN_OR_RETURN(std::string text, ReadFile(log));
+  std::string dir;
+  for (absl::string_view line : absl::StrSplit(text, '\n')) {
+    for (absl::string_view prefix : {"already finished: ", "finished: "}) {
+      if (absl::StartsWith(line, prefix)) {
+        dir = std::string(line.substr(prefix.size()));
+        break;
+      }
+    }
+  }
+  if (dir.empty()) return absl::DataLossError(absl::StrCat(log, ": the engine printed no \"finished: DIR\" line"));
+  const std::string rel = fs::relative(fs::path(dir), fs::path(out_dir)).string();
+  if (rel.empty() || absl::StartsWith(rel, "..")) {
+    return absl::DataLossError(absl::StrCat(log, ": run directory ", dir, " is outside ", out_dir));
+  }
+  return rel;
+}
+
+}  // namespace
+
+const char* RunStateName(RunState state) {
+  switch (state) {
+    case RunState::kNew: return "new";
+    case RunState::kInterrupted: return "interrupted";
+    case RunState::kFinished: return "finished";
+  }
+  return "";
+}
+
+RunState StateOf(const std::string& out_dir, const PlannedRun& run) {
+  const std::string dir = absl::StrCat(out_dir, "/", run.dir);
+  auto outcome = reports::ReadJsonFile(absl::StrCat(dir, "/", reports::kOutcomeFile));
+  if (outcome.ok() && outcome->is_object() && (*outcome)["run_dir"].is_string() &&
+      reports::RunFinished(absl::StrCat(out_dir, "/", (*outcome)["run_dir"].get<std::string>()))) {
+    return RunState::kFinished;
+  }
+  return Exists(dir + "/run_spec.json") ? RunState::kInterrupted : RunState::kNew;
+}
+
+std::vector<std::string> DatasetCommand(const std::string& binary, const DatasetPlan& dataset, const std::string& out) {
+  std::vector<std::string> argv = {binary, absl::StrCat("--out=", out)};
+  for (const auto& item : dataset.args.items()) argv.push_back(absl::StrCat("--", item.key(), "=", ArgValue(item.value())));
+  return argv;
+}
+
+absl::Status BuildDatasets(const Plan& plan, const RunnerOptions& options) {
+  for (const DatasetPlan& d : plan.datasets) {
+    const std::string manifest = d.dir + "/manifest.json";
+    if (Exists(manifest)) continue;
+    if (d.external) {
+      return absl::NotFoundError(absl::StrCat("--dataset ", d.dir, ": no manifest.json (not a carnet dataset)"));
+    }
+    auto tool = options.tools.find(d.tool);
+    if (tool == options.tools.end() || tool->second.empty() || !Exists(tool->second)) {
+      return absl::FailedPreconditionError(absl::StrCat(
+          "dataset '", d.name, "' needs data tool '", d.tool, "'",
+          d.tool == "simulator" ? " (//envs:record)" : " (//data:make_synthetic)", ", which this runner was not built with"));
+    }
+    const std::string building = d.dir + ".building";
+    std::error_code ec;
+    fs::remove_all(building, ec);  // what an interrupted build left
+    RETURN_IF_ERROR(MakeDirs(fs::path(d.dir).parent_path().string()));
+    RETURN_IF_ERROR(WriteFileAtomically(d.dir + ".recipe.json", Json{{"tool", d.tool}, {"args", d.args}}.dump(2)));
+    const std::string log = d.dir + ".log";
+    std::fprintf(stderr, "building dataset %s (%s) in %s\n", d.name.c_str(), d.tool.c_str(), d.dir.c_str());
+    ASSIGN_OR_RETURN(pid_t pid, Spawn(DatasetCommand(tool->second, d, building), log));
+    RETURN_IF_ERROR(WaitFor(pid, absl::StrCat("data tool ", d.tool, " for dataset '", d.name, "'"), log));
+    if (!Exists(building + "/manifest.json")) {
+      return absl::DataLossError(absl::StrCat("data tool ", d.tool, " wrote no ", building, "/manifest.json"));
+    }
+    fs::rename(building, d.dir, ec);
+    if (ec) return absl::InternalError(absl::StrCat("cannot rename ", building, " to ", d.dir, ": ", ec.message()));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status WriteRecord(const Plan& plan, const std::string& out_dir) {
+  RETURN_IF_ERROR(MakeDirs(out_dir));
+  return WriteFileAtomically(absl::StrCat(out_dir, "/", reports::kExperimentRecordFile), plan.RecordJson().dump(2) + "\n");
+}
+
+absl::StatusOr<ExecutionSummary> ExecuteRuns(const Plan& plan, const RunnerOptions& options) {
+  RETURN_IF_ERROR(WriteRecord(plan, options.out_dir));
+  ExecutionSummary summary;
+  std::deque<const PlannedRun*> pending;
+  for (const PlannedRun& run : plan.runs) {
+    if (StateOf(options.out_dir, run) == RunState::kFinished) {
+      ++summary.reused;
+    } else {
+      pending.push_back(&run);
+    }
+  }
+  if (pending.empty()) return summary;
+  if (options.train_binary.empty() || !Exists(options.train_binary)) {
+    return absl::FailedPreconditionError(absl::StrCat("training binary not found: '", options.train_binary, "'"));
+  }
+  Progress progress(absl::StrCat(plan.experiment, "/", plan.profile, " runs"), static_cast<int64_t>(pending.size()),
+                    "runs", 30.0);
+  std::map<pid_t, const PlannedRun*> running;
+  int done = 0;
+  const int jobs = std::max(1, options.jobs);
+  auto log_of = [&](const PlannedRun& run) { return absl::StrCat(options.out_dir, "/", run.dir, "/train.log"); };
+  while (!pending.empty() || !running.empty()) {
+    while (!pending.empty() && static_cast<int>(running.size()) < jobs) {
+      const PlannedRun& run = *pending.front();
+      pending.pop_front();
+      const std::string dir = absl::StrCat(options.out_dir, "/", run.dir);
+      RETURN_IF_ERROR(MakeDirs(dir));
+      RETURN_IF_ERROR(WriteFileAtomically(dir + "/run_spec.json", run.document.dump(2) + "\n"));
+      auto pid = Spawn({options.train_binary, absl::StrCat("--spec=", dir, "/run_spec.json"), absl::StrCat("--out=", dir)},
+                       log_of(run));
+      if (!pid.ok()) return pid.status();
+      running[*pid] = &run;
+    }
+    int status = 0;
+    const pid_t pid = wait(&status);
+    if (pid < 0) return absl::InternalError("wait() failed with runs outstanding");
+    auto it = running.find(pid);
+    if (it == running.end()) continue;
+    const PlannedRun& run = *it->second;
+    running.erase(it);
+    ++done;
+    const std::string log = log_of(run);
+    if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
+      summary.failures.push_back(absl::StrCat(run.dir, ": training failed (",
+                                              WIFEXITED(status) ? absl::StrCat("exit ", WEXITSTATUS(status))
+                                                                : absl::StrCat("signal ", WTERMSIG(status)),
+                                              "), see ", log));
+    } else if (auto rel = FinishedDirFromLog(log, options.out_dir); !rel.ok()) {
+      summary.failures.push_back(absl::StrCat(run.dir, ": ", rel.status().message()));
+    } else {
+      RETURN_IF_ERROR(WriteFileAtomically(absl::StrCat(options.out_dir, "/", run.dir, "/", reports::kOutcomeFile),
+                                          Json{{"run_dir", *rel}}.dump() + "\n"));
+      ++summary.trained;
+    }
+    progress.Update(done, absl::StrCat(summary.failures.size(), " failed"));
+  }
+  progress.Finish(absl::StrCat(summary.trained, " trained, ", summary.reused, " reused, ", summary.failures.size(),
+                               " failed"));
+  return summary;
+}
+
+}  // namespace carnet::experiments

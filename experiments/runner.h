@@ -1,0 +1,57 @@
+// Carries out a Plan: builds the datasets it lacks (by recipe hash, through
+// the data tools), runs the training runs that have not finished through the
+// training engine's binary (--jobs at a time; an interrupted run is started
+// again with the same spec and the engine resumes it from its checkpoint),
+// and records each finished run's directory in <run>/outcome.json for
+// //reports:render.
+#ifndef CARNET_EXPERIMENTS_RUNNER_H_
+#define CARNET_EXPERIMENTS_RUNNER_H_
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "experiments/planner.h"
+
+namespace carnet::experiments {
+
+enum class RunState {
+  kNew,          // nothing on disk yet
+  kInterrupted,  // started (run_spec.json written) but not finished
+  kFinished,     // outcome.json names a run directory whose result.json is finished
+};
+RunState StateOf(const std::string& out_dir, const PlannedRun& run);
+const char* RunStateName(RunState state);
+
+struct RunnerOptions {
+  std::string out_dir;                       // absolute
+  int jobs = 1;
+  std::string train_binary;                  // //train:run
+  std::map<std::string, std::string> tools;  // data tool -> binary, e.g. "synthetic" -> .../data/make_synthetic
+};
+
+// The command line a data tool gets: --out=<dir> then --<key>=<value> for
+// each recipe arg in key order (lists joined by commas).
+std::vector<std::string> DatasetCommand(const std::string& binary, const DatasetPlan& dataset, const std::string& out);
+
+// Builds every non-external dataset without a manifest.json, into
+// <dir>.building first and renamed when the tool succeeded; the recipe is kept
+// beside it as <dir>.recipe.json. An external dataset must already exist.
+absl::Status BuildDatasets(const Plan& plan, const RunnerOptions& options);
+
+struct ExecutionSummary {
+  int reused = 0;   // already finished
+  int trained = 0;  // finished now (new or resumed)
+  std::vector<std::string> failures;  // "<run dir>: <why>, see <log>"
+};
+
+// Writes experiment.json, then runs what is not finished.
+absl::StatusOr<ExecutionSummary> ExecuteRuns(const Plan& plan, const RunnerOptions& options);
+
+// Writes <out>/experiment.json atomically.
+absl::Status WriteRecord(const Plan& plan, const std::string& out_dir);
+
+}  // namespace carnet::experiments
+
+#endif  // CARNET_EXPERIMENTS_RUNNER_H_

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# The runner end to end with the real training engine (toy stages) and the
+# real synthetic-data tool: plan, build the dataset, train 2 variants x 2
+# seeds, render; a rerun must reuse every run and reproduce the tables byte
+# for byte; an interrupted run (no outcome) is picked up again.
+set -euo pipefail
+runner="$TEST_SRCDIR/carnet_bench/experiments/runner"
+spec="$TEST_SRCDIR/carnet_bench/experiments/testdata/toy_experiment.json"
+out="$TEST_TMPDIR/toy"
+data="$TEST_TMPDIR/datasets"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+"$runner" --spec="$spec" --out="$out" --data_root="$data" --jobs=2 > "$TEST_TMPDIR/first.log" 2>&1 \
+  || { cat "$TEST_TMPDIR/first.log"; fail "first run"; }
+grep -q "runs: 4 trained, 0 reused, 0 failed" "$TEST_TMPDIR/first.log" || { cat "$TEST_TMPDIR/first.log"; fail "4 runs trained"; }
+ls "$data"/synthetic-*/manifest.json > /dev/null || fail "dataset built under its recipe hash"
+for f in README.md tables/toy.md tables/toy.tex tables/toy.csv tables/toy_claims.csv figures/toy_val.png; do
+  [[ -s "$out/$f" ]] || fail "missing $f"
+done
+# Two variants, two seeds each, every value traced to a run directory.
+[[ $(wc -l < "$out/tables/toy.csv") -eq 3 ]] || fail "toy.csv has a header and 2 rows"
+grep -q '^wide,Wide MLP,2,' "$out/tables/toy.csv" || fail "wide row with n = 2"
+grep -q '^narrow,Narrow MLP,2,' "$out/tables/toy.csv" || fail "narrow row with n = 2"
+for dir in $(cut -d, -f12 "$out/tables/toy.csv" | tail -n +2 | tr ';' ' '); do
+  [[ -f "$out/$dir/result.json" ]] || fail "run dir $dir has no result.json"
+done
+cp -r "$out/tables" "$TEST_TMPDIR/tables_first"
+
+"$runner" --spec="$spec" --out="$out" --data_root="$data" > "$TEST_TMPDIR/second.log" 2>&1 \
+  || { cat "$TEST_TMPDIR/second.log"; fail "second run"; }
+grep -q "runs: 0 trained, 4 reused, 0 failed" "$TEST_TMPDIR/second.log" || { cat "$TEST_TMPDIR/second.log"; fail "reuse"; }
+diff -r "$TEST_TMPDIR/tables_first" "$out/tables" || fail "tables changed on rerun"
+
+# Forget one outcome (as if the runner was killed before recording it): the
+# engine reports the finished run again and the tables stay the same.
+rm "$(ls -d "$out"/runs/narrow/s1-*)/outcome.json"
+"$runner" --spec="$spec" --out="$out" --data_root="$data" --plan_only | grep -q "interrupted" || fail "plan shows interrupted"
+"$runner" --spec="$spec" --out="$out" --data_root="$data" > "$TEST_TMPDIR/third.log" 2>&1 \
+  || { cat "$TEST_TMPDIR/third.log"; fail "third run"; }
+grep -q "runs: 1 trained, 3 reused, 0 failed" "$TEST_TMPDIR/third.log" || { cat "$TEST_TMPDIR/third.log"; fail "resume"; }
+diff -r "$TEST_TMPDIR/tables_first" "$out/tables" || fail "tables changed after resume"
+echo "PASS"
