@@ -160,9 +160,10 @@ carnet_cc_test(
     deps = [":autopilot"],
 )
 
-carnet_cc_binary(
-    name = "record",
-    srcs = ["record.cc"],
+carnet_cc_library(
+    name = "recorder",
+    srcs = ["recorder.cc"],
+    hdrs = ["recorder.h"],
     deps = [
         ":driving_env",
         "//core:progress",
@@ -171,6 +172,24 @@ carnet_cc_binary(
         "//data:dataset_writer",
         "@absl",
         "@nlohmann_json",
+    ],
+)
+
+carnet_cc_test(
+    name = "recorder_test",
+    srcs = ["recorder_test.cc"],
+    deps = [
+        ":recorder",
+        "//data:dataset",
+    ],
+)
+
+carnet_cc_binary(
+    name = "record",
+    srcs = ["record.cc"],
+    deps = [
+        ":recorder",
+        "@absl",
     ],
 )
 
