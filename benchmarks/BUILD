@@ -24,3 +24,17 @@ carnet_cc_binary(
         "@nlohmann_json",
     ],
 )
+
+# DQN agent steps/s and learner updates/s on the chain task; one JSON line.
+carnet_cc_binary(
+    name = "dqn",
+    srcs = ["dqn.cc"],
+    deps = [
+        "//core:torch_runtime",
+        "//rl:chain_task",
+        "//rl:dqn_agent",
+        "@absl",
+        "@libtorch",
+        "@nlohmann_json",
+    ],
+)

@@ -38,3 +38,45 @@ carnet_cc_test(
         "@libtorch",
     ],
 )
+
+carnet_cc_library(
+    name = "feature_extractor",
+    srcs = ["feature_extractor.cc"],
+    hdrs = ["feature_extractor.h"],
+    deps = ["@libtorch"],
+)
+
+carnet_cc_library(
+    name = "chain_task",
+    srcs = ["chain_task.cc"],
+    hdrs = ["chain_task.h"],
+)
+
+carnet_cc_library(
+    name = "dqn_agent",
+    srcs = ["dqn_agent.cc"],
+    hdrs = ["dqn_agent.h"],
+    deps = [
+        ":feature_extractor",
+        ":prioritized_replay",
+        "//core:atomic_file",
+        "//core:seeding",
+        "//core:status_macros",
+        "@absl",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_test(
+    name = "dqn_agent_test",
+    # About 10 s of CPU (1,150 learner updates); "medium" only so that a
+    # heavily shared machine does not hit the 60 s limit of "small".
+    size = "medium",
+    srcs = ["dqn_agent_test.cc"],
+    deps = [
+        ":chain_task",
+        ":dqn_agent",
+        "//core:torch_runtime",
+        "@libtorch",
+    ],
+)
