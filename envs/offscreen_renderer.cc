@@ -129,8 +129,10 @@ absl::Status OffscreenRenderer::Draw(mjData* d, int camera_id, int width, int he
   scene_.ngeom = n;
   scene_.flags[mjRND_SHADOW] = options_.shadows;
   scene_.flags[mjRND_REFLECTION] = options_.reflections;
-  scene_.flags[mjRND_SKYBOX] = options_.skybox;
-  scene_.flags[mjRND_FOG] = options_.fog;
+  // Segmentation colours come from ids alone: skip the sky and the fog.
+  const bool ids = scene_.flags[mjRND_SEGMENT];
+  scene_.flags[mjRND_SKYBOX] = options_.skybox && !ids;
+  scene_.flags[mjRND_FOG] = options_.fog && !ids;
   mjrRect viewport = {0, 0, width, height};
   mjr_render(viewport, &scene_, &context_);
   return absl::OkStatus();
