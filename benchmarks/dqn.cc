@@ -6,7 +6,9 @@
 // insert); after that every step also runs one learner update (sample,
 // forward online/target, backward, Adam, priority update). Prints one JSON
 // line: agent steps/s overall and per phase, learner updates/s (over the
-// learning phase, acting included).
+// learning phase, acting included), each also per process-CPU second.
+#include <time.h>
+
 #include <chrono>
 #include <cstdio>
 #include <thread>
@@ -26,6 +28,18 @@ ABSL_FLAG(int, obs_dim, 256, "observation (feature) width");
 ABSL_FLAG(int, threads, 1, "torch intra-op threads");
 ABSL_FLAG(std::string, storage, "float16", "replay storage: uint8, float16 or float32");
 ABSL_FLAG(uint64_t, seed, 1, "run seed");
+
+namespace {
+
+// Process CPU seconds: on a shared machine wall time mostly measures the
+// other tenants, CPU time measures this program.
+double CpuSeconds() {
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   absl::ParseCommandLine(argc, argv);
@@ -52,10 +66,15 @@ int main(int argc, char** argv) {
   ChainTask task(chain);
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
+  const double cpu_start = CpuSeconds();
   auto learning_start = start;
+  double cpu_learning_start = cpu_start;
   int episodes = 0;
   for (int i = 0; i < steps; ++i) {
-    if (i == config.learning_starts) learning_start = Clock::now();
+    if (i == config.learning_starts) {
+      learning_start = Clock::now();
+      cpu_learning_start = CpuSeconds();
+    }
     const std::vector<float> o = task.Observation();
     const at::Tensor obs = torch::tensor(o);
     const int64_t action = (*agent)->Act(obs);
@@ -72,6 +91,7 @@ int main(int argc, char** argv) {
     }
   }
   const auto end = Clock::now();
+  const double cpu_end = CpuSeconds();
   const double total_s = std::chrono::duration<double>(end - start).count();
   const double act_s = std::chrono::duration<double>(learning_start - start).count();
   const double learn_s = std::chrono::duration<double>(end - learning_start).count();
@@ -93,6 +113,10 @@ int main(int argc, char** argv) {
   out["acting_only_steps_per_s"] = act_steps > 0 ? act_steps / act_s : 0.0;
   out["learning_steps_per_s"] = steps > act_steps ? (steps - act_steps) / learn_s : 0.0;
   out["learner_updates_per_s"] = (*agent)->updates() > 0 ? (*agent)->updates() / learn_s : 0.0;
+  out["cpu_seconds"] = cpu_end - cpu_start;
+  out["agent_steps_per_cpu_s"] = steps / (cpu_end - cpu_start);
+  out["learner_updates_per_cpu_s"] =
+      (*agent)->updates() > 0 ? (*agent)->updates() / (cpu_end - cpu_learning_start) : 0.0;
   out["threads"] = absl::GetFlag(FLAGS_threads);
   out["hardware_threads"] = std::thread::hardware_concurrency();
   std::printf("%s\n", out.dump().c_str());

@@ -80,3 +80,15 @@ carnet_cc_test(
         "@libtorch",
     ],
 )
+
+carnet_cc_library(
+    name = "frame_window",
+    srcs = ["frame_window.cc"],
+    hdrs = ["frame_window.h"],
+)
+
+carnet_cc_test(
+    name = "frame_window_test",
+    srcs = ["frame_window_test.cc"],
+    deps = [":frame_window"],
+)
