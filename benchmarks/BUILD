@@ -38,3 +38,15 @@ carnet_cc_binary(
         "@nlohmann_json",
     ],
 )
+
+carnet_cc_binary(
+    name = "ms_ssim",
+    srcs = ["ms_ssim.cc"],
+    deps = [
+        "//core:torch_runtime",
+        "//losses:ms_ssim",
+        "@absl",
+        "@libtorch",
+        "@nlohmann_json",
+    ],
+)

@@ -62,7 +62,6 @@ carnet_cc_binary(
     data = [
         ":specs",
         "//data:make_synthetic",
-        "//envs:record",
         "//train:run",
         "@shared//:spec",
     ],

@@ -2,16 +2,19 @@ load("//bazel:defs.bzl", "carnet_cc_library", "carnet_cc_test")
 
 package(default_visibility = ["//visibility:public"])
 
-# MS-SSIM / SSIM and the MS-SSIM loss (SPEC 1.6).
+# MS-SSIM / SSIM and the MS-SSIM loss (SPEC 1.6): the public API, the
+# reference implementation (torch ops) and the fast one (the kernel below).
 carnet_cc_library(
     name = "ms_ssim",
     srcs = [
         "ms_ssim.cc",
+        "ms_ssim_fast.cc",
         "ms_ssim_internal.h",
         "ms_ssim_reference.cc",
     ],
     hdrs = ["ms_ssim.h"],
     deps = [
+        ":ms_ssim_kernel",
         "@absl",
         "@libtorch",
     ],
@@ -25,5 +28,47 @@ carnet_cc_test(
         ":ms_ssim",
         "//core:pt_file",
         "@libtorch",
+    ],
+)
+
+carnet_cc_test(
+    name = "ms_ssim_reference_test",
+    srcs = ["ms_ssim_reference_test.cc"],
+    data = ["@shared//:golden"],
+    deps = [
+        ":ms_ssim",
+        "//core:pt_file",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_test(
+    name = "ms_ssim_fast_test",
+    srcs = ["ms_ssim_fast_test.cc"],
+    deps = [
+        ":ms_ssim",
+        ":ms_ssim_kernel",
+        "@libtorch",
+    ],
+)
+
+# One plane's MS-SSIM and its gradient on the CPU, compiled for the baseline
+# instruction set and for AVX2 (picked at run time). No FMA contraction: every
+# variant then does the same IEEE operations per pixel, so results are
+# bitwise the same on every x86-64 CPU, and x == y gives exactly 1 (a fused
+# multiply-add on one side of the SSIM ratio only would break its symmetry).
+carnet_cc_library(
+    name = "ms_ssim_kernel",
+    srcs = [
+        "ms_ssim_kernel.cc",
+        "ms_ssim_kernel_avx2.cc",
+        "ms_ssim_kernel_body.inc",
+        "ms_ssim_kernel_generic.cc",
+        "ms_ssim_kernel_variants.h",
+    ],
+    hdrs = ["ms_ssim_kernel.h"],
+    copts = [
+        "-O3",
+        "-ffp-contract=off",
     ],
 )

@@ -20,6 +20,18 @@ void ThrowIfInvalid(const at::Tensor& x, const at::Tensor& y, const MsSsimOption
   TORCH_CHECK(status.ok(), std::string(status.message()));
 }
 
+bool UseFast(const at::Tensor& x, const at::Tensor& y, const MsSsimOptions& options) {
+  switch (options.implementation) {
+    case MsSsimImplementation::kReference:
+      return false;
+    case MsSsimImplementation::kFast:
+      return true;  // FastMsSsim rejects inputs it cannot take
+    case MsSsimImplementation::kAuto:
+      break;
+  }
+  return internal::FastApplies(x, y);
+}
+
 }  // namespace
 
 std::vector<double> MsSsimLevelWeights(int levels) {
@@ -83,14 +95,16 @@ absl::Status CheckMsSsimInputs(const at::Tensor& x, const at::Tensor& y,
 
 at::Tensor MsSsim(const at::Tensor& x, const at::Tensor& y, const MsSsimOptions& options) {
   ThrowIfInvalid(x, y, options);
-  return internal::ReferenceMsSsim(x, y, options);
+  return UseFast(x, y, options) ? internal::FastMsSsim(x, y, options)
+                                : internal::ReferenceMsSsim(x, y, options);
 }
 
 at::Tensor Ssim(const at::Tensor& x, const at::Tensor& y, const MsSsimOptions& options) {
   MsSsimOptions one_level = options;
   one_level.levels = 1;
   ThrowIfInvalid(x, y, one_level);
-  return internal::ReferenceSsim(x, y, one_level);
+  return UseFast(x, y, one_level) ? internal::FastSsim(x, y, one_level)
+                                  : internal::ReferenceSsim(x, y, one_level);
 }
 
 at::Tensor MsSsimLoss(const at::Tensor& x, const at::Tensor& y, const MsSsimOptions& options) {

@@ -35,8 +35,9 @@ inline constexpr double kMsSsimWeights[5] = {0.0448, 0.2856, 0.3001, 0.2363, 0.1
 inline constexpr double kMsSsimPowGuard = 1e-6;
 
 enum class MsSsimImplementation {
-  kAuto,       // the fastest implementation that applies to the inputs
+  kAuto,       // kFast for float32 CPU inputs, else kReference
   kReference,  // torch ops + autograd
+  kFast,       // the fused CPU kernel; inputs must be float32 on the CPU
 };
 
 struct MsSsimOptions {

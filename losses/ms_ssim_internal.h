@@ -16,6 +16,12 @@ at::Tensor GaussianTaps(int window, double sigma);
 at::Tensor ReferenceMsSsim(const at::Tensor& x, const at::Tensor& y, const MsSsimOptions& options);
 at::Tensor ReferenceSsim(const at::Tensor& x, const at::Tensor& y, const MsSsimOptions& options);
 
+// The same functions from the fused CPU kernel (ms_ssim_fast.cc); they need
+// float32 CPU inputs (FastApplies).
+bool FastApplies(const at::Tensor& x, const at::Tensor& y);
+at::Tensor FastMsSsim(const at::Tensor& x, const at::Tensor& y, const MsSsimOptions& options);
+at::Tensor FastSsim(const at::Tensor& x, const at::Tensor& y, const MsSsimOptions& options);
+
 }  // namespace carnet::losses::internal
 
 #endif  // CARNET_LOSSES_MS_SSIM_INTERNAL_H_

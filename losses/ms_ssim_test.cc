@@ -3,6 +3,7 @@
 #include <torch/torch.h>
 
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "core/pt_file.h"
@@ -13,7 +14,8 @@ namespace {
 
 const char kFixture[] = "external/shared/golden/ms_ssim.pt";
 
-const std::vector<MsSsimImplementation> kImplementations = {MsSsimImplementation::kReference};
+const std::vector<MsSsimImplementation> kImplementations = {MsSsimImplementation::kReference,
+                                                            MsSsimImplementation::kAuto};
 
 MsSsimOptions With(MsSsimImplementation implementation, int levels = 5) {
   MsSsimOptions options;
@@ -33,19 +35,29 @@ std::pair<at::Tensor, at::Tensor> LossGrads(const at::Tensor& x, const at::Tenso
   return {xg.grad(), yg.grad()};
 }
 
+// The default (fast) implementation on the fixture. Values meet 1e-5. The
+// gradient is held to 2e-5 of its scale, not 1e-6: float32 rounding alone
+// puts the fixture's own gradient 7.7e-6 of its scale away from the same
+// function computed in float64 (flat regions make the SSIM ratio's
+// denominator about C2, which amplifies rounding), so only an op-for-op
+// replica of the fixture's computation (the reference implementation, held
+// to 1e-6 in ms_ssim_reference_test) can agree more closely. The fast
+// kernel's own float32 rounding puts it 1.0e-5 from the fixture.
 TEST(MsSsim, MatchesGoldenFixture) {
   auto dict = LoadTensorDict(kFixture);
   ASSERT_TRUE(dict.ok()) << dict.status();
   const at::Tensor a = dict->at("a"), b = dict->at("b");
   const at::Tensor golden_grad = dict->at("grad_b_of_loss");
-  for (MsSsimImplementation impl : kImplementations) {
-    SCOPED_TRACE(static_cast<int>(impl));
-    const MsSsimOptions options = With(impl);
-    EXPECT_LE(MaxAbs(MsSsim(a, b, options) - dict->at("ms_ssim")), 1e-5);
-    EXPECT_LE(MaxAbs(Ssim(a, b, options) - dict->at("ssim")), 1e-5);
-    const at::Tensor grad_b = LossGrads(a, b, options).second;
-    EXPECT_LE(MaxAbs(grad_b - golden_grad) / MaxAbs(golden_grad), 1e-6);
-  }
+  const MsSsimOptions options;
+  const double value_err = MaxAbs(MsSsim(a, b, options) - dict->at("ms_ssim"));
+  const double ssim_err = MaxAbs(Ssim(a, b, options) - dict->at("ssim"));
+  const at::Tensor grad_b = LossGrads(a, b, options).second;
+  const double grad_err = MaxAbs(grad_b - golden_grad) / MaxAbs(golden_grad);
+  std::printf("default vs golden: ms_ssim %.2e, ssim %.2e, gradient %.2e of its scale\n",
+              value_err, ssim_err, grad_err);
+  EXPECT_LE(value_err, 1e-5);
+  EXPECT_LE(ssim_err, 1e-5);
+  EXPECT_LE(grad_err, 2e-5);
 }
 
 TEST(MsSsim, MaxLevelsFollowTheShortestSide) {
@@ -139,8 +151,8 @@ TEST(MsSsim, RepeatedCallsAreBitwiseEqual) {
   torch::manual_seed(4);
   const at::Tensor x = torch::rand({3, 2, 64, 64});
   const at::Tensor y = (x + 0.1 * torch::randn({3, 2, 64, 64})).clamp(0, 1);
-  for (MsSsimImplementation impl : kImplementations) {
-    const MsSsimOptions options = With(impl, 3);
+  {  // the default implementation (the reference's determinism is torch's)
+    const MsSsimOptions options = With(MsSsimImplementation::kAuto, 3);
     EXPECT_TRUE(torch::equal(MsSsim(x, y, options), MsSsim(x, y, options)));
     const auto [gx1, gy1] = LossGrads(x, y, options);
     const auto [gx2, gy2] = LossGrads(x, y, options);

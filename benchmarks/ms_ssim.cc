@@ -1,0 +1,117 @@
+// MS-SSIM speed: forward and forward+backward of MsSsimLoss for the reference
+// implementation (torch ops + autograd) and the fast CPU one, as one JSON line.
+//   bazel run -c opt //benchmarks:ms_ssim -- --n=40 --size=256 --threads=2
+// Inputs are --n single-channel images and noisy copies (seeded); each figure
+// is the median over --reps timed calls after one warm-up call.
+#include <stdlib.h>
+
+#include <ATen/Parallel.h>
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "core/torch_runtime.h"
+#include "losses/ms_ssim.h"
+#include "nlohmann/json.hpp"
+
+ABSL_FLAG(int, n, 40, "images per call (e.g. 8 windows x 5 frames)");
+ABSL_FLAG(int, size, 256, "image side");
+ABSL_FLAG(int, threads, 2, "intra-op threads");
+ABSL_FLAG(int, levels, 0, "pyramid levels (0: the most the size allows)");
+ABSL_FLAG(int, reps, 5, "timed calls per figure (the median is reported)");
+ABSL_FLAG(int, reference_reps, 3, "timed calls per reference figure (it is slow)");
+ABSL_FLAG(uint64_t, seed, 1, "seed of the random inputs");
+
+namespace {
+
+using carnet::losses::MsSsimImplementation;
+using carnet::losses::MsSsimOptions;
+
+double MedianMs(int reps, const std::function<void()>& call) {
+  call();  // warm-up: allocations, lazy initialisation
+  std::vector<double> ms;
+  for (int i = 0; i < reps; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    call();
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                     .count());
+  }
+  std::sort(ms.begin(), ms.end());
+  return ms[ms.size() / 2];
+}
+
+struct Timing {
+  double forward_ms, forward_backward_ms;
+};
+
+Timing Time(const at::Tensor& x, const at::Tensor& y, MsSsimOptions options, int reps) {
+  Timing t;
+  t.forward_ms = MedianMs(reps, [&] {
+    torch::NoGradGuard no_grad;
+    carnet::losses::MsSsimLoss(x, y, options).item<float>();
+  });
+  t.forward_backward_ms = MedianMs(reps, [&] {
+    const at::Tensor yg = y.detach().requires_grad_(true);
+    carnet::losses::MsSsimLoss(x, yg, options).backward();
+  });
+  return t;
+}
+
+double LoadAverage() {
+  double load[1] = {0};
+  return getloadavg(load, 1) == 1 ? load[0] : -1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  absl::ParseCommandLine(argc, argv);
+  const int n = absl::GetFlag(FLAGS_n), size = absl::GetFlag(FLAGS_size);
+  if (n < 1 || size < 11 || absl::GetFlag(FLAGS_reps) < 1 ||
+      absl::GetFlag(FLAGS_reference_reps) < 1) {
+    std::fprintf(stderr, "ms_ssim benchmark: --n=%d, --size=%d, --reps and --reference_reps must be "
+                 "positive (size >= 11)\n", n, size);
+    return 1;
+  }
+  carnet::SetTorchThreads(absl::GetFlag(FLAGS_threads));
+  carnet::SeedTorch(absl::GetFlag(FLAGS_seed));
+  MsSsimOptions options;
+  options.levels = absl::GetFlag(FLAGS_levels) > 0 ? absl::GetFlag(FLAGS_levels)
+                                                   : carnet::losses::MaxLevelsFor(size, size);
+  const at::Tensor x = torch::rand({n, 1, size, size});
+  const at::Tensor y = (x + 0.1 * torch::randn({n, 1, size, size})).clamp(0, 1);
+  const absl::Status valid = carnet::losses::CheckMsSsimInputs(x, y, options);
+  if (!valid.ok()) {
+    std::fprintf(stderr, "ms_ssim benchmark: %s\n", std::string(valid.message()).c_str());
+    return 1;
+  }
+
+  options.implementation = MsSsimImplementation::kFast;
+  const Timing fast = Time(x, y, options, absl::GetFlag(FLAGS_reps));
+  options.implementation = MsSsimImplementation::kReference;
+  const Timing reference = Time(x, y, options, absl::GetFlag(FLAGS_reference_reps));
+
+  nlohmann::json line = {
+      {"benchmark", "ms_ssim"},
+      {"n", n},
+      {"size", size},
+      {"levels", options.levels},
+      {"threads", carnet::TorchThreads()},
+      {"reference_forward_ms", reference.forward_ms},
+      {"reference_forward_backward_ms", reference.forward_backward_ms},
+      {"fast_forward_ms", fast.forward_ms},
+      {"fast_forward_backward_ms", fast.forward_backward_ms},
+      {"speedup_forward", reference.forward_ms / fast.forward_ms},
+      {"speedup_forward_backward", reference.forward_backward_ms / fast.forward_backward_ms},
+      {"load_average", LoadAverage()},
+  };
+  std::printf("%s\n", line.dump().c_str());
+  return 0;
+}

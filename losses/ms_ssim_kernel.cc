@@ -1,0 +1,29 @@
+#include "losses/ms_ssim_kernel.h"
+
+#include "losses/ms_ssim_kernel_variants.h"
+
+namespace carnet::losses::kernel {
+
+Isa BestIsa() {
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  return avx2 ? Isa::kAvx2 : Isa::kGeneric;
+}
+
+size_t ScratchFloats(const KernelParams& params, int64_t h, int64_t w) {
+  // Levels 1.. of both pyramids and of both gradients, plus one level sweep.
+  size_t coarse = 0;
+  for (int64_t l = 1, lh = h, lw = w; l < params.levels; ++l) {
+    lh = (lh + 1) / 2;
+    lw = (lw + 1) / 2;
+    coarse += static_cast<size_t>(lh * lw);
+  }
+  return 4 * coarse + SweepScratchFloats(params.window, w);
+}
+
+double PlaneScore(const KernelParams& params, const float* x, const float* y, int64_t h,
+                  int64_t w, float* grad_x, float* grad_y, float* scratch, Isa isa) {
+  return isa == Isa::kAvx2 ? avx2::PlaneScore(params, x, y, h, w, grad_x, grad_y, scratch)
+                           : generic::PlaneScore(params, x, y, h, w, grad_x, grad_y, scratch);
+}
+
+}  // namespace carnet::losses::kernel

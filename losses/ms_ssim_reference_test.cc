@@ -1,0 +1,38 @@
+// The reference implementation reproduces the fixture's computation op for
+// op (pytorch_msssim's sequence of torch ops), so it meets the fixture's
+// tightest tolerances: 1e-5 on values, 1e-6 of the scale on the gradient.
+#include <torch/torch.h>
+
+#include <cstdio>
+
+#include "core/pt_file.h"
+#include "gtest/gtest.h"
+#include "losses/ms_ssim.h"
+
+namespace carnet::losses {
+namespace {
+
+double MaxAbs(const at::Tensor& t) { return t.abs().max().item<double>(); }
+
+TEST(ReferenceMsSsim, MatchesGoldenFixture) {
+  auto dict = LoadTensorDict("external/shared/golden/ms_ssim.pt");
+  ASSERT_TRUE(dict.ok()) << dict.status();
+  MsSsimOptions options;
+  options.implementation = MsSsimImplementation::kReference;
+  const at::Tensor a = dict->at("a");
+  const at::Tensor b = dict->at("b").clone().requires_grad_(true);
+  const at::Tensor ms_ssim = MsSsim(a, b, options);
+  (1 - ms_ssim.mean()).backward();
+  const at::Tensor golden_grad = dict->at("grad_b_of_loss");
+  const double value_err = MaxAbs(ms_ssim.detach() - dict->at("ms_ssim"));
+  const double ssim_err = MaxAbs(Ssim(a, b.detach(), options) - dict->at("ssim"));
+  const double grad_err = MaxAbs(b.grad() - golden_grad) / MaxAbs(golden_grad);
+  std::printf("reference vs golden: ms_ssim %.2e, ssim %.2e, gradient %.2e of its scale\n",
+              value_err, ssim_err, grad_err);
+  EXPECT_LE(value_err, 1e-5);
+  EXPECT_LE(ssim_err, 1e-5);
+  EXPECT_LE(grad_err, 1e-6);
+}
+
+}  // namespace
+}  // namespace carnet::losses
