@@ -62,6 +62,7 @@ carnet_cc_binary(
     data = [
         ":specs",
         "//data:make_synthetic",
+        "//envs:record",
         "//train:run",
         "@shared//:spec",
     ],

@@ -90,8 +90,8 @@ TEST(PlannerTest, ExpandsVariantsTimesSeedsWithProfilePatches) {
   ASSERT_EQ(plan->datasets.size(), 1u);
   const DatasetPlan& sim = plan->datasets[0];
   EXPECT_EQ(sim.dir, "/data/simulator-" + sim.hash);
-  EXPECT_EQ(sim.args["episodes"], 8);
-  EXPECT_EQ(sim.args["width"], 64);
+  EXPECT_EQ(sim.args["steps"], 960);
+  EXPECT_EQ(sim.args["size"], 64);
   EXPECT_EQ(sim.args["cameras"].size(), 4u);
   EXPECT_EQ(doc["data"]["dataset"], sim.dir);
   EXPECT_EQ(run.dir, "runs/carnet256/s1-" + run.hash.substr(0, 8));
@@ -102,7 +102,7 @@ TEST(PlannerTest, ExpandsVariantsTimesSeedsWithProfilePatches) {
   EXPECT_EQ(paper_doc["model"]["architecture"], "ae_256_256");
   EXPECT_EQ(paper_doc["device"], "cuda");
   EXPECT_EQ(paper_doc["stages"][0], Json::parse(R"({"name": "ae", "kind": "ae_pretrain"})"));
-  EXPECT_EQ(paper->datasets[0].args["episodes"], 300);
+  EXPECT_EQ(paper->datasets[0].args["steps"], 300000);
 }
 
 TEST(PlannerTest, HashesAreStableAndMoreSeedsKeepTheFirstRuns) {
