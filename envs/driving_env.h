@@ -37,16 +37,21 @@ struct EnvConfig {
   double physics_dt = 0.01;
   int traffic_vehicles = -1;            // -1: the town spec's number
   double route_min_length = 150, route_max_length = 500;  // metres
-  double out_of_lane_offset = 1.75;     // |lane offset| beyond this ends the episode
+  double out_of_lane_offset = 1.75;     // |lane offset| beyond this (or heading off by > 90 deg) ends the episode
   double desired_speed_kmh = 30;        // S_des of the reward
   double cull_distance = 150;           // metres; geoms farther away are not drawn
   bool render = true;                   // false: physics and sensors only
 };
 
 struct Observation {
-  // Per camera, in config order: height*width bytes (RGB: *3), row-major.
+  // Per camera, in config order: height*width bytes (RGB: *3), row-major;
+  // empty when config.render is false. seg holds class ids (town.h SegClass).
   std::vector<std::vector<uint8_t>> gray, rgb, seg;
-  std::vector<float> sensors;  // in DrivingEnv::sensor_names() order
+  // In DrivingEnv::sensor_names() order. "throttle", "steer", "brake" are the
+  // controls applied by the last Step (0 after Reset); "desired_*" are the
+  // autopilot's controls for this state; "traffic_light" is the first light
+  // on the route within 50 m (0 none, 1 green, 2 yellow, 3 red).
+  std::vector<float> sensors;
 };
 
 // The reward's terms (SPEC 4), each already weighted; total is their sum.
