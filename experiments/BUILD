@@ -36,6 +36,7 @@ carnet_cc_test(
         ":planner",
         "//core:seeding",
         "//reports:published",
+        "//train:spec",
         "@nlohmann_json",
     ],
 )

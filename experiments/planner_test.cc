@@ -5,6 +5,7 @@
 #include "core/seeding.h"
 #include "gtest/gtest.h"
 #include "reports/published.h"
+#include "train/spec.h"
 
 namespace carnet::experiments {
 namespace {
@@ -63,6 +64,12 @@ TEST(PlannerTest, EveryShippedSpecPlansInEveryProfileAgainstThePaper) {
       }
       for (const PlannedRun& run : plan->runs) {
         EXPECT_EQ(run.document.dump().find("\"$"), std::string::npos) << path << ": unresolved dataset in " << run.dir;
+        // Everything but the stages must be keys the training engine knows
+        // (the stages are checked by the engine against its stage kinds).
+        Json rest = run.document;
+        rest.erase("stages");
+        auto resolved = train::ResolveAgainst(rest, train::RunDefaults(), path);
+        EXPECT_TRUE(resolved.ok()) << profile << ": " << resolved.status();
       }
     }
   }
