@@ -133,6 +133,7 @@ carnet_cc_library(
 carnet_cc_test(
     name = "driving_env_test",
     srcs = ["driving_env_test.cc"],
+    shard_count = 2,
     deps = [
         ":driving_env",
         "@opencv",
