@@ -144,6 +144,11 @@ absl::Status PlotCurves(const CurvePlot& plot, const std::string& png, const Gnu
   ASSIGN_OR_RETURN(PngPaths p, SplitPng(png));
   if (plot.series.empty()) return absl::InvalidArgumentError(absl::StrCat(png, ": a curve plot needs a series"));
   std::string script = Preamble(p.stem, plot.title, options);
+  double last_epoch = 0;
+  for (const CurveSeries& s : plot.series) {
+    if (!s.epoch.empty()) last_epoch = std::max(last_epoch, s.epoch.back());
+  }
+  if (last_epoch <= 20) absl::StrAppend(&script, "set xtics 1\n");  // whole epochs, not 1.5
   absl::StrAppend(&script, "set xlabel ", GpString(plot.x_label), "\nset ylabel ", GpString(plot.y_label),
                   "\nset key outside right top\n", plot.log_y ? "set logscale y\n" : "", "plot \\\n");
   const std::string dat = GpString(p.stem + ".dat");
