@@ -3,6 +3,7 @@
 #include <torch/torch.h>
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "core/seeding.h"
@@ -164,6 +165,7 @@ TEST(PrioritizedReplay, SamplingFrequenciesMatchPriorities) {
     chi2 += (counts[i] - expected) * (counts[i] - expected) / expected;
     max_rel = std::max(max_rel, std::abs(counts[i] - expected) / expected);
   }
+  std::printf("chi-square %.3f (9 dof), max relative deviation %.5f\n", chi2, max_rel);
   EXPECT_LT(chi2, 27.88);
   EXPECT_LT(max_rel, 0.01);
 }

@@ -1,6 +1,7 @@
 #include "rl/sum_tree.h"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <vector>
@@ -88,6 +89,7 @@ TEST(SumTree, SamplingFrequenciesMatchPriorities) {
     chi2 += (counts[i] - expected) * (counts[i] - expected) / expected;
     max_rel = std::max(max_rel, std::abs(counts[i] - expected) / expected);
   }
+  std::printf("chi-square %.3f (9 dof), max relative deviation %.5f\n", chi2, max_rel);
   EXPECT_LT(chi2, 27.88);
   EXPECT_LT(max_rel, 0.01);
 }
