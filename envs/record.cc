@@ -1,6 +1,7 @@
 // Records autopilot driving into a dataset (envs/recorder.h).
 //   bazel run //envs:record -- --town=town01 --steps=300000 --out=/data/sim --seed=1
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,11 @@ int main(int argc, char** argv) {
   options.env.max_steps = absl::GetFlag(FLAGS_max_episode_steps);
   options.steps = absl::GetFlag(FLAGS_steps);
   options.out = absl::GetFlag(FLAGS_out);
+  // `bazel run` starts in the runfiles tree: relative paths mean the caller's directory.
+  if (const char* cwd = std::getenv("BUILD_WORKING_DIRECTORY"); cwd != nullptr && !options.out.empty() &&
+      options.out[0] != '/') {
+    options.out = std::string(cwd) + "/" + options.out;
+  }
   options.seed = absl::GetFlag(FLAGS_seed);
   options.overwrite = absl::GetFlag(FLAGS_overwrite);
   const auto summary = carnet::envs::RecordDataset(options);

@@ -3,6 +3,7 @@
 // what envs/docs/ shows.
 //   bazel run //envs:snapshot -- --out=$PWD/envs/docs --appearances=default,shifted
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -35,7 +36,11 @@ absl::Status WritePng(const std::string& path, const cv::Mat& bgr) {
 }
 
 absl::Status Snapshot() {
-  const std::string out = absl::GetFlag(FLAGS_out);
+  std::string out = absl::GetFlag(FLAGS_out);
+  // `bazel run` starts in the runfiles tree: relative paths mean the caller's directory.
+  if (const char* cwd = std::getenv("BUILD_WORKING_DIRECTORY"); cwd != nullptr && !out.empty() && out[0] != '/') {
+    out = std::string(cwd) + "/" + out;
+  }
   if (out.empty()) return absl::InvalidArgumentError("--out: an output directory is required");
   RETURN_IF_ERROR(MakeDirs(out));
   const std::string town = absl::GetFlag(FLAGS_town);
