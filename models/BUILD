@@ -133,3 +133,51 @@ carnet_cc_test(
         "@libtorch",
     ],
 )
+
+# SPEC 1.4: imitation controller on a frozen CARNet.
+carnet_cc_library(
+    name = "controller",
+    srcs = ["controller.cc"],
+    hdrs = ["controller.h"],
+    deps = [
+        ":carnet",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_test(
+    name = "controller_test",
+    srcs = ["controller_test.cc"],
+    data = ["@shared//:golden"],
+    deps = [
+        ":controller",
+        ":golden_testing",
+        ":state_dict",
+        "@libtorch",
+    ],
+)
+
+# SPEC 1.3's loss (reference and paper forms) on MS-SSIM from //losses.
+carnet_cc_library(
+    name = "carnet_loss",
+    srcs = ["carnet_loss.cc"],
+    hdrs = ["carnet_loss.h"],
+    deps = [
+        ":carnet",
+        "//losses:ms_ssim",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_test(
+    name = "carnet_loss_test",
+    srcs = ["carnet_loss_test.cc"],
+    data = ["@shared//:golden"],
+    deps = [
+        ":carnet_loss",
+        ":golden_testing",
+        ":state_dict",
+        "//core:torch_runtime",
+        "@libtorch",
+    ],
+)

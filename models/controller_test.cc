@@ -1,0 +1,64 @@
+#include "models/controller.h"
+
+#include <torch/torch.h>
+
+#include "gtest/gtest.h"
+#include "models/golden_testing.h"
+#include "models/state_dict.h"
+
+namespace carnet::models {
+namespace {
+
+ImitationController MakeController() {
+  return ImitationController(Carnet(*BuiltinArchitecture("ae_256_128")));
+}
+
+TEST(ImitationController, MatchesReference) {
+  TensorDict golden = LoadGolden("imitation_controller");
+  ImitationController controller = MakeController();
+  EXPECT_EQ(CountParameters(*controller), 58249);  // SPEC 1.4: the head only
+  EXPECT_EQ(golden.at("num_params_trainable").item<int64_t>(), 58249);
+  const absl::Status loaded =
+      LoadStateDict(*controller, SubDict(golden, "param."), ReferenceNameRules(), "imitation_controller");
+  ASSERT_TRUE(loaded.ok()) << loaded;
+  controller->train();  // the backbone stays in eval mode anyway
+  EXPECT_FALSE(controller->backbone()->is_training());
+  at::Tensor logits;
+  {
+    torch::NoGradGuard no_grad;
+    controller->eval();
+    logits = controller->forward(golden.at("input"));
+  }
+  EXPECT_LT(MaxAbsDiff(logits, golden.at("logits")), kLatentTolerance);
+}
+
+TEST(ImitationController, OnlyTheHeadLearns) {
+  ImitationController controller(Carnet(*BuiltinArchitecture("ae_64_64")));
+  const auto before = ModuleStateDict(*controller->backbone());
+  std::map<std::string, at::Tensor> frozen;
+  for (const auto& [k, v] : before) frozen[k] = v.clone();
+  torch::optim::SGD sgd(controller->parameters(), 0.1);
+  controller->train();
+  const at::Tensor frames = torch::rand({4, 5, 1, 64, 64});
+  const at::Tensor labels = torch::tensor({0, 3, 8, 3}, torch::kLong);
+  const at::Tensor loss = ImitationLoss(controller->forward(frames), labels);
+  loss.backward();
+  sgd.step();
+  for (const auto& [k, v] : ModuleStateDict(*controller->backbone())) {
+    EXPECT_TRUE(torch::equal(v, frozen.at(k))) << k;  // also BN running stats: eval mode
+  }
+  EXPECT_EQ(CountParameters(*controller), 128 * 128 + 128 + 128 * 128 + 128 + 128 * 64 + 64 + 64 * 9 + 9);
+}
+
+TEST(ImitationLoss, ClassWeightsAreTheWeightedMean) {
+  const at::Tensor logits = torch::tensor({{2.0f, 0.0f, -1.0f}, {0.5f, 0.5f, 0.0f}});
+  const at::Tensor labels = torch::tensor({0, 2}, torch::kLong);
+  const at::Tensor logp = torch::log_softmax(logits, 1);
+  const double l0 = -logp[0][0].item<double>(), l1 = -logp[1][2].item<double>();
+  EXPECT_NEAR(ImitationLoss(logits, labels).item<double>(), (l0 + l1) / 2, 1e-6);
+  const at::Tensor w = torch::tensor({1.0f, 1.0f, 3.0f});
+  EXPECT_NEAR(ImitationLoss(logits, labels, w).item<double>(), (l0 + 3 * l1) / 4, 1e-6);
+}
+
+}  // namespace
+}  // namespace carnet::models
