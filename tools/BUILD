@@ -1,0 +1,76 @@
+load("//bazel:defs.bzl", "carnet_cc_binary", "carnet_cc_library", "carnet_cc_test")
+
+package(default_visibility = ["//visibility:public"])
+
+# Fixture directory -> per-output parity checks against models and losses.
+carnet_cc_library(
+    name = "parity",
+    srcs = ["parity.cc"],
+    hdrs = ["parity.h"],
+    deps = [
+        "//core:pt_file",
+        "//core:status_macros",
+        "//losses:ms_ssim",
+        "//models:autoencoder",
+        "//models:carnet",
+        "//models:carnet_loss",
+        "//models:controller",
+        "//models:state_dict",
+        "@absl",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_test(
+    name = "parity_test",
+    srcs = ["parity_test.cc"],
+    data = ["@shared//:golden"],
+    deps = [
+        ":parity",
+        "//core:atomic_file",
+        "//core:pt_file",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_binary(
+    name = "check_parity",
+    srcs = ["check_parity.cc"],
+    data = ["@shared//:golden"],
+    deps = [
+        ":parity",
+        "//core:torch_runtime",
+        "@absl",
+    ],
+)
+
+# Trainable parameters per model variant, as rows of (name, factory).
+carnet_cc_library(
+    name = "param_table",
+    srcs = ["param_table.cc"],
+    hdrs = ["param_table.h"],
+    deps = [
+        "//models:architecture",
+        "//models:autoencoder",
+        "//models:carnet",
+        "//models:controller",
+        "//models:state_dict",
+        "@absl",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_test(
+    name = "param_table_test",
+    srcs = ["param_table_test.cc"],
+    deps = [":param_table"],
+)
+
+carnet_cc_binary(
+    name = "param_count",
+    srcs = ["param_count.cc"],
+    deps = [
+        ":param_table",
+        "@absl",
+    ],
+)

@@ -1,0 +1,15 @@
+// Prints the trainable parameters of every model variant as a Markdown table:
+//   bazel run //tools:param_count
+// Rows come from lists of (name, factory) entries (tools/param_table.h);
+// another model family appends its own list here.
+#include <cstdio>
+
+#include "absl/flags/parse.h"
+#include "tools/param_table.h"
+
+int main(int argc, char** argv) {
+  absl::ParseCommandLine(argc, argv);
+  std::vector<carnet::tools::ParamRow> rows = carnet::tools::CarnetParamRows();
+  std::printf("%s", carnet::tools::MarkdownParamTable(carnet::tools::CountRows(rows)).c_str());
+  return 0;
+}
