@@ -2,8 +2,11 @@
 // implementation (torch ops + autograd) and the fast CPU one, as one JSON line.
 //   bazel run -c opt //benchmarks:ms_ssim -- --n=40 --size=256 --threads=2
 // Inputs are --n single-channel images and noisy copies (seeded); each figure
-// is the median over --reps timed calls after one warm-up call.
+// is the median over --reps timed calls after one warm-up call, as wall time
+// (*_ms) and as this process's CPU time, all threads (*_cpu_ms): on a shared,
+// oversubscribed machine the CPU time is the steadier figure.
 #include <stdlib.h>
+#include <sys/resource.h>
 
 #include <ATen/Parallel.h>
 #include <torch/torch.h>
@@ -34,30 +37,45 @@ namespace {
 using carnet::losses::MsSsimImplementation;
 using carnet::losses::MsSsimOptions;
 
-double MedianMs(int reps, const std::function<void()>& call) {
+// User + system CPU milliseconds of this process (all threads) so far.
+double CpuMs() {
+  rusage u;
+  getrusage(RUSAGE_SELF, &u);
+  return 1e3 * (u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-3 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+struct Median {
+  double wall_ms, cpu_ms;
+};
+
+Median MedianMs(int reps, const std::function<void()>& call) {
   call();  // warm-up: allocations, lazy initialisation
-  std::vector<double> ms;
+  std::vector<double> wall, cpu;
   for (int i = 0; i < reps; ++i) {
     const auto start = std::chrono::steady_clock::now();
+    const double cpu_start = CpuMs();
     call();
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-                     .count());
+    cpu.push_back(CpuMs() - cpu_start);
+    wall.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
   }
-  std::sort(ms.begin(), ms.end());
-  return ms[ms.size() / 2];
+  std::sort(wall.begin(), wall.end());
+  std::sort(cpu.begin(), cpu.end());
+  return {wall[wall.size() / 2], cpu[cpu.size() / 2]};
 }
 
 struct Timing {
-  double forward_ms, forward_backward_ms;
+  Median forward, forward_backward;
 };
 
 Timing Time(const at::Tensor& x, const at::Tensor& y, MsSsimOptions options, int reps) {
   Timing t;
-  t.forward_ms = MedianMs(reps, [&] {
+  t.forward = MedianMs(reps, [&] {
     torch::NoGradGuard no_grad;
     carnet::losses::MsSsimLoss(x, y, options).item<float>();
   });
-  t.forward_backward_ms = MedianMs(reps, [&] {
+  t.forward_backward = MedianMs(reps, [&] {
     const at::Tensor yg = y.detach().requires_grad_(true);
     carnet::losses::MsSsimLoss(x, yg, options).backward();
   });
@@ -104,12 +122,19 @@ int main(int argc, char** argv) {
       {"size", size},
       {"levels", options.levels},
       {"threads", carnet::TorchThreads()},
-      {"reference_forward_ms", reference.forward_ms},
-      {"reference_forward_backward_ms", reference.forward_backward_ms},
-      {"fast_forward_ms", fast.forward_ms},
-      {"fast_forward_backward_ms", fast.forward_backward_ms},
-      {"speedup_forward", reference.forward_ms / fast.forward_ms},
-      {"speedup_forward_backward", reference.forward_backward_ms / fast.forward_backward_ms},
+      {"reference_forward_ms", reference.forward.wall_ms},
+      {"reference_forward_backward_ms", reference.forward_backward.wall_ms},
+      {"fast_forward_ms", fast.forward.wall_ms},
+      {"fast_forward_backward_ms", fast.forward_backward.wall_ms},
+      {"reference_forward_cpu_ms", reference.forward.cpu_ms},
+      {"reference_forward_backward_cpu_ms", reference.forward_backward.cpu_ms},
+      {"fast_forward_cpu_ms", fast.forward.cpu_ms},
+      {"fast_forward_backward_cpu_ms", fast.forward_backward.cpu_ms},
+      {"speedup_forward", reference.forward.wall_ms / fast.forward.wall_ms},
+      {"speedup_forward_backward",
+       reference.forward_backward.wall_ms / fast.forward_backward.wall_ms},
+      {"speedup_forward_backward_cpu",
+       reference.forward_backward.cpu_ms / fast.forward_backward.cpu_ms},
       {"load_average", LoadAverage()},
   };
   std::printf("%s\n", line.dump().c_str());
