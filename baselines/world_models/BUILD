@@ -1,4 +1,4 @@
-load("//bazel:defs.bzl", "carnet_cc_library", "carnet_cc_test")
+load("//bazel:defs.bzl", "carnet_cc_binary", "carnet_cc_library", "carnet_cc_test")
 
 package(default_visibility = ["//visibility:public"])
 
@@ -14,6 +14,133 @@ carnet_cc_test(
     srcs = ["mdn_rnn_test.cc"],
     deps = [
         ":mdn_rnn",
+        "//core:torch_runtime",
         "@libtorch",
+    ],
+)
+
+# The VAE: models::Autoencoder + mu / log-sigma heads, its loss.
+carnet_cc_library(
+    name = "vae",
+    srcs = ["vae.cc"],
+    hdrs = ["vae.h"],
+    deps = [
+        "//losses:ms_ssim",
+        "//models:architecture",
+        "//models:autoencoder",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_test(
+    name = "vae_test",
+    srcs = ["vae_test.cc"],
+    deps = [
+        ":testing",
+        ":vae",
+        "//core:torch_runtime",
+        "//models:state_dict",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_library(
+    name = "testing",
+    testonly = True,
+    srcs = ["testing.cc"],
+    hdrs = ["testing.h"],
+    deps = [
+        "//models:architecture",
+        "@libtorch",
+    ],
+)
+
+# What "frozen" means for sequential training, and the API to do it.
+carnet_cc_library(
+    name = "freeze",
+    srcs = ["freeze.cc"],
+    hdrs = ["freeze.h"],
+    deps = [
+        "@absl",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_test(
+    name = "freeze_test",
+    srcs = ["freeze_test.cc"],
+    deps = [
+        ":freeze",
+        "@libtorch",
+    ],
+)
+
+# VAE + MDN-RNN + controller, and each stage's per-batch loss.
+carnet_cc_library(
+    name = "world_model",
+    srcs = ["world_model.cc"],
+    hdrs = ["world_model.h"],
+    deps = [
+        ":freeze",
+        ":mdn_rnn",
+        ":vae",
+        "//core:status_macros",
+        "//models:architecture",
+        "//models:controller",
+        "@absl",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_test(
+    name = "world_model_test",
+    srcs = ["world_model_test.cc"],
+    deps = [
+        ":freeze",
+        ":testing",
+        ":world_model",
+        "//core:torch_runtime",
+        "//models:state_dict",
+        "@libtorch",
+    ],
+)
+
+# Open-loop dream rollouts (World Models and CARNet) and the strip writer.
+carnet_cc_library(
+    name = "dream_rollout",
+    srcs = ["dream.cc"],
+    hdrs = ["dream.h"],
+    deps = [
+        ":world_model",
+        "//models:carnet",
+        "@absl",
+        "@libtorch",
+        "@opencv",
+    ],
+)
+
+carnet_cc_test(
+    name = "dream_test",
+    srcs = ["dream_test.cc"],
+    deps = [
+        ":dream_rollout",
+        ":testing",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_binary(
+    name = "dream",
+    srcs = ["dream_main.cc"],
+    deps = [
+        ":dream_rollout",
+        "//core:seeding",
+        "//core:status_macros",
+        "//models:architecture",
+        "//models:state_dict",
+        "//reports:figures",
+        "@absl",
+        "@libtorch",
+        "@opencv",
     ],
 )

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <iostream>
 
+#include "core/torch_runtime.h"
 #include "gtest/gtest.h"
 
 namespace carnet::world_models {
@@ -135,6 +136,7 @@ TEST(SampleMixture, SameSeedSameDraws) {
 // Four 8-D latent sequences of 8 steps (smooth, distinct phases): the MDN-RNN
 // must learn them far below the NLL of an untrained model.
 TEST(MdnRnn, OverfitsATinySequenceSet) {
+  SetTorchThreads(1);  // tiny ops: threading only costs here
   torch::manual_seed(1);
   const int64_t b = 4, t = 8, l = 8;
   const at::Tensor steps = torch::arange(t, torch::kFloat).view({1, t, 1});

@@ -1,0 +1,52 @@
+#include "baselines/world_models/vae.h"
+
+#include <torch/torch.h>
+
+namespace carnet::world_models {
+
+VaeImpl::VaeImpl(models::Architecture arch) : latent_(arch.latent_dim()) {
+  autoencoder_ = register_module("autoencoder", models::Autoencoder(std::move(arch)));
+  mu_head_ = register_module("mu", torch::nn::Linear(latent_, latent_));
+  log_sigma_head_ = register_module("log_sigma", torch::nn::Linear(latent_, latent_));
+}
+
+Posterior VaeImpl::Encode(const at::Tensor& images) {
+  const at::Tensor features = autoencoder_->Encode(images);
+  return {mu_head_->forward(features), log_sigma_head_->forward(features)};
+}
+
+at::Tensor VaeImpl::Decode(const at::Tensor& z) { return autoencoder_->Decode(z); }
+
+VaeOutput VaeImpl::Forward(const at::Tensor& images, at::Generator& generator) {
+  VaeOutput out;
+  out.posterior = Encode(images);
+  out.z = is_training() ? Reparameterise(out.posterior, generator) : out.posterior.mu;
+  out.reconstruction = Decode(out.z);
+  return out;
+}
+
+at::Tensor Reparameterise(const Posterior& posterior, at::Generator& generator) {
+  const at::Tensor eps =
+      torch::randn(posterior.mu.sizes(), generator, torch::TensorOptions().dtype(posterior.mu.scalar_type()))
+          .to(posterior.mu.device());
+  return posterior.mu + torch::exp(posterior.log_sigma) * eps;
+}
+
+at::Tensor KlDivergence(const Posterior& posterior) {
+  const at::Tensor& ls = posterior.log_sigma;
+  return -0.5 * (1 + 2 * ls - posterior.mu.square() - torch::exp(2 * ls)).sum(-1);
+}
+
+VaeLoss VaeBatchLoss(Vae& vae, const at::Tensor& images, const VaeLossOptions& options,
+                     at::Generator& generator) {
+  const VaeOutput out = vae->Forward(images, generator);
+  VaeLoss loss;
+  loss.reconstruction = options.reconstruction == ReconstructionLoss::kMse
+                            ? torch::mse_loss(out.reconstruction, images)
+                            : losses::MsSsimLoss(out.reconstruction, images, options.ms_ssim);
+  loss.kl = KlDivergence(out.posterior).mean();
+  loss.total = loss.reconstruction + options.kl_weight * loss.kl;
+  return loss;
+}
+
+}  // namespace carnet::world_models
