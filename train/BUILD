@@ -1,0 +1,166 @@
+load("//bazel:defs.bzl", "carnet_cc_binary", "carnet_cc_library", "carnet_cc_test")
+
+package(default_visibility = ["//visibility:public"])
+
+# Run specs shipped with the harness; spec_test loads every one.
+filegroup(
+    name = "specs",
+    srcs = glob(["specs/*.json"]),
+)
+
+carnet_cc_library(
+    name = "spec",
+    srcs = ["spec.cc"],
+    hdrs = ["spec.h"],
+    deps = [
+        "//core:atomic_file",
+        "//core:status_macros",
+        "@absl",
+        "@nlohmann_json",
+        "@xxhash",
+    ],
+)
+
+carnet_cc_test(
+    name = "spec_test",
+    srcs = ["spec_test.cc"],
+    data = [":specs"],
+    deps = [
+        ":builtin_stages",
+        ":spec",
+        "@absl",
+    ],
+)
+
+carnet_cc_library(
+    name = "stage",
+    srcs = ["stage.cc"],
+    hdrs = ["stage.h"],
+    deps = [
+        ":spec",
+        "//core:pt_file",
+        "//core:seeding",
+        "@absl",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_library(
+    name = "run_dir",
+    srcs = ["run_dir.cc"],
+    hdrs = ["run_dir.h"],
+    deps = [
+        ":spec",
+        "//core:atomic_file",
+        "//core:status_macros",
+        "//core:torch_runtime",
+        "@absl",
+        "@mujoco",
+        "@opencv",
+    ],
+)
+
+carnet_cc_test(
+    name = "run_dir_test",
+    srcs = ["run_dir_test.cc"],
+    deps = [
+        ":run_dir",
+        "//core:atomic_file",
+        "//core:torch_runtime",
+    ],
+)
+
+carnet_cc_library(
+    name = "engine",
+    srcs = ["engine.cc"],
+    hdrs = ["engine.h"],
+    deps = [
+        ":run_dir",
+        ":spec",
+        ":stage",
+        "//core:atomic_file",
+        "//core:progress",
+        "//core:seeding",
+        "//core:status_macros",
+        "//core:torch_runtime",
+        "@absl",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_test(
+    name = "engine_test",
+    size = "medium",
+    srcs = ["engine_test.cc"],
+    deps = [
+        ":engine",
+        ":toy_stage",
+        "//core:atomic_file",
+        "//core:pt_file",
+        "@absl",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_library(
+    name = "toy_stage",
+    srcs = ["toy_stage.cc"],
+    hdrs = ["toy_stage.h"],
+    deps = [
+        ":stage",
+        "//core:pt_file",
+        "//core:status_macros",
+        "@absl",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_library(
+    name = "builtin_stages",
+    srcs = ["builtin_stages.cc"],
+    hdrs = ["builtin_stages.h"],
+    deps = [
+        ":stage",
+        ":toy_stage",
+    ],
+)
+
+carnet_cc_binary(
+    name = "run",
+    srcs = ["run_main.cc"],
+    deps = [
+        ":builtin_stages",
+        ":engine",
+        "@absl",
+    ],
+)
+
+# Kills //train:run with SIGKILL at chosen points (mid-epoch, inside a
+# checkpoint write, before result.json) and checks that restarting it ends
+# with a result.json bitwise equal to an uninterrupted run's.
+carnet_cc_test(
+    name = "resume_test",
+    size = "medium",
+    srcs = ["resume_test.cc"],
+    data = [
+        ":run",
+        ":specs",
+    ],
+    deps = [
+        ":run_child",
+        "//core:atomic_file",
+        "@absl",
+    ],
+)
+
+carnet_cc_library(
+    name = "run_child",
+    testonly = True,
+    srcs = ["run_child.cc"],
+    hdrs = ["run_child.h"],
+    deps = [
+        "//core:atomic_file",
+        "@absl",
+        "@nlohmann_json",
+    ],
+)

@@ -1,0 +1,605 @@
+#include "train/engine.h"
+
+#include <sys/stat.h>
+#include <torch/torch.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <sstream>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "core/atomic_file.h"
+#include "core/progress.h"
+#include "core/seeding.h"
+#include "core/status_macros.h"
+#include "core/torch_runtime.h"
+#include "train/run_dir.h"
+
+namespace carnet::train {
+namespace {
+
+bool FileExists(const std::string& path) {
+  struct stat st;
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+bool HasPrefix(const std::string& name, const std::vector<std::string>& prefixes) {
+  for (const std::string& p : prefixes) {
+    if (name.rfind(p, 0) == 0 || (name + ".").rfind(p, 0) == 0) return true;
+  }
+  return false;
+}
+
+// ---- checkpoint (de)serialisation ------------------------------------------
+
+void WriteDict(torch::serialize::OutputArchive& archive, const std::string& key, const TensorDict& dict) {
+  c10::List<std::string> names;
+  c10::List<at::Tensor> tensors;
+  for (const auto& [name, tensor] : dict) {
+    names.push_back(name);
+    tensors.push_back(tensor.detach().cpu());
+  }
+  archive.write(key + "_names", c10::IValue(names));
+  archive.write(key + "_tensors", c10::IValue(tensors));
+}
+
+TensorDict ReadDict(torch::serialize::InputArchive& archive, const std::string& key) {
+  c10::IValue names, tensors;
+  archive.read(key + "_names", names);
+  archive.read(key + "_tensors", tensors);
+  TensorDict dict;
+  const auto name_list = names.toList();
+  const auto tensor_list = tensors.toTensorList();
+  for (size_t i = 0; i < name_list.size(); ++i) dict[name_list.get(i).toStringRef()] = tensor_list.get(i);
+  return dict;
+}
+
+std::string ArchiveBytes(torch::serialize::OutputArchive& archive) {
+  std::ostringstream out;
+  archive.save_to(out);
+  return out.str();
+}
+
+// Writes `bytes` atomically; the fault hook fires half-way, so a test can
+// kill the process with a half-written temporary on disk.
+absl::Status WriteWithHook(const std::string& path, const std::string& bytes, const EngineOptions& options,
+                           const std::string& point) {
+  ASSIGN_OR_RETURN(AtomicFileWriter writer, AtomicFileWriter::Open(path));
+  const size_t half = bytes.size() / 2;
+  RETURN_IF_ERROR(writer.Write(std::string_view(bytes).substr(0, half)));
+  if (options.fault_hook) options.fault_hook(point);
+  RETURN_IF_ERROR(writer.Write(std::string_view(bytes).substr(half)));
+  return writer.Commit();
+}
+
+absl::StatusOr<torch::serialize::InputArchive> OpenArchive(const std::string& path, const c10::Device& device) {
+  ASSIGN_OR_RETURN(std::string bytes, ReadFile(path));
+  torch::serialize::InputArchive archive;
+  try {
+    std::istringstream in(bytes);
+    archive.load_from(in, device);
+  } catch (const std::exception& e) {
+    return absl::DataLossError(absl::StrCat(path, ": unreadable checkpoint: ", e.what()));
+  }
+  return archive;
+}
+
+std::string ReadString(torch::serialize::InputArchive& archive, const std::string& key) {
+  c10::IValue v;
+  archive.read(key, v);
+  return v.toStringRef();
+}
+
+at::Tensor TorchRngState() {
+  auto gen = at::detail::getDefaultCPUGenerator();
+  std::lock_guard<std::mutex> lock(gen.mutex());
+  return gen.get_state();
+}
+
+void SetTorchRngState(const at::Tensor& state) {
+  auto gen = at::detail::getDefaultCPUGenerator();
+  std::lock_guard<std::mutex> lock(gen.mutex());
+  gen.set_state(state);
+}
+
+// ---- one stage --------------------------------------------------------------
+
+// Averages of one pass over a split.
+struct PassMetrics {
+  double loss = 0;
+  std::optional<double> accuracy;  // percent
+  std::map<std::string, double> terms;
+  int64_t batches = 0;
+};
+
+class PassAccumulator {
+ public:
+  void Add(const BatchOutput& out, double loss) {
+    loss_sum_ += loss * out.count;
+    count_ += out.count;
+    if (out.correct >= 0) correct_ += out.correct, has_accuracy_ = true;
+    for (const auto& [name, value] : out.terms) terms_[name] += value * out.count;
+    ++batches_;
+  }
+  double mean_loss() const { return count_ > 0 ? loss_sum_ / count_ : 0.0; }
+  PassMetrics Result() const {
+    PassMetrics m;
+    m.loss = mean_loss();
+    if (has_accuracy_ && count_ > 0) m.accuracy = 100.0 * correct_ / count_;
+    for (const auto& [name, sum] : terms_) m.terms[name] = sum / count_;
+    m.batches = batches_;
+    return m;
+  }
+
+ private:
+  double loss_sum_ = 0;
+  int64_t count_ = 0, correct_ = 0, batches_ = 0;
+  bool has_accuracy_ = false;
+  std::map<std::string, double> terms_;
+};
+
+Json MetricsJson(const PassMetrics& m) {
+  Json j{{"loss", m.loss}};
+  if (m.accuracy) j["accuracy"] = *m.accuracy;
+  return j;
+}
+
+class StageTrainer {
+ public:
+  StageTrainer(const RunSpec& run, const StageSpec& spec, int index, Stage& stage, uint64_t torch_seed, c10::Device device, RunDirectory& dir, const EngineOptions& options,
+               std::vector<Json> earlier_rows)
+      : run_(run),
+        spec_(spec),
+        stage_(stage),
+        model_(stage.model()),
+        torch_seed_(torch_seed),
+        device_(device),
+        dir_(dir),
+        options_(options),
+        earlier_rows_(std::move(earlier_rows)),
+        last_path_(dir.CheckpointFile(absl::StrCat(index, "_", spec.name, ".last.pt"))),
+        final_path_(dir.CheckpointFile(absl::StrCat(index, "_", spec.name, ".final.pt"))) {}
+
+  // Trains (or resumes) the stage and leaves final.pt (best weights, the
+  // stage's result entry, its metric rows). The model holds the best
+  // epoch's weights afterwards.
+  absl::Status Run();
+
+ private:
+  struct Schedule {
+    int next_epoch = 0;  // 0-based epoch to run next (the loader position)
+    int64_t next_step = 0;
+    double lr = 0;
+    Json best_metric;  // null until the first epoch
+    int best_epoch = 0;  // 1-based
+    Json best_val;
+    int since_best = 0;
+    int since_lr_change = 0;
+    bool stopped = false;
+    std::vector<Json> rows;
+  };
+
+  void Freeze();
+  void SetTrainMode();
+  void MakeOptimizer(double lr);
+  absl::StatusOr<PassMetrics> TrainEpoch(int epoch, std::unique_ptr<Progress>* progress);
+  absl::StatusOr<PassMetrics> Evaluate(Split split, int epoch);
+  absl::Status WriteCheckpoint(int epoch);
+  absl::Status LoadCheckpoint();
+  absl::Status CheckFrozenUnchanged() const;
+  Json ScheduleJson() const;
+  std::string Where(int epoch, int64_t step) const {
+    return absl::StrCat("stage \"", spec_.name, "\" (", spec_.kind, "), epoch ", epoch, ", step ", step);
+  }
+
+  const RunSpec& run_;
+  const StageSpec& spec_;
+  Stage& stage_;
+  std::shared_ptr<torch::nn::Module> model_;
+  uint64_t torch_seed_;
+  c10::Device device_;
+  RunDirectory& dir_;
+  const EngineOptions& options_;
+  std::vector<Json> earlier_rows_;
+  std::string last_path_, final_path_;
+  std::vector<std::string> frozen_;
+  std::vector<at::Tensor> trainable_;
+  TensorDict frozen_snapshot_;
+  std::unique_ptr<torch::optim::Adam> optimizer_;
+  Schedule schedule_;
+  TensorDict best_state_;
+};
+
+void StageTrainer::Freeze() {
+  frozen_ = stage_.frozen_prefixes();
+  for (auto& p : model_->named_parameters(/*recurse=*/true)) {
+    const bool frozen = HasPrefix(p.key(), frozen_);
+    p.value().set_requires_grad(!frozen);
+    if (!frozen) trainable_.push_back(p.value());
+  }
+  for (const auto& [name, tensor] : ModuleState(*model_)) {
+    if (HasPrefix(name, frozen_)) frozen_snapshot_[name] = tensor.detach().clone();
+  }
+}
+
+void StageTrainer::SetTrainMode() {
+  model_->train(true);
+  for (auto& m : model_->named_modules("", /*include_self=*/false)) {
+    if (HasPrefix(m.key(), frozen_)) m.value()->eval();
+  }
+}
+
+void StageTrainer::MakeOptimizer(double lr) {
+  optimizer_ = std::make_unique<torch::optim::Adam>(
+      trainable_, torch::optim::AdamOptions(lr).weight_decay(spec_.optimizer.weight_decay));
+}
+
+absl::Status StageTrainer::CheckFrozenUnchanged() const {
+  const TensorDict now = ModuleState(*model_);
+  for (const auto& [name, before] : frozen_snapshot_) {
+    if (!torch::equal(before, now.at(name))) {
+      return absl::InternalError(absl::StrCat("stage \"", spec_.name, "\": frozen tensor \"", name, "\" changed"));
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<PassMetrics> StageTrainer::TrainEpoch(int epoch, std::unique_ptr<Progress>* progress) {
+  ASSIGN_OR_RETURN(int64_t num_batches, stage_.BeginPass(Split::kTrain, epoch));
+  if (spec_.max_train_batches > 0) num_batches = std::min(num_batches, spec_.max_train_batches);
+  if (num_batches <= 0) return absl::FailedPreconditionError(absl::StrCat(Where(epoch + 1, 0), ": no training data"));
+  SetTrainMode();
+  PassAccumulator acc;
+  *progress = std::make_unique<Progress>(absl::StrFormat("%s epoch %d/%d", spec_.name, epoch + 1, spec_.epochs),
+                                        num_batches, "batch");
+  for (int64_t step = 0; step < num_batches; ++step) {
+    optimizer_->zero_grad();
+    ASSIGN_OR_RETURN(BatchOutput out, stage_.NextBatch());
+    const double loss = out.loss.item<double>();
+    if (!std::isfinite(loss)) {
+      return absl::InternalError(absl::StrCat(Where(epoch + 1, step + 1), ": loss is ", loss,
+                                              "; stopped, the last good checkpoint is kept"));
+    }
+    out.loss.backward();
+    for (size_t i = 0; i < trainable_.size(); ++i) {
+      const at::Tensor& g = trainable_[i].grad();
+      if (g.defined() && !torch::isfinite(g).all().item<bool>()) {
+        return absl::InternalError(absl::StrCat(Where(epoch + 1, step + 1), ": gradient of parameter ", i,
+                                                " holds NaN or Inf; stopped, the last good checkpoint is kept"));
+      }
+    }
+    optimizer_->step();
+    acc.Add(out, loss);
+    (*progress)->Update(step + 1, absl::StrFormat("loss %.5f", acc.mean_loss()));
+    if (options_.fault_hook) options_.fault_hook(absl::StrCat("step:", spec_.name, ":", epoch + 1, ":", step + 1));
+  }
+  return acc.Result();
+}
+
+absl::StatusOr<PassMetrics> StageTrainer::Evaluate(Split split, int epoch) {
+  ASSIGN_OR_RETURN(int64_t num_batches, stage_.BeginPass(split, 0));
+  if (spec_.max_eval_batches > 0) num_batches = std::min(num_batches, spec_.max_eval_batches);
+  if (num_batches <= 0) {
+    return absl::FailedPreconditionError(absl::StrCat(Where(epoch, 0), ": the ", SplitName(split), " split is empty"));
+  }
+  torch::NoGradGuard no_grad;
+  model_->eval();
+  PassAccumulator acc;
+  for (int64_t step = 0; step < num_batches; ++step) {
+    ASSIGN_OR_RETURN(BatchOutput out, stage_.NextBatch());
+    const double loss = out.loss.item<double>();
+    if (!std::isfinite(loss)) {
+      return absl::InternalError(absl::StrCat(Where(epoch, 0), ": ", SplitName(split), " loss is ", loss));
+    }
+    acc.Add(out, loss);
+  }
+  return acc.Result();
+}
+
+Json StageTrainer::ScheduleJson() const {
+  const Schedule& s = schedule_;
+  return Json{{"next_epoch", s.next_epoch}, {"next_step", s.next_step}, {"lr", s.lr},
+              {"best_metric", s.best_metric}, {"best_epoch", s.best_epoch}, {"best_val", s.best_val},
+              {"since_best", s.since_best}, {"since_lr_change", s.since_lr_change}, {"stopped", s.stopped},
+              {"rows", s.rows}};
+}
+
+absl::Status StageTrainer::WriteCheckpoint(int epoch) {
+  torch::serialize::OutputArchive archive;
+  WriteDict(archive, "model", ModuleState(*model_));
+  WriteDict(archive, "best", best_state_);
+  torch::serialize::OutputArchive optimizer;
+  optimizer_->save(optimizer);
+  archive.write("optimizer", optimizer);
+  archive.write("torch_rng", TorchRngState(), /*is_buffer=*/true);
+  archive.write("schedule", c10::IValue(ScheduleJson().dump()));
+  archive.write("spec_hash", c10::IValue(run_.Hash()));
+  return WriteWithHook(last_path_, ArchiveBytes(archive), options_, absl::StrCat("checkpoint:", spec_.name, ":", epoch));
+}
+
+absl::Status StageTrainer::LoadCheckpoint() {
+  ASSIGN_OR_RETURN(auto archive, OpenArchive(last_path_, device_));
+  if (ReadString(archive, "spec_hash") != run_.Hash()) {
+    return absl::FailedPreconditionError(absl::StrCat(last_path_, ": written by another spec"));
+  }
+  RETURN_IF_ERROR(LoadModuleState(*model_, ReadDict(archive, "model"), "", last_path_));
+  best_state_ = ReadDict(archive, "best");
+  const Json s = Json::parse(ReadString(archive, "schedule"));
+  schedule_.next_epoch = s.at("next_epoch");
+  schedule_.next_step = s.at("next_step");
+  schedule_.lr = s.at("lr");
+  schedule_.best_metric = s.at("best_metric");
+  schedule_.best_epoch = s.at("best_epoch");
+  schedule_.best_val = s.at("best_val");
+  schedule_.since_best = s.at("since_best");
+  schedule_.since_lr_change = s.at("since_lr_change");
+  schedule_.stopped = s.at("stopped");
+  schedule_.rows = s.at("rows").get<std::vector<Json>>();
+  MakeOptimizer(schedule_.lr);
+  torch::serialize::InputArchive optimizer;
+  archive.read("optimizer", optimizer);
+  optimizer_->load(optimizer);
+  at::Tensor rng;
+  archive.read("torch_rng", rng, /*is_buffer=*/true);
+  SetTorchRngState(rng);
+  return absl::OkStatus();
+}
+
+absl::Status StageTrainer::Run() {
+  Freeze();
+  if (trainable_.empty()) return absl::InvalidArgumentError(absl::StrCat("stage \"", spec_.name, "\": nothing to train"));
+  const bool by_accuracy = stage_.selects_by_accuracy();
+  if (FileExists(last_path_)) {
+    RETURN_IF_ERROR(LoadCheckpoint());
+    RETURN_IF_ERROR(CheckFrozenUnchanged());  // the checkpoint must agree with the warm start
+    std::vector<Json> rows = earlier_rows_;
+    rows.insert(rows.end(), schedule_.rows.begin(), schedule_.rows.end());
+    RETURN_IF_ERROR(dir_.WriteMetrics(rows));
+    std::fprintf(stderr, "%s: resuming at epoch %d from %s\n", spec_.name.c_str(), schedule_.next_epoch + 1,
+                 last_path_.c_str());
+  } else {
+    SeedTorch(torch_seed_);
+    schedule_.lr = spec_.optimizer.lr;
+    MakeOptimizer(schedule_.lr);
+  }
+  while (!schedule_.stopped && schedule_.next_epoch < spec_.epochs) {
+    const int epoch = schedule_.next_epoch;
+    const auto start = std::chrono::steady_clock::now();
+    std::unique_ptr<Progress> progress;
+    ASSIGN_OR_RETURN(PassMetrics train, TrainEpoch(epoch, &progress));
+    ASSIGN_OR_RETURN(PassMetrics val, Evaluate(Split::kValidation, epoch + 1));
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (by_accuracy && !val.accuracy) {
+      return absl::InternalError(absl::StrCat("stage \"", spec_.name, "\" selects by accuracy but reports none"));
+    }
+    const double metric = by_accuracy ? *val.accuracy : val.loss;
+    const bool improved = schedule_.best_metric.is_null() ||
+                          (by_accuracy ? metric > schedule_.best_metric.get<double>()
+                                       : metric < schedule_.best_metric.get<double>());
+    Json row{{"stage", spec_.name}, {"epoch", epoch + 1}, {"train_loss", train.loss}, {"val_loss", val.loss},
+             {"val_metric", metric}, {"lr", schedule_.lr}, {"epoch_seconds", seconds}};
+    if (train.accuracy) row["train_accuracy"] = *train.accuracy;
+    if (val.accuracy) row["val_accuracy"] = *val.accuracy;
+    for (const auto& [name, v] : train.terms) row["train_" + name] = v;
+    for (const auto& [name, v] : val.terms) row["val_" + name] = v;
+    schedule_.rows.push_back(row);
+    if (improved) {
+      schedule_.best_metric = metric;
+      schedule_.best_epoch = epoch + 1;
+      schedule_.best_val = Json{{"val_loss", val.loss}};
+      if (val.accuracy) schedule_.best_val["val_accuracy"] = *val.accuracy;
+      best_state_.clear();
+      for (const auto& [name, t] : ModuleState(*model_)) best_state_[name] = t.detach().clone();
+      schedule_.since_best = 0;
+      schedule_.since_lr_change = 0;
+    } else {
+      ++schedule_.since_best;
+      ++schedule_.since_lr_change;
+    }
+    if (schedule_.since_lr_change >= spec_.patience_lr) {
+      schedule_.lr *= spec_.optimizer.lr_factor;
+      schedule_.since_lr_change = 0;
+      if (spec_.optimizer.recreate_on_plateau) {
+        MakeOptimizer(schedule_.lr);
+      } else {
+        for (auto& group : optimizer_->param_groups()) {
+          static_cast<torch::optim::AdamOptions&>(group.options()).lr(schedule_.lr);
+        }
+      }
+    }
+    schedule_.stopped = schedule_.since_best >= spec_.patience_es;
+    schedule_.next_epoch = epoch + 1;
+    // One line per epoch; the stage ETA assumes it runs all its epochs.
+    progress->Finish(absl::StrFormat(
+        "train %.5f, val %.5f%s, lr %.3g%s, epoch %.2f s, stage ETA %.0f s", train.loss, val.loss,
+        val.accuracy ? absl::StrFormat(", val acc %.2f%%", *val.accuracy) : "", row.at("lr").get<double>(),
+        improved ? " (best)" : "", seconds,
+        schedule_.stopped ? 0.0 : seconds * (spec_.epochs - schedule_.next_epoch)));
+    RETURN_IF_ERROR(WriteCheckpoint(epoch + 1));
+    std::vector<Json> rows = earlier_rows_;
+    rows.insert(rows.end(), schedule_.rows.begin(), schedule_.rows.end());
+    RETURN_IF_ERROR(dir_.WriteMetrics(rows));
+    if (options_.fault_hook) options_.fault_hook(absl::StrCat("epoch_end:", spec_.name, ":", epoch + 1));
+  }
+  RETURN_IF_ERROR(CheckFrozenUnchanged());
+  RETURN_IF_ERROR(LoadModuleState(*model_, best_state_, "", "best epoch"));
+  ASSIGN_OR_RETURN(PassMetrics test, Evaluate(Split::kTest, schedule_.best_epoch));
+  Json result{{"name", spec_.name},
+              {"kind", spec_.kind},
+              {"best_epoch", schedule_.best_epoch},
+              {"epochs_run", schedule_.next_epoch},
+              {"stopped_early", schedule_.stopped},
+              {"best", schedule_.best_val},
+              {"test", MetricsJson(test)}};
+  torch::serialize::OutputArchive archive;
+  WriteDict(archive, "best", best_state_);
+  archive.write("result", c10::IValue(result.dump()));
+  archive.write("rows", c10::IValue(Json(schedule_.rows).dump()));
+  archive.write("spec_hash", c10::IValue(run_.Hash()));
+  RETURN_IF_ERROR(WriteWithHook(final_path_, ArchiveBytes(archive), options_, "final:" + spec_.name));
+  std::remove(last_path_.c_str());
+  return absl::OkStatus();
+}
+
+// ---- the run ----------------------------------------------------------------
+
+absl::StatusOr<c10::Device> ResolveDevice(const RunSpec& spec) {
+  if (spec.device == "cuda") {
+    if (!CudaAvailable()) {
+      return absl::FailedPreconditionError(
+          "device: \"cuda\" requested but the linked LibTorch has no usable CUDA device");
+    }
+    return c10::Device(c10::DeviceType::CUDA, 0);
+  }
+  return c10::Device(c10::DeviceType::CPU);
+}
+
+struct FinishedStage {
+  Json result;
+  TensorDict best;
+  std::vector<Json> rows;
+};
+
+absl::StatusOr<FinishedStage> LoadFinal(const std::string& path, const RunSpec& spec) {
+  ASSIGN_OR_RETURN(auto archive, OpenArchive(path, c10::Device(c10::DeviceType::CPU)));
+  if (ReadString(archive, "spec_hash") != spec.Hash()) {
+    return absl::FailedPreconditionError(absl::StrCat(path, ": written by another spec"));
+  }
+  FinishedStage f;
+  f.result = Json::parse(ReadString(archive, "result"));
+  f.best = ReadDict(archive, "best");
+  f.rows = Json::parse(ReadString(archive, "rows")).get<std::vector<Json>>();
+  return f;
+}
+
+Json Headline(const Json& stage_result) {
+  Json m = Json::object();
+  const Json& best = stage_result.at("best");
+  const Json& test = stage_result.at("test");
+  m["val_loss"] = best.at("val_loss");
+  m["test_loss"] = test.at("loss");
+  if (best.contains("val_accuracy")) m["val_accuracy"] = best.at("val_accuracy");
+  if (test.contains("accuracy")) m["test_accuracy"] = test.at("accuracy");
+  return m;
+}
+
+}  // namespace
+
+absl::StatusOr<TensorDict> LoadFinishedStageWeights(const std::string& run_dir, const std::string& stage_name) {
+  ASSIGN_OR_RETURN(std::string spec_text, ReadFile(run_dir + "/spec.json"));
+  const Json spec = Json::parse(spec_text);
+  const Json& stages = spec.at("stages");
+  for (size_t i = 0; i < stages.size(); ++i) {
+    if (stages[i].at("name") != stage_name) continue;
+    const std::string path = absl::StrCat(run_dir, "/checkpoints/", i, "_", stage_name, ".final.pt");
+    ASSIGN_OR_RETURN(auto archive, OpenArchive(path, c10::Device(c10::DeviceType::CPU)));
+    return ReadDict(archive, "best");
+  }
+  return absl::NotFoundError(absl::StrCat(run_dir, "/spec.json has no stage \"", stage_name, "\""));
+}
+
+absl::StatusOr<RunOutcome> RunTraining(const RunSpec& spec, const StageRegistry& registry,
+                                       const EngineOptions& options) {
+  RunOutcome outcome;
+  outcome.run_dir = options.out_dir + "/" + spec.RunName();
+  const std::string result_path = outcome.run_dir + "/result.json";
+  if (FileExists(result_path)) {
+    ASSIGN_OR_RETURN(std::string text, ReadFile(result_path));
+    outcome.already_finished = true;
+    outcome.result = Json::parse(text);
+    if (outcome.result.value("spec_hash", "") != spec.Hash()) {
+      return absl::FailedPreconditionError(absl::StrCat(result_path, " belongs to another spec"));
+    }
+    return outcome;
+  }
+
+  // Everything checkable is checked before the run directory exists.
+  ASSIGN_OR_RETURN(const c10::Device device, ResolveDevice(spec));
+  SetTorchThreads(spec.threads);
+  SeedTree seeds(spec.seed);
+  std::vector<std::unique_ptr<Stage>> stages;
+  for (const StageSpec& s : spec.stages) {
+    const StageKind* kind = registry.Find(s.kind);
+    if (kind == nullptr) return absl::InvalidArgumentError(absl::StrCat("stage \"", s.name, "\": unknown kind ", s.kind));
+    SeedTorch(seeds.Seed("stage/" + s.name + "/init"));
+    StageContext context{&spec, &s, device, &seeds, seeds.Seed("stage/" + s.name + "/shuffle")};
+    ASSIGN_OR_RETURN(std::unique_ptr<Stage> stage, kind->create(context));
+    stages.push_back(std::move(stage));
+  }
+  for (size_t i = 0; i < spec.stages.size(); ++i) {
+    const StageSpec& s = spec.stages[i];
+    if (s.init_from.empty()) continue;
+    size_t from = 0;
+    while (spec.stages[from].name != s.init_from) ++from;
+    RETURN_IF_ERROR(CheckModuleState(*stages[i]->model(), ModuleState(*stages[from]->model()),
+                                     stages[i]->warm_start_prefix(),
+                                     absl::StrCat("stage \"", s.name, "\" init_from \"", s.init_from, "\"")));
+  }
+
+  ASSIGN_OR_RETURN(std::unique_ptr<RunDirectory> dir, RunDirectory::Open(outcome.run_dir));
+  RETURN_IF_ERROR(dir->RemoveStaleTemporaries());
+  const std::string spec_text = spec.resolved.dump(2) + "\n";
+  if (FileExists(dir->File("spec.json"))) {
+    ASSIGN_OR_RETURN(std::string existing, ReadFile(dir->File("spec.json")));
+    if (existing != spec_text) {
+      return absl::FailedPreconditionError(absl::StrCat(dir->File("spec.json"), " differs from this run's spec"));
+    }
+  } else {
+    RETURN_IF_ERROR(WriteFileAtomically(dir->File("spec.json"), spec_text));
+  }
+  for (const StageSpec& s : spec.stages) seeds.Seed("stage/" + s.name + "/torch");  // logged before use
+  if (!FileExists(dir->File("run.json"))) {
+    const GitState git = DescribeGit();
+    Json record{{"run", spec.RunName()}, {"spec_hash", spec.Hash()}, {"seed", spec.seed},
+                {"sub_seeds", seeds.derived()}, {"git_commit", git.commit}, {"git_dirty", git.dirty},
+                {"git_known", git.known}, {"versions", LibraryVersions()}, {"threads", spec.threads},
+                {"torch_threads", TorchThreads()}, {"host", HostName()}, {"device", spec.device}};
+    RETURN_IF_ERROR(WriteFileAtomically(dir->File("run.json"), record.dump(2) + "\n"));
+  }
+
+  std::map<std::string, TensorDict> finished_weights;
+  std::vector<Json> rows, stage_results;
+  for (size_t i = 0; i < spec.stages.size(); ++i) {
+    const StageSpec& s = spec.stages[i];
+    Stage& stage = *stages[i];
+    const std::string final_path = dir->CheckpointFile(absl::StrCat(i, "_", s.name, ".final.pt"));
+    if (FileExists(final_path)) {
+      ASSIGN_OR_RETURN(FinishedStage f, LoadFinal(final_path, spec));
+      std::remove(dir->CheckpointFile(absl::StrCat(i, "_", s.name, ".last.pt")).c_str());
+      RETURN_IF_ERROR(LoadModuleState(*stage.model(), f.best, "", final_path));
+      finished_weights[s.name] = std::move(f.best);
+      rows.insert(rows.end(), f.rows.begin(), f.rows.end());
+      stage_results.push_back(std::move(f.result));
+      continue;
+    }
+    if (!s.init_from.empty()) {
+      RETURN_IF_ERROR(LoadModuleState(*stage.model(), finished_weights.at(s.init_from), stage.warm_start_prefix(),
+                                      absl::StrCat("stage \"", s.name, "\" init_from \"", s.init_from, "\"")));
+    }
+    StageTrainer trainer(spec, s, static_cast<int>(i), stage, seeds.Seed("stage/" + s.name + "/torch"), device, *dir, options, rows);
+    RETURN_IF_ERROR(trainer.Run());
+    // Read back what was written, so a resumed run and an uninterrupted one
+    // assemble result.json from the same bytes.
+    ASSIGN_OR_RETURN(FinishedStage f, LoadFinal(final_path, spec));
+    finished_weights[s.name] = std::move(f.best);
+    rows.insert(rows.end(), f.rows.begin(), f.rows.end());
+    stage_results.push_back(std::move(f.result));
+  }
+  RETURN_IF_ERROR(dir->WriteMetrics(rows));
+
+  outcome.result = Json{{"run", spec.RunName()},
+                        {"spec_hash", spec.Hash()},
+                        {"seed", spec.seed},
+                        {"status", "finished"},
+                        {"stages", stage_results},
+                        {"metrics", Headline(stage_results.back())}};
+  if (options.fault_hook) options.fault_hook("result");
+  RETURN_IF_ERROR(WriteFileAtomically(result_path, outcome.result.dump(2) + "\n"));
+  return outcome;
+}
+
+}  // namespace carnet::train

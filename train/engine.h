@@ -1,0 +1,62 @@
+// The one training loop every stage runs through (SPEC 3).
+//
+// Per stage: Adam with weight decay over the parameters that are not frozen;
+// after `patience_lr` epochs without a better validation metric the LR is
+// multiplied by `lr_factor` (and, as in the reference code, Adam is created
+// afresh unless `recreate_on_plateau` is false); after `patience_es` such
+// epochs the stage stops. The best epoch by the stage's validation metric
+// (loss, or accuracy for classifiers) is kept, its test metrics are reported
+// and its weights are what later stages warm-start from (`init_from`).
+//
+// Checkpoints: after every epoch checkpoints/<i>_<stage>.last.pt holds the
+// model, the best epoch's weights, Adam, the schedule, torch's RNG state, the
+// loader position and the metric rows, written atomically; a finished stage
+// leaves checkpoints/<i>_<stage>.final.pt. A run killed anywhere, even inside
+// a checkpoint write, continues from its last checkpoint when started again
+// with the same spec, and ends with a result.json bitwise equal to an
+// uninterrupted run's (CPU, same thread count). A run whose result.json
+// exists is not run again.
+#ifndef CARNET_TRAIN_ENGINE_H_
+#define CARNET_TRAIN_ENGINE_H_
+
+#include <functional>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "train/spec.h"
+#include "train/stage.h"
+
+namespace carnet::train {
+
+struct EngineOptions {
+  std::string out_dir;  // the run directory is <out_dir>/<spec.RunName()>
+  // For tests: called at named points so a test can kill the process there:
+  //   "step:<stage>:<epoch>:<step>"   after an optimiser step (1-based)
+  //   "checkpoint:<stage>:<epoch>"    half-way through writing a checkpoint
+  //   "epoch_end:<stage>:<epoch>"     after the checkpoint and metrics
+  //   "final:<stage>"                 half-way through writing final.pt
+  //   "result"                        just before result.json is written
+  std::function<void(const std::string& point)> fault_hook;
+};
+
+struct RunOutcome {
+  std::string run_dir;
+  bool already_finished = false;  // result.json was there: nothing was trained
+  Json result;                    // the contents of result.json
+};
+
+// Runs (or resumes, or just reads back) the run `spec`. Everything that can
+// be checked before training (device, stage kinds, datasets, warm-start
+// shapes) is checked before the run directory is created, so a bad spec
+// leaves nothing behind. NaN or Inf in a loss or gradient stops the run with
+// an error naming stage, epoch and step; the last good checkpoint stays.
+absl::StatusOr<RunOutcome> RunTraining(const RunSpec& spec, const StageRegistry& registry,
+                                       const EngineOptions& options);
+
+// The best-epoch weights of stage `stage_name` of a run whose stage has
+// finished (its final.pt), on the CPU: how experiments load a trained model.
+absl::StatusOr<TensorDict> LoadFinishedStageWeights(const std::string& run_dir, const std::string& stage_name);
+
+}  // namespace carnet::train
+
+#endif  // CARNET_TRAIN_ENGINE_H_

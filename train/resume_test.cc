@@ -1,0 +1,90 @@
+// Kills //train:run with SIGKILL at chosen points (--kill_at, see
+// train/engine.h) on the toy spec, starts it again, and checks that the
+// resumed run ends with a result.json bitwise equal to an uninterrupted
+// run's.
+#include <string>
+#include <vector>
+
+#include "absl/strings/match.h"
+#include "core/atomic_file.h"
+#include "gtest/gtest.h"
+#include "train/run_child.h"
+
+namespace carnet::train {
+namespace {
+
+using testing::HasTemporaries;
+using testing::OnlyRunDir;
+using testing::RowsWithoutTimes;
+using testing::RunChild;
+using testing::TempPath;
+
+constexpr char kBinary[] = "train/run";
+constexpr char kSpec[] = "train/specs/toy_tiny.json";
+
+testing::ChildExit RunTiny(const std::string& out, const std::string& kill_at) {
+  std::vector<std::string> args = {std::string("--spec=") + kSpec, "--out=" + out};
+  if (!kill_at.empty()) args.push_back("--kill_at=" + kill_at);
+  return RunChild(kBinary, args);
+}
+
+class ResumeTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const testing::ChildExit e = RunTiny(TempPath("reference"), "");
+    ASSERT_EQ(e.code, 0) << e.log;
+  }
+  static std::string ReferenceDir() { return OnlyRunDir(TempPath("reference")); }
+
+  // Kills a fresh run at each of `points` in turn, then lets it finish.
+  static void KillThenResume(const std::string& name, const std::vector<std::string>& points) {
+    const std::string out = TempPath(name);
+    for (const std::string& point : points) {
+      const testing::ChildExit killed = RunTiny(out, point);
+      ASSERT_TRUE(killed.killed) << point << " was never reached:\n" << killed.log;
+      ASSERT_NE(OnlyRunDir(out), "");
+      EXPECT_FALSE(ReadFile(OnlyRunDir(out) + "/result.json").ok());
+      if (absl::StartsWith(point, "checkpoint:") || absl::StartsWith(point, "final:")) {
+        EXPECT_TRUE(HasTemporaries(OnlyRunDir(out))) << "a kill inside a write leaves its temporary";
+      }
+    }
+    const testing::ChildExit resumed = RunTiny(out, "");
+    ASSERT_EQ(resumed.code, 0) << resumed.log;
+    const std::string run_dir = OnlyRunDir(out);
+    EXPECT_EQ(ReadFile(run_dir + "/result.json").value(), ReadFile(ReferenceDir() + "/result.json").value());
+    EXPECT_EQ(ReadFile(run_dir + "/spec.json").value(), ReadFile(ReferenceDir() + "/spec.json").value());
+    EXPECT_EQ(RowsWithoutTimes(run_dir), RowsWithoutTimes(ReferenceDir()));
+    EXPECT_FALSE(HasTemporaries(run_dir));
+  }
+};
+
+TEST_F(ResumeTest, KilledMidEpoch) { KillThenResume("mid_epoch", {"step:fit:2:5"}); }
+TEST_F(ResumeTest, KilledInsideACheckpointWrite) { KillThenResume("in_checkpoint", {"checkpoint:fit:3"}); }
+TEST_F(ResumeTest, KilledAfterAnEpochsCheckpoint) { KillThenResume("epoch_end", {"epoch_end:fit:1"}); }
+TEST_F(ResumeTest, KilledInsideTheFinalWrite) { KillThenResume("in_final", {"final:fit"}); }
+TEST_F(ResumeTest, KilledInTheSecondStage) { KillThenResume("second_stage", {"step:head:2:3"}); }
+TEST_F(ResumeTest, KilledBeforeTheResult) { KillThenResume("before_result", {"result"}); }
+TEST_F(ResumeTest, KilledRepeatedly) {
+  KillThenResume("repeatedly", {"step:fit:1:3", "checkpoint:fit:2", "checkpoint:head:1", "final:head"});
+}
+
+TEST_F(ResumeTest, FinishedRunIsReportedNotRerun) {
+  const std::string before = ReadFile(ReferenceDir() + "/metrics.jsonl").value();
+  const testing::ChildExit again = RunTiny(TempPath("reference"), "");
+  ASSERT_EQ(again.code, 0) << again.log;
+  EXPECT_TRUE(absl::StrContains(again.log, "already finished")) << again.log;
+  EXPECT_EQ(ReadFile(ReferenceDir() + "/metrics.jsonl").value(), before);
+}
+
+TEST_F(ResumeTest, BadSpecFailsWithTheKeyAndWritesNothing) {
+  const std::string spec = TempPath("bad.json");
+  ASSERT_TRUE(WriteFileAtomically(spec, R"({"stages": [{"kind": "toy_regression", "batchsize": 3}]})").ok());
+  const std::string out = TempPath("bad_out");
+  const testing::ChildExit e = RunChild(kBinary, {"--spec=" + spec, "--out=" + out});
+  EXPECT_EQ(e.code, 1);
+  EXPECT_TRUE(absl::StrContains(e.log, spec + ": stages[0].batchsize: unknown key")) << e.log;
+  EXPECT_TRUE(testing::Entries(out).empty());
+}
+
+}  // namespace
+}  // namespace carnet::train

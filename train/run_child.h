@@ -1,0 +1,39 @@
+// Test helpers for running //train:run as a child process (so a test can
+// SIGKILL it at a chosen point with --kill_at) and reading run directories.
+#ifndef CARNET_TRAIN_RUN_CHILD_H_
+#define CARNET_TRAIN_RUN_CHILD_H_
+
+#include <string>
+#include <vector>
+
+#include "nlohmann/json.hpp"
+
+namespace carnet::train::testing {
+
+struct ChildExit {
+  bool killed = false;  // by SIGKILL
+  int code = -1;        // exit code when it exited
+  std::string log;      // stdout and stderr
+};
+
+// Runs `binary` with `args`, waits, and returns how it ended.
+ChildExit RunChild(const std::string& binary, const std::vector<std::string>& args);
+
+// $TEST_TMPDIR/name (or /tmp/name).
+std::string TempPath(const std::string& name);
+
+// Names in `dir` (without . and ..); empty when it does not exist.
+std::vector<std::string> Entries(const std::string& dir);
+
+// The one run directory under `out` ("" when there is not exactly one).
+std::string OnlyRunDir(const std::string& out);
+
+// True when the run directory or its checkpoints/ hold a "*.tmp.*" file.
+bool HasTemporaries(const std::string& run_dir);
+
+// metrics.jsonl rows without the wall-clock column "epoch_seconds".
+std::vector<nlohmann::json> RowsWithoutTimes(const std::string& run_dir);
+
+}  // namespace carnet::train::testing
+
+#endif  // CARNET_TRAIN_RUN_CHILD_H_

@@ -1,0 +1,71 @@
+// The run directory of one training run (layout agreed in the contracts):
+//   spec.json      resolved spec (its hash names the directory)
+//   run.json       seed, derived sub-seeds, git commit + dirty flag,
+//                  library versions, threads, host, device
+//   metrics.csv    one row per epoch: stage,epoch,train_loss,val_loss,
+//                  val_metric,lr,epoch_seconds, then extra columns
+//   metrics.jsonl  the same rows as JSON objects
+//   checkpoints/   atomic checkpoints (see train/engine.h)
+//   result.json    written last, when the run has finished
+//   lock           flock()ed by the process that owns the directory
+#ifndef CARNET_TRAIN_RUN_DIR_H_
+#define CARNET_TRAIN_RUN_DIR_H_
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "train/spec.h"
+
+namespace carnet::train {
+
+class RunDirectory {
+ public:
+  // Creates `path` (and checkpoints/) if needed and takes its lock without
+  // waiting: while another process holds it this fails with
+  // FailedPrecondition naming the directory and that process.
+  static absl::StatusOr<std::unique_ptr<RunDirectory>> Open(const std::string& path);
+  ~RunDirectory();  // releases the lock
+  RunDirectory(const RunDirectory&) = delete;
+  RunDirectory& operator=(const RunDirectory&) = delete;
+
+  const std::string& path() const { return path_; }
+  std::string File(const std::string& name) const { return path_ + "/" + name; }
+  std::string CheckpointFile(const std::string& name) const { return path_ + "/checkpoints/" + name; }
+
+  // Deletes temporaries a killed writer left behind ("*.tmp.<pid>"); safe
+  // because the lock says no one else writes here.
+  absl::Status RemoveStaleTemporaries() const;
+
+  // Rewrites metrics.csv and metrics.jsonl from all rows so far, atomically.
+  absl::Status WriteMetrics(const std::vector<Json>& rows) const;
+
+ private:
+  RunDirectory(std::string path, int lock_fd) : path_(std::move(path)), lock_fd_(lock_fd) {}
+  std::string path_;
+  int lock_fd_;
+};
+
+// The fixed columns of metrics.csv, in order.
+const std::vector<std::string>& MetricsColumns();
+// The CSV text of `rows`: the fixed columns, then the sorted union of the
+// other keys; a missing or null value is an empty cell.
+std::string MetricsCsv(const std::vector<Json>& rows);
+
+struct GitState {
+  std::string commit = "unknown";
+  bool dirty = false;
+  bool known = false;
+};
+// The checkout the binary was started from: $BUILD_WORKSPACE_DIRECTORY under
+// `bazel run`, else the working directory. "unknown" outside a git checkout.
+GitState DescribeGit();
+
+// {"libtorch": .., "mujoco": .., "opencv": .., "nlohmann_json": ..}.
+Json LibraryVersions();
+std::string HostName();
+
+}  // namespace carnet::train
+
+#endif  // CARNET_TRAIN_RUN_DIR_H_

@@ -1,0 +1,76 @@
+#include "train/run_dir.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+
+#include "core/atomic_file.h"
+#include "core/torch_runtime.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+
+namespace carnet::train {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string TempDir(const std::string& name) {
+  const char* t = std::getenv("TEST_TMPDIR");
+  return std::string(t != nullptr ? t : "/tmp") + "/" + name;
+}
+
+TEST(RunDirTest, SecondOpenerIsRefusedUntilTheFirstCloses) {
+  const std::string path = TempDir("locked");
+  auto first = RunDirectory::Open(path);
+  ASSERT_TRUE(first.ok()) << first.status();
+  const auto second = RunDirectory::Open(path);
+  ASSERT_FALSE(second.ok());
+  EXPECT_EQ(second.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(std::string(second.status().message()), HasSubstr(path + " is in use by another process"));
+  first->reset();
+  EXPECT_TRUE(RunDirectory::Open(path).ok());
+}
+
+TEST(RunDirTest, RemovesTemporariesOfKilledWriters) {
+  auto dir = RunDirectory::Open(TempDir("stale"));
+  ASSERT_TRUE(dir.ok());
+  const std::string stale = (*dir)->CheckpointFile("0_a.last.pt.tmp.12345");
+  const std::string kept = (*dir)->CheckpointFile("0_a.last.pt");
+  ASSERT_TRUE(WriteFileAtomically(stale, "half").ok());
+  ASSERT_TRUE(WriteFileAtomically(kept, "whole").ok());
+  ASSERT_TRUE((*dir)->RemoveStaleTemporaries().ok());
+  EXPECT_FALSE(ReadFile(stale).ok());
+  EXPECT_EQ(*ReadFile(kept), "whole");
+}
+
+TEST(RunDirTest, MetricsCsvHasTheFixedColumnsThenTheOthers) {
+  const std::vector<Json> rows = {
+      Json{{"stage", "ae"}, {"epoch", 1}, {"train_loss", 0.5}, {"val_loss", 0.25}, {"val_metric", 0.25},
+           {"lr", 0.001}, {"epoch_seconds", 2.0}, {"train_pred", 0.125}},
+      Json{{"stage", "im"}, {"epoch", 1}, {"train_loss", 1.5}, {"val_loss", 1.0}, {"val_metric", 50.0},
+           {"lr", 0.001}, {"epoch_seconds", 1.0}, {"val_accuracy", 50.0}}};
+  EXPECT_EQ(MetricsCsv(rows),
+            "stage,epoch,train_loss,val_loss,val_metric,lr,epoch_seconds,train_pred,val_accuracy\n"
+            "ae,1,0.5,0.25,0.25,0.001,2.0,0.125,\n"
+            "im,1,1.5,1.0,50.0,0.001,1.0,,50.0\n");
+  auto dir = RunDirectory::Open(TempDir("metrics"));
+  ASSERT_TRUE(dir.ok());
+  ASSERT_TRUE((*dir)->WriteMetrics(rows).ok());
+  EXPECT_EQ(*ReadFile((*dir)->File("metrics.csv")), MetricsCsv(rows));
+  EXPECT_EQ(*ReadFile((*dir)->File("metrics.jsonl")), rows[0].dump() + "\n" + rows[1].dump() + "\n");
+}
+
+TEST(RunDirTest, RecordsLibraryVersionsAndHost) {
+  const Json v = LibraryVersions();
+  EXPECT_EQ(v.at("libtorch"), TorchVersion());
+  EXPECT_EQ(v.at("libtorch").get<std::string>().rfind("1.13.", 0), 0u);
+  EXPECT_EQ(v.at("mujoco"), "2.2.2");
+  EXPECT_FALSE(v.at("opencv").get<std::string>().empty());
+  EXPECT_FALSE(HostName().empty());
+  const GitState git = DescribeGit();  // the test sandbox is no checkout
+  EXPECT_EQ(git.known, git.commit != "unknown");
+}
+
+}  // namespace
+}  // namespace carnet::train

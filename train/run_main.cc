@@ -1,0 +1,49 @@
+// Runs one training spec by hand:
+//   bazel run //train:run -- --spec=train/specs/toy_tiny.json --out=/tmp/runs
+// The run directory is <out>/<name>-<spec hash>; started again, a killed run
+// resumes and a finished one is reported without training.
+#include <signal.h>
+
+#include <cstdio>
+#include <string>
+
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "train/builtin_stages.h"
+#include "train/engine.h"
+
+ABSL_FLAG(std::string, spec, "", "run spec (JSON), see train/spec.h");
+ABSL_FLAG(std::string, out, "runs", "directory that holds the run directories");
+ABSL_FLAG(std::string, kill_at, "",
+          "fault injection for tests: SIGKILL this process at the named point (see train/engine.h)");
+
+int main(int argc, char** argv) {
+  absl::ParseCommandLine(argc, argv);
+  const std::string spec_path = absl::GetFlag(FLAGS_spec);
+  if (spec_path.empty()) {
+    std::fprintf(stderr, "usage: run --spec=FILE --out=DIR\n");
+    return 2;
+  }
+  const auto& registry = carnet::train::BuiltinStages();
+  const auto spec = carnet::train::LoadRunSpec(spec_path, registry.DefaultsLookup());
+  if (!spec.ok()) {
+    std::fprintf(stderr, "%s\n", spec.status().ToString().c_str());
+    return 1;
+  }
+  carnet::train::EngineOptions options;
+  options.out_dir = absl::GetFlag(FLAGS_out);
+  const std::string kill_at = absl::GetFlag(FLAGS_kill_at);
+  if (!kill_at.empty()) {
+    options.fault_hook = [kill_at](const std::string& point) {
+      if (point == kill_at) ::raise(SIGKILL);
+    };
+  }
+  const auto outcome = carnet::train::RunTraining(*spec, registry, options);
+  if (!outcome.ok()) {
+    std::fprintf(stderr, "%s\n", outcome.status().ToString().c_str());
+    return 1;
+  }
+  std::printf("%s %s\n", outcome->already_finished ? "already finished:" : "finished:", outcome->run_dir.c_str());
+  std::printf("%s\n", outcome->result.at("metrics").dump().c_str());
+  return 0;
+}
