@@ -5,6 +5,7 @@
 // is the median over --reps timed calls after one warm-up call, as wall time
 // (*_ms) and as this process's CPU time, all threads (*_cpu_ms): on a shared,
 // oversubscribed machine the CPU time is the steadier figure.
+#include <malloc.h>
 #include <stdlib.h>
 #include <sys/resource.h>
 
@@ -31,6 +32,9 @@ ABSL_FLAG(int, levels, 0, "pyramid levels (0: the most the size allows)");
 ABSL_FLAG(int, reps, 5, "timed calls per figure (the median is reported)");
 ABSL_FLAG(int, reference_reps, 3, "timed calls per reference figure (it is slow)");
 ABSL_FLAG(uint64_t, seed, 1, "seed of the random inputs");
+ABSL_FLAG(bool, keep_freed_memory, false,
+          "keep freed blocks up to 32 MiB in the malloc heap instead of returning them to the OS "
+          "(mallopt): on this VM the page faults of fresh mmap'd tensors are a large cost");
 
 namespace {
 
@@ -98,6 +102,10 @@ int main(int argc, char** argv) {
                  "positive (size >= 11)\n", n, size);
     return 1;
   }
+  if (absl::GetFlag(FLAGS_keep_freed_memory)) {
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  }
   carnet::SetTorchThreads(absl::GetFlag(FLAGS_threads));
   carnet::SeedTorch(absl::GetFlag(FLAGS_seed));
   MsSsimOptions options;
@@ -122,6 +130,7 @@ int main(int argc, char** argv) {
       {"size", size},
       {"levels", options.levels},
       {"threads", carnet::TorchThreads()},
+      {"keep_freed_memory", absl::GetFlag(FLAGS_keep_freed_memory)},
       {"reference_forward_ms", reference.forward.wall_ms},
       {"reference_forward_backward_ms", reference.forward_backward.wall_ms},
       {"fast_forward_ms", fast.forward.wall_ms},
