@@ -50,3 +50,19 @@ carnet_cc_binary(
         "@nlohmann_json",
     ],
 )
+
+# One CARNet joint training step (forward, loss, backward, Adam); one JSON line.
+carnet_cc_binary(
+    name = "train_step",
+    srcs = ["train_step.cc"],
+    deps = [
+        "//core:torch_runtime",
+        "//losses:ms_ssim",
+        "//models:architecture",
+        "//models:carnet",
+        "//models:carnet_loss",
+        "@absl",
+        "@libtorch",
+        "@nlohmann_json",
+    ],
+)
