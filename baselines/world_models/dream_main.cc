@@ -55,7 +55,8 @@ std::string Resolve(const std::string& path) {
 
 absl::StatusOr<at::Tensor> ReadWindow(const std::string& list, int size) {
   std::vector<at::Tensor> frames;
-  for (const std::string& path : absl::StrSplit(list, ',', absl::SkipEmpty())) {
+  for (absl::string_view piece : absl::StrSplit(list, ',', absl::SkipEmpty())) {
+    const std::string path(piece);
     cv::Mat image = cv::imread(Resolve(path), cv::IMREAD_GRAYSCALE);
     if (image.empty()) return absl::NotFoundError(absl::StrCat("--frames: cannot read image ", path));
     cv::Mat resized;
