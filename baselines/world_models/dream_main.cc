@@ -2,8 +2,8 @@
 // itself, then for each given model the frames it predicts from its own
 // predictions (World Models: MDN-RNN draws at --temperature; CARNet: its
 // recurrent net on its own outputs), e.g.
-//   bazel run //baselines/world_models:dream -- --architecture=ae_64_128 \
-//     --frames=f0.png,f1.png,f2.png,f3.png,f4.png --wm_checkpoint=wm.pt \
+//   bazel run //baselines/world_models:dream -- --architecture=ae_64_128
+//     --frames=f0.png,f1.png,f2.png,f3.png,f4.png --wm_checkpoint=wm.pt
 //     --carnet_checkpoint=carnet.pt --steps=16 --out=dream.png
 // Checkpoints are state dicts under the models' own names (models::SaveCheckpoint,
 // or the "best" weights of a finished training stage). Frames are read as
