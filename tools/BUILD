@@ -71,6 +71,7 @@ carnet_cc_binary(
     srcs = ["param_count.cc"],
     deps = [
         ":param_table",
+        "//baselines/world_models:param_rows",
         "@absl",
     ],
 )

@@ -144,3 +144,30 @@ carnet_cc_binary(
         "@opencv",
     ],
 )
+
+# The baseline's rows for //tools:param_count and the CARNet / WM ratio.
+carnet_cc_library(
+    name = "param_rows",
+    srcs = ["param_rows.cc"],
+    hdrs = ["param_rows.h"],
+    deps = [
+        ":world_model",
+        "//models:architecture",
+        "//models:carnet",
+        "//models:controller",
+        "//models:state_dict",
+        "//tools:param_table",
+        "@absl",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_test(
+    name = "param_rows_test",
+    srcs = ["param_rows_test.cc"],
+    deps = [
+        ":param_rows",
+        "//models:state_dict",
+        "@libtorch",
+    ],
+)
