@@ -94,6 +94,7 @@ carnet_cc_test(
     srcs = ["engine_test.cc"],
     deps = [
         ":engine",
+        ":run_child",
         ":toy_stage",
         "//core:atomic_file",
         "//core:pt_file",

@@ -1,6 +1,5 @@
 #include "train/engine.h"
 
-#include <dirent.h>
 #include <torch/torch.h>
 
 #include <algorithm>
@@ -14,6 +13,7 @@
 #include "core/pt_file.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "train/run_child.h"
 #include "train/run_dir.h"
 #include "train/toy_stage.h"
 
@@ -60,16 +60,7 @@ std::vector<Json> MetricRows(const std::string& run_dir) {
   return rows;
 }
 
-std::vector<std::string> Entries(const std::string& dir) {
-  std::vector<std::string> names;
-  if (DIR* d = ::opendir(dir.c_str())) {
-    while (const dirent* e = ::readdir(d)) {
-      if (std::string(e->d_name) != "." && std::string(e->d_name) != "..") names.push_back(e->d_name);
-    }
-    ::closedir(d);
-  }
-  return names;
-}
+using testing::Entries;
 
 TEST(EngineTest, ToyRegressionLearnsAndRecordsTheRun) {
   const RunSpec spec = Spec(R"({"name": "toy", "seed": 1, "stages": [{"name": "fit", "kind": "toy_regression",
