@@ -107,7 +107,6 @@ EXPERIMENTS = [
     "ablation_loss",
     "imitation_real",
     "sim_to_real",
-    "params",
 ]
 
 [sh_binary(
@@ -116,3 +115,10 @@ EXPERIMENTS = [
     args = ["--experiment=" + name],
     data = [":runner"],
 ) for name in EXPERIMENTS]
+
+# The parameter table trains nothing: it runs //tools:param_count.
+sh_binary(
+    name = "params",
+    srcs = ["params.sh"],
+    data = ["//tools:param_count"],
+)

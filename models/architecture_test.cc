@@ -55,7 +55,7 @@ TEST(ParseLayers, ErrorsNameTheToken) {
 TEST(Builtins, AllParseAndRoundTrip) {
   const std::vector<std::string> names = BuiltinArchitectureNames();
   for (const char* expected : {"ae_256_64", "ae_256_128", "ae_256_256", "attention_ae_256_128", "ae_64_128",
-                               "ae_64_64", "attention_ae_64_128"}) {
+                               "ae_64_64", "ae_64_256", "attention_ae_64_128"}) {
     EXPECT_NE(std::find(names.begin(), names.end(), expected), names.end()) << expected;
   }
   for (const std::string& name : names) {

@@ -81,6 +81,15 @@ TEST(Autoencoder, ShapesOfSmallProfile) {
   EXPECT_EQ(ae->Decode(z).sizes(), (std::vector<int64_t>{3, 1, 64, 64}));
 }
 
+TEST(Autoencoder, Latent256At64x64) {
+  Autoencoder ae = MakeAe("ae_64_256");
+  torch::NoGradGuard no_grad;
+  ae->eval();
+  const at::Tensor z = ae->Encode(torch::rand({2, 1, 64, 64}));
+  EXPECT_EQ(z.sizes(), (std::vector<int64_t>{2, 256}));
+  EXPECT_EQ(ae->Decode(z).sizes(), (std::vector<int64_t>{2, 1, 64, 64}));
+}
+
 TEST(Autoencoder, SameSeedIsBitwiseEqual) {
   auto run = [] {
     SeedTorch(7);

@@ -12,8 +12,12 @@ CarnetLosses CarnetLoss(const CarnetOutput& out, const at::Tensor& frames, const
   const double predictions = static_cast<double>(batch * (steps - 1));
   const at::Tensor next_frames = frames.index({Slice(), Slice(1, torch::indexing::None)});
   CarnetLosses l;
-  l.ae = losses::MsSsimLoss(out.recon_images, frames.flatten(0, 1), options.ms_ssim);
-  l.pred = losses::MsSsimLoss(out.pred_images.flatten(0, 1), next_frames.flatten(0, 1), options.ms_ssim);
+  auto image_loss = [&](const at::Tensor& predicted, const at::Tensor& target) {
+    return options.image_loss == ImageLoss::kMse ? torch::mse_loss(predicted, target)
+                                                 : losses::MsSsimLoss(predicted, target, options.ms_ssim);
+  };
+  l.ae = image_loss(out.recon_images, frames.flatten(0, 1));
+  l.pred = image_loss(out.pred_images.flatten(0, 1), next_frames.flatten(0, 1));
   auto smooth_l1 = [&](const at::Tensor& predicted, const at::Tensor& target) {
     return torch::smooth_l1_loss(predicted, target, at::Reduction::Sum, /*beta=*/1.0) / predictions;
   };

@@ -18,8 +18,13 @@ namespace carnet::models {
 
 enum class CarnetLossForm { kReference, kPaper };
 
+// The image terms' measure: 1 - MS-SSIM (the paper) or the mean squared
+// error over pixels (the loss ablation, paper Sec. IV-C).
+enum class ImageLoss { kMsSsim, kMse };
+
 struct CarnetLossOptions {
   CarnetLossForm form = CarnetLossForm::kReference;
+  ImageLoss image_loss = ImageLoss::kMsSsim;
   losses::MsSsimOptions ms_ssim;  // 5 levels at 256x256; fewer for small images
 };
 

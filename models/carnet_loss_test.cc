@@ -56,6 +56,14 @@ TEST(CarnetLoss, FormsAndSensorTerm) {
   const CarnetLosses paper = CarnetLoss(out, frames, sensors, options);
   EXPECT_NEAR(paper.total.item<double>(),
               (ref.ae + ref.pred + ref.latent + ref.sensors).item<double>(), 1e-6);
+  options.form = CarnetLossForm::kReference;
+  options.image_loss = ImageLoss::kMse;
+  const CarnetLosses mse = CarnetLoss(out, frames, sensors, options);
+  EXPECT_NEAR(mse.ae.item<double>(), 0.0, 1e-9);
+  const at::Tensor next = frames.index({Slice(), Slice(1, 3)});
+  EXPECT_NEAR(mse.pred.item<double>(), (out.pred_images - next).pow(2).mean().item<double>(), 1e-7);
+  EXPECT_NEAR(mse.total.item<double>(), mse.pred.item<double>() / 2 + ref.latent.item<double>() + ref.sensors.item<double>(),
+              1e-6);
 }
 
 // Windows of a bright square moving 4 px per frame over a gradient.

@@ -72,6 +72,7 @@ carnet_cc_binary(
     deps = [
         ":param_table",
         "//baselines/world_models:param_rows",
+        "//core:atomic_file",
         "@absl",
     ],
 )

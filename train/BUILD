@@ -121,8 +121,123 @@ carnet_cc_library(
     srcs = ["builtin_stages.cc"],
     hdrs = ["builtin_stages.h"],
     deps = [
+        ":carnet_stages",
         ":stage",
         ":toy_stage",
+        ":world_model_stages",
+    ],
+)
+
+# The data side of the real stages: splits, views, one loader per pass.
+carnet_cc_library(
+    name = "stage_data",
+    srcs = ["stage_data.cc"],
+    hdrs = ["stage_data.h"],
+    deps = [
+        ":stage",
+        "//core:seeding",
+        "//core:status_macros",
+        "//data:action_classes",
+        "//data:dataset",
+        "//data:loader",
+        "//data:splits",
+        "//data:windows",
+        "//models:carnet",
+        "@absl",
+        "@libtorch",
+    ],
+)
+
+# The run spec's model and data sections as models/ and data/ options.
+carnet_cc_library(
+    name = "model_spec",
+    srcs = ["model_spec.cc"],
+    hdrs = ["model_spec.h"],
+    deps = [
+        ":spec",
+        ":stage",
+        ":stage_data",
+        "//baselines/world_models:world_model",
+        "//core:status_macros",
+        "//data:action_classes",
+        "//data:splits",
+        "//data:windows",
+        "//losses:ms_ssim",
+        "//models:architecture",
+        "//models:carnet",
+        "//models:carnet_loss",
+        "@absl",
+    ],
+)
+
+carnet_cc_library(
+    name = "sample_strips",
+    srcs = ["sample_strips.cc"],
+    hdrs = ["sample_strips.h"],
+    deps = [
+        "//core:atomic_file",
+        "//core:status_macros",
+        "@absl",
+        "@libtorch",
+        "@opencv",
+    ],
+)
+
+carnet_cc_library(
+    name = "frozen_feature_classifier",
+    srcs = ["frozen_feature_classifier.cc"],
+    hdrs = ["frozen_feature_classifier.h"],
+    deps = [
+        ":stage",
+        ":stage_data",
+        "//core:seeding",
+        "//core:status_macros",
+        "//data:loader",
+        "//models:controller",
+        "@absl",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_library(
+    name = "carnet_stages",
+    srcs = ["carnet_stages.cc"],
+    hdrs = ["carnet_stages.h"],
+    deps = [
+        ":frozen_feature_classifier",
+        ":model_spec",
+        ":sample_strips",
+        ":stage",
+        ":stage_data",
+        "//baselines/world_models:dream_rollout",
+        "//core:status_macros",
+        "//losses:ms_ssim",
+        "//models:autoencoder",
+        "//models:carnet",
+        "//models:carnet_loss",
+        "//models:controller",
+        "@absl",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_library(
+    name = "world_model_stages",
+    srcs = ["world_model_stages.cc"],
+    hdrs = ["world_model_stages.h"],
+    deps = [
+        ":frozen_feature_classifier",
+        ":model_spec",
+        ":sample_strips",
+        ":stage",
+        ":stage_data",
+        "//baselines/world_models:dream_rollout",
+        "//baselines/world_models:vae",
+        "//baselines/world_models:world_model",
+        "//core:seeding",
+        "//core:status_macros",
+        "@absl",
+        "@libtorch",
     ],
 )
 
@@ -150,7 +265,25 @@ carnet_cc_test(
     deps = [
         ":run_child",
         "//core:atomic_file",
+        "//data:synthetic",
         "@absl",
+    ],
+)
+
+carnet_cc_test(
+    name = "real_stages_test",
+    size = "medium",
+    srcs = ["real_stages_test.cc"],
+    deps = [
+        ":builtin_stages",
+        ":engine",
+        ":run_child",
+        "//core:atomic_file",
+        "//core:status_macros",
+        "//data:synthetic",
+        "//envs:recorder",
+        "@absl",
+        "@libtorch",
     ],
 )
 

@@ -145,6 +145,7 @@ class PassAccumulator {
 Json MetricsJson(const PassMetrics& m) {
   Json j{{"loss", m.loss}};
   if (m.accuracy) j["accuracy"] = *m.accuracy;
+  for (const auto& [name, value] : m.terms) j[name] = value;  // e.g. the joint stage's test "ms_ssim"
   return j;
 }
 
@@ -249,10 +250,10 @@ absl::Status StageTrainer::CheckFrozenUnchanged() const {
 }
 
 absl::StatusOr<PassMetrics> StageTrainer::TrainEpoch(int epoch, std::unique_ptr<Progress>* progress) {
+  SetTrainMode();  // before BeginPass: a stage may run its frozen parts there (feature caches)
   ASSIGN_OR_RETURN(int64_t num_batches, stage_.BeginPass(Split::kTrain, epoch));
   if (spec_.max_train_batches > 0) num_batches = std::min(num_batches, spec_.max_train_batches);
   if (num_batches <= 0) return absl::FailedPreconditionError(absl::StrCat(Where(epoch + 1, 0), ": no training data"));
-  SetTrainMode();
   PassAccumulator acc;
   *progress = std::make_unique<Progress>(absl::StrFormat("%s epoch %d/%d", spec_.name, epoch + 1, spec_.epochs),
                                         num_batches, "batch");
@@ -281,13 +282,13 @@ absl::StatusOr<PassMetrics> StageTrainer::TrainEpoch(int epoch, std::unique_ptr<
 }
 
 absl::StatusOr<PassMetrics> StageTrainer::Evaluate(Split split, int epoch) {
+  torch::NoGradGuard no_grad;
+  model_->eval();
   ASSIGN_OR_RETURN(int64_t num_batches, stage_.BeginPass(split, 0));
   if (spec_.max_eval_batches > 0) num_batches = std::min(num_batches, spec_.max_eval_batches);
   if (num_batches <= 0) {
     return absl::FailedPreconditionError(absl::StrCat(Where(epoch, 0), ": the ", SplitName(split), " split is empty"));
   }
-  torch::NoGradGuard no_grad;
-  model_->eval();
   PassAccumulator acc;
   for (int64_t step = 0; step < num_batches; ++step) {
     ASSIGN_OR_RETURN(BatchOutput out, stage_.NextBatch());
@@ -428,6 +429,11 @@ absl::Status StageTrainer::Run() {
   RETURN_IF_ERROR(CheckFrozenUnchanged());
   RETURN_IF_ERROR(LoadModuleState(*model_, best_state_, "", "best epoch"));
   ASSIGN_OR_RETURN(PassMetrics test, Evaluate(Split::kTest, schedule_.best_epoch));
+  {
+    model_->eval();
+    torch::NoGradGuard no_grad;
+    RETURN_IF_ERROR(stage_.WriteSamples(dir_.File("samples")));
+  }
   Json result{{"name", spec_.name},
               {"kind", spec_.kind},
               {"best_epoch", schedule_.best_epoch},
@@ -474,6 +480,14 @@ absl::StatusOr<FinishedStage> LoadFinal(const std::string& path, const RunSpec& 
   f.best = ReadDict(archive, "best");
   f.rows = Json::parse(ReadString(archive, "rows")).get<std::vector<Json>>();
   return f;
+}
+
+// The kind of the stage named `name` (init_from names an earlier stage).
+std::string SourceKind(const RunSpec& spec, const std::string& name) {
+  for (const StageSpec& s : spec.stages) {
+    if (s.name == name) return s.kind;
+  }
+  return "";
 }
 
 Json Headline(const Json& stage_result) {
@@ -536,7 +550,7 @@ absl::StatusOr<RunOutcome> RunTraining(const RunSpec& spec, const StageRegistry&
     size_t from = 0;
     while (spec.stages[from].name != s.init_from) ++from;
     RETURN_IF_ERROR(CheckModuleState(*stages[i]->model(), ModuleState(*stages[from]->model()),
-                                     stages[i]->warm_start_prefix(),
+                                     stages[i]->warm_start_prefix(spec.stages[from].kind),
                                      absl::StrCat("stage \"", s.name, "\" init_from \"", s.init_from, "\"")));
   }
 
@@ -577,7 +591,8 @@ absl::StatusOr<RunOutcome> RunTraining(const RunSpec& spec, const StageRegistry&
       continue;
     }
     if (!s.init_from.empty()) {
-      RETURN_IF_ERROR(LoadModuleState(*stage.model(), finished_weights.at(s.init_from), stage.warm_start_prefix(),
+      RETURN_IF_ERROR(LoadModuleState(*stage.model(), finished_weights.at(s.init_from),
+                                      stage.warm_start_prefix(SourceKind(spec, s.init_from)),
                                       absl::StrCat("stage \"", s.name, "\" init_from \"", s.init_from, "\"")));
     }
     StageTrainer trainer(spec, s, static_cast<int>(i), stage, seeds.Seed("stage/" + s.name + "/torch"), device, *dir, options, rows);

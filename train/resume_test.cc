@@ -6,7 +6,9 @@
 #include <vector>
 
 #include "absl/strings/match.h"
+#include "absl/strings/str_replace.h"
 #include "core/atomic_file.h"
+#include "data/synthetic.h"
 #include "gtest/gtest.h"
 #include "train/run_child.h"
 
@@ -84,6 +86,60 @@ TEST_F(ResumeTest, BadSpecFailsWithTheKeyAndWritesNothing) {
   EXPECT_EQ(e.code, 1);
   EXPECT_TRUE(absl::StrContains(e.log, spec + ": stages[0].batchsize: unknown key")) << e.log;
   EXPECT_TRUE(testing::Entries(out).empty());
+}
+
+// The same for a tiny CARNet pipeline on a synthetic 64x64 dataset: the
+// autoencoder, the joint stage (where the kills land) and imitation.
+constexpr char kCarnetSpec[] = R"({
+  "name": "carnet_resume", "seed": 21,
+  "model": {"architecture": "ae_64_64", "ms_ssim_levels": 3, "sensors": true},
+  "data": {"dataset": "$DATA"},
+  "stages": [
+    {"name": "ae", "kind": "ae_pretrain", "batch_size": 8, "epochs": 2, "max_train_batches": 3, "max_eval_batches": 1},
+    {"name": "joint", "kind": "carnet_joint", "init_from": "ae", "batch_size": 4, "epochs": 3,
+     "max_train_batches": 3, "max_eval_batches": 2},
+    {"name": "imitation", "kind": "imitation", "init_from": "joint", "batch_size": 16, "epochs": 3}
+  ]
+})";
+
+class CarnetResumeTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    data::SyntheticOptions o;
+    o.num_logs = 5;
+    o.steps_per_log = 30;
+    o.width = o.height = 64;
+    o.seed = 4;
+    ASSERT_TRUE(data::WriteSyntheticDataset(TempPath("carnet_data"), o).ok());
+    ASSERT_TRUE(WriteFileAtomically(SpecPath(), absl::StrReplaceAll(kCarnetSpec, {{"$DATA", TempPath("carnet_data")}}))
+                    .ok());
+    const testing::ChildExit e = Run(TempPath("carnet_reference"), "");
+    ASSERT_EQ(e.code, 0) << e.log;
+  }
+  static std::string SpecPath() { return TempPath("carnet_resume.json"); }
+  static testing::ChildExit Run(const std::string& out, const std::string& kill_at) {
+    std::vector<std::string> args = {"--spec=" + SpecPath(), "--out=" + out};
+    if (!kill_at.empty()) args.push_back("--kill_at=" + kill_at);
+    return RunChild(kBinary, args);
+  }
+  static void KillThenResume(const std::string& name, const std::vector<std::string>& points) {
+    const std::string out = TempPath(name);
+    for (const std::string& point : points) {
+      const testing::ChildExit killed = Run(out, point);
+      ASSERT_TRUE(killed.killed) << point << " was never reached:\n" << killed.log;
+    }
+    const testing::ChildExit resumed = Run(out, "");
+    ASSERT_EQ(resumed.code, 0) << resumed.log;
+    const std::string reference = OnlyRunDir(TempPath("carnet_reference"));
+    EXPECT_EQ(ReadFile(OnlyRunDir(out) + "/result.json").value(), ReadFile(reference + "/result.json").value());
+    EXPECT_EQ(RowsWithoutTimes(OnlyRunDir(out)), RowsWithoutTimes(reference));
+    EXPECT_FALSE(HasTemporaries(OnlyRunDir(out)));
+  }
+};
+
+TEST_F(CarnetResumeTest, KilledMidJointEpoch) { KillThenResume("carnet_mid_epoch", {"step:joint:2:2"}); }
+TEST_F(CarnetResumeTest, KilledInsideJointCheckpointThenInImitation) {
+  KillThenResume("carnet_checkpoint", {"checkpoint:joint:1", "step:imitation:2:1", "final:imitation"});
 }
 
 }  // namespace

@@ -17,6 +17,7 @@
 #include <c10/core/Device.h>
 #include <torch/nn/module.h>
 
+#include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "core/pt_file.h"
 #include "core/seeding.h"
@@ -47,16 +48,21 @@ class Stage {
   // so BN statistics do not move either), e.g. {"backbone."}.
   virtual std::vector<std::string> frozen_prefixes() const { return {}; }
 
-  // Where an earlier stage's weights go in this model (init_from): every
-  // tensor "x" of the earlier stage is loaded into "<prefix>x".
-  virtual std::string warm_start_prefix() const { return ""; }
+  // Where the weights of an earlier stage of kind `source_kind` go in this
+  // model (init_from): every tensor "x" of the earlier stage is loaded into
+  // "<prefix>x" (e.g. an autoencoder into a CARNet's "autoencoder.").
+  virtual std::string warm_start_prefix(const std::string& source_kind) const {
+    (void)source_kind;
+    return "";
+  }
 
   // True when the validation metric is accuracy (higher is better), as for
   // the imitation controller; otherwise it is the loss (lower is better).
   virtual bool selects_by_accuracy() const { return false; }
 
   // Starts pass `epoch` (0-based) over `split` and returns its number of
-  // batches. Training passes are shuffled per epoch; a pass's batches depend
+  // batches. The engine has already set the pass's train/eval mode (and,
+  // outside training, a no-grad guard). Training passes are shuffled per epoch; a pass's batches depend
   // only on (split, epoch), so (epoch, step) is the whole loader position
   // and a resumed run sees the same batches.
   virtual absl::StatusOr<int64_t> BeginPass(Split split, int epoch) = 0;
@@ -64,6 +70,15 @@ class Stage {
   // Loss (and accuracy counts) on the pass's next batch. The engine has set
   // train/eval mode and, outside training, a no-grad guard.
   virtual absl::StatusOr<BatchOutput> NextBatch() = 0;
+
+  // Called once the stage has finished, with its best weights loaded, the
+  // model in eval mode and a no-grad guard: writes what people would rather
+  // look at than read (reconstruction or prediction strips as PNG) under
+  // `samples_dir` (<run>/samples), e.g. samples_dir + "/reconstructions/ae.png".
+  virtual absl::Status WriteSamples(const std::string& samples_dir) {
+    (void)samples_dir;
+    return absl::OkStatus();
+  }
 };
 
 // What a stage is built from. The engine seeds torch's global generator with

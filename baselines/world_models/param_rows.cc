@@ -49,20 +49,25 @@ std::vector<tools::ParamRow> WorldModelsParamTableRows() {
   };
 }
 
-std::string CarnetWorldModelsRatio() {
+CarnetWorldModelsCounts CountCarnetAndWorldModels() {
   const models::Architecture arch = Arch("ae_256_128");
   WorldModel wm(arch);
   models::ImitationController carnet{models::Carnet(arch)};
-  const int64_t wm_full = models::CountParameters(*wm, /*trainable_only=*/false);
-  const int64_t carnet_full = models::CountParameters(*carnet, /*trainable_only=*/false);
-  const int64_t wm_world = wm_full - models::CountParameters(*wm->controller());
-  const int64_t carnet_world = models::CountParameters(*carnet->backbone(), /*trainable_only=*/false);
+  CarnetWorldModelsCounts c;
+  c.wm_full = models::CountParameters(*wm, /*trainable_only=*/false);
+  c.carnet_full = models::CountParameters(*carnet, /*trainable_only=*/false);
+  c.wm_world = c.wm_full - models::CountParameters(*wm->controller());
+  c.carnet_world = models::CountParameters(*carnet->backbone(), /*trainable_only=*/false);
+  return c;
+}
+
+std::string CarnetWorldModelsRatio() {
+  const CarnetWorldModelsCounts c = CountCarnetAndWorldModels();
   return absl::StrFormat(
       "World Models / CARNet parameters, latent 128, 256x256 (paper: CARNet has about 2.5x fewer):\n"
       "  with controllers: %d / %d = %.2fx\n"
       "  world models only (VAE + MDN-RNN vs AE + GRU): %d / %d = %.2fx\n",
-      wm_full, carnet_full, static_cast<double>(wm_full) / carnet_full, wm_world, carnet_world,
-      static_cast<double>(wm_world) / carnet_world);
+      c.wm_full, c.carnet_full, c.full_ratio(), c.wm_world, c.carnet_world, c.world_ratio());
 }
 
 }  // namespace carnet::world_models

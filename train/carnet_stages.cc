@@ -1,0 +1,230 @@
+#include "train/carnet_stages.h"
+
+#include <torch/torch.h>
+
+#include "absl/strings/str_cat.h"
+#include "baselines/world_models/dream.h"
+#include "core/status_macros.h"
+#include "losses/ms_ssim.h"
+#include "models/autoencoder.h"
+#include "models/carnet.h"
+#include "models/carnet_loss.h"
+#include "models/controller.h"
+#include "train/frozen_feature_classifier.h"
+#include "train/model_spec.h"
+#include "train/sample_strips.h"
+#include "train/stage_data.h"
+
+namespace carnet::train {
+namespace {
+
+using torch::indexing::Slice;
+
+constexpr int kSampleImages = 8;
+
+// The model's sensor and action inputs for a batch, as the options need.
+struct RecurrentInputs {
+  at::Tensor sensors;  // (B, T, 4) scaled, or undefined
+  at::Tensor actions;  // (B, T-1, 9) one-hot of the actions at frames 0..T-2, or undefined
+};
+
+RecurrentInputs InputsFor(const data::Batch& batch, const models::CarnetOptions& options,
+                          const data::ActionClassOptions& classes, c10::Device device) {
+  RecurrentInputs in;
+  if (options.num_sensors > 0) in.sensors = ModelSensors(batch.sensors).to(device);
+  if (options.num_actions > 0) {
+    const at::Tensor taken = FrameActionClasses(batch.sensors, classes).index({Slice(), Slice(0, -1)});
+    in.actions = torch::one_hot(taken, options.num_actions).to(torch::kFloat).to(device);
+  }
+  return in;
+}
+
+// 1 - MS-SSIM or MSE of images against targets (the one model.image_loss
+// names, differentiable), and both measures as terms for the log.
+at::Tensor ImageLossAndTerms(const at::Tensor& images, const at::Tensor& targets, const models::CarnetLossOptions& o,
+                             std::map<std::string, double>* terms) {
+  const bool mse_loss = o.image_loss == models::ImageLoss::kMse;
+  const at::Tensor loss = mse_loss ? torch::mse_loss(images, targets) : losses::MsSsimLoss(images, targets, o.ms_ssim);
+  double other;
+  {
+    torch::NoGradGuard no_grad;
+    other = mse_loss ? losses::MsSsimLoss(images, targets, o.ms_ssim).item<double>()
+                     : torch::mse_loss(images, targets).item<double>();
+  }
+  const double value = loss.item<double>();
+  (*terms)["ms_ssim"] = 1.0 - (mse_loss ? other : value);
+  (*terms)["mse"] = mse_loss ? value : other;
+  return loss;
+}
+
+// ---- ae_pretrain ------------------------------------------------------------
+
+class AePretrainStage : public Stage {
+ public:
+  AePretrainStage(ModelSpec spec, std::unique_ptr<StageData> data, c10::Device device)
+      : spec_(std::move(spec)), data_(std::move(data)), device_(device), model_(spec_.architecture) {
+    model_->to(device);
+  }
+  std::shared_ptr<torch::nn::Module> model() override { return model_.ptr(); }
+  absl::StatusOr<int64_t> BeginPass(Split split, int epoch) override { return data_->BeginPass(split, epoch); }
+  absl::StatusOr<BatchOutput> NextBatch() override {
+    ASSIGN_OR_RETURN(data::Batch batch, data_->Next());
+    const at::Tensor images = batch.frames.flatten(0, 1).to(device_);  // (B, 1, 1, H, W) -> (B, 1, H, W)
+    BatchOutput out;
+    out.loss = ImageLossAndTerms(model_->forward(images), images, spec_.loss, &out.terms);
+    out.count = images.size(0);
+    return out;
+  }
+  absl::Status WriteSamples(const std::string& dir) override {
+    ASSIGN_OR_RETURN(std::unique_ptr<data::Loader> loader, data_->OrderedLoader(Split::kTest, kSampleImages));
+    ASSIGN_OR_RETURN(data::Batch batch, loader->Next());
+    const at::Tensor images = batch.frames.flatten(0, 1).to(device_);
+    return WriteStrip(dir + "/reconstructions/ae.png", {images, model_->forward(images)});
+  }
+
+ private:
+  ModelSpec spec_;
+  std::unique_ptr<StageData> data_;
+  c10::Device device_;
+  models::Autoencoder model_;
+};
+
+// ---- carnet_joint -----------------------------------------------------------
+
+class CarnetJointStage : public Stage {
+ public:
+  CarnetJointStage(ModelSpec spec, std::unique_ptr<StageData> data, c10::Device device)
+      : spec_(std::move(spec)), data_(std::move(data)), device_(device), model_(spec_.architecture, spec_.carnet) {
+    model_->to(device);
+  }
+  std::shared_ptr<torch::nn::Module> model() override { return model_.ptr(); }
+  std::string warm_start_prefix(const std::string& source_kind) const override {
+    return source_kind == "ae_pretrain" ? "autoencoder." : "";
+  }
+  absl::StatusOr<int64_t> BeginPass(Split split, int epoch) override { return data_->BeginPass(split, epoch); }
+  absl::StatusOr<BatchOutput> NextBatch() override {
+    ASSIGN_OR_RETURN(data::Batch batch, data_->Next());
+    const at::Tensor frames = batch.frames.to(device_);
+    const RecurrentInputs in = InputsFor(batch, spec_.carnet, data_->options().classes, device_);
+    const models::CarnetOutput out = model_->forward(frames, in.sensors, in.actions);
+    const models::CarnetLosses l = models::CarnetLoss(out, frames, in.sensors, spec_.loss);
+    BatchOutput result;
+    result.loss = l.total;
+    result.count = frames.size(0);
+    result.terms["ae"] = l.ae.item<double>();
+    result.terms["pred"] = l.pred.item<double>();
+    result.terms["latent"] = l.latent.item<double>();
+    if (l.sensors.defined()) result.terms["sensors"] = l.sensors.item<double>();
+    if (!torch::GradMode::is_enabled()) {  // evaluation: both image measures of the reconstructions
+      torch::NoGradGuard no_grad;
+      std::map<std::string, double> recon;
+      ImageLossAndTerms(out.recon_images, frames.flatten(0, 1), spec_.loss, &recon);
+      result.terms["ms_ssim"] = recon["ms_ssim"];
+      result.terms["mse"] = recon["mse"];
+    }
+    return result;
+  }
+  absl::Status WriteSamples(const std::string& dir) override {
+    ASSIGN_OR_RETURN(std::unique_ptr<data::Loader> loader, data_->OrderedLoader(Split::kTest, 1));
+    ASSIGN_OR_RETURN(data::Batch batch, loader->Next());
+    const at::Tensor frames = batch.frames.to(device_);  // (1, T, 1, H, W)
+    const RecurrentInputs in = InputsFor(batch, spec_.carnet, data_->options().classes, device_);
+    const models::CarnetOutput out = model_->forward(frames, in.sensors, in.actions);
+    // Row 1: frames 1..T-1; row 2: their reconstructions; row 3: the predictions from the frames before.
+    const at::Tensor next = frames[0].index({Slice(1, torch::indexing::None)});
+    const at::Tensor recon = out.recon_images.index({Slice(1, torch::indexing::None)});
+    RETURN_IF_ERROR(WriteStrip(dir + "/predictions/joint.png", {next, recon, out.pred_images[0]}));
+    if (spec_.carnet.num_sensors > 0 || spec_.carnet.num_actions > 0) return absl::OkStatus();  // no dream without them
+    ASSIGN_OR_RETURN(world_models::Dream dream, world_models::DreamCarnet(*model_, frames[0], {}));
+    return WriteStrip(dir + "/dreams/joint.png", {frames[0], dream.frames});
+  }
+
+ private:
+  ModelSpec spec_;
+  std::unique_ptr<StageData> data_;
+  c10::Device device_;
+  models::Carnet model_;
+};
+
+// ---- imitation --------------------------------------------------------------
+
+class ImitationStage : public Stage {
+ public:
+  ImitationStage(ModelSpec spec, std::unique_ptr<StageData> data, bool cache_features, uint64_t shuffle_seed,
+                 c10::Device device)
+      : spec_(std::move(spec)),
+        model_(models::Carnet(spec_.architecture, spec_.carnet), models::ControllerOptions()),
+        classifier_(
+            std::move(data),
+            [this, device](const data::Batch& batch) -> absl::StatusOr<at::Tensor> {
+              const RecurrentInputs in = InputsFor(batch, spec_.carnet, classifier_.data().options().classes, device);
+              return model_->Features(batch.frames.to(device), in.sensors, in.actions);
+            },
+            [this](const at::Tensor& features) { return model_->head()->forward(features); },
+            spec_.class_weights.empty() ? at::Tensor() : torch::tensor(spec_.class_weights), cache_features,
+            shuffle_seed, device) {
+    model_->to(device);
+  }
+  std::shared_ptr<torch::nn::Module> model() override { return model_.ptr(); }
+  std::vector<std::string> frozen_prefixes() const override { return {"backbone."}; }
+  std::string warm_start_prefix(const std::string& source_kind) const override {
+    return source_kind == "carnet_joint" ? "backbone." : "";
+  }
+  bool selects_by_accuracy() const override { return true; }
+  absl::StatusOr<int64_t> BeginPass(Split split, int epoch) override { return classifier_.BeginPass(split, epoch); }
+  absl::StatusOr<BatchOutput> NextBatch() override { return classifier_.NextBatch(); }
+
+ private:
+  ModelSpec spec_;
+  models::ImitationController model_;
+  FrozenFeatureClassifier classifier_;
+};
+
+// ---- registration -----------------------------------------------------------
+
+Json StageOptions(bool single_frames, bool classifier) {
+  Json o{{"dataset", ""}};
+  if (single_frames) o["cameras"] = Json{{"$array_of", "string"}, {"default", Json::array()}};
+  if (classifier) o["cache_features"] = true;
+  return o;
+}
+
+}  // namespace
+
+absl::Status RegisterCarnetStages(StageRegistry& registry) {
+  // SPEC 3's table: batch, lr, weight decay, epochs, patience lr/es.
+  StageKind ae{"ae_pretrain",
+               MakeStageDefaults(Json{{"batch_size", 64}, {"epochs", 200}, {"patience_lr", 10}, {"patience_es", 20},
+                                      {"optimizer", {{"lr", 1e-4}, {"weight_decay", 1e-4}}}},
+                                 StageOptions(true, false)),
+               [](const StageContext& ctx) -> absl::StatusOr<std::unique_ptr<Stage>> {
+                 ASSIGN_OR_RETURN(ModelSpec spec, ParseModelSpec(ctx.run->model));
+                 ASSIGN_OR_RETURN(auto data, OpenStageData(ctx, SampleView::kSingleFrames, spec.image_size()));
+                 return std::unique_ptr<Stage>(new AePretrainStage(std::move(spec), std::move(data), ctx.device));
+               }};
+  StageKind joint{"carnet_joint",
+                  MakeStageDefaults(Json{{"batch_size", 32}, {"epochs", 100}, {"patience_lr", 5}, {"patience_es", 12},
+                                         {"optimizer", {{"lr", 1e-4}, {"weight_decay", 1e-4}}}},
+                                    StageOptions(false, false)),
+                  [](const StageContext& ctx) -> absl::StatusOr<std::unique_ptr<Stage>> {
+                    ASSIGN_OR_RETURN(ModelSpec spec, ParseModelSpec(ctx.run->model));
+                    ASSIGN_OR_RETURN(auto data, OpenStageData(ctx, SampleView::kWindows, spec.image_size()));
+                    return std::unique_ptr<Stage>(new CarnetJointStage(std::move(spec), std::move(data), ctx.device));
+                  }};
+  StageKind imitation{
+      "imitation",
+      MakeStageDefaults(Json{{"batch_size", 64}, {"epochs", 250}, {"patience_lr", 8}, {"patience_es", 20},
+                             {"optimizer", {{"lr", 1e-3}, {"weight_decay", 1e-6}}}},
+                        StageOptions(false, true)),
+      [](const StageContext& ctx) -> absl::StatusOr<std::unique_ptr<Stage>> {
+        ASSIGN_OR_RETURN(ModelSpec spec, ParseModelSpec(ctx.run->model));
+        ASSIGN_OR_RETURN(auto data, OpenStageData(ctx, SampleView::kWindows, spec.image_size()));
+        const bool cache = ctx.stage->options.at("cache_features").get<bool>();
+        return std::unique_ptr<Stage>(
+            new ImitationStage(std::move(spec), std::move(data), cache, ctx.shuffle_seed, ctx.device));
+      }};
+  for (StageKind* kind : {&ae, &joint, &imitation}) RETURN_IF_ERROR(registry.Add(std::move(*kind)));
+  return absl::OkStatus();
+}
+
+}  // namespace carnet::train

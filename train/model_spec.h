@@ -1,0 +1,69 @@
+// The "model" and "data" sections of a run spec, checked and turned into the
+// options of models/ and baselines/ (one place, so every stage kind reads
+// them the same way). Errors name the key and the value, e.g.
+// "model.rnn: \"rnn\" is not \"gru\" or \"lstm\"".
+#ifndef CARNET_TRAIN_MODEL_SPEC_H_
+#define CARNET_TRAIN_MODEL_SPEC_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "baselines/world_models/world_model.h"
+#include "data/action_classes.h"
+#include "data/windows.h"
+#include "models/architecture.h"
+#include "models/carnet.h"
+#include "models/carnet_loss.h"
+#include "train/spec.h"
+#include "train/stage.h"
+#include "train/stage_data.h"
+
+namespace carnet::train {
+
+inline constexpr int kNumSensors = 4;  // throttle, steer, brake, speed / 23 (SPEC 1.3 b)
+
+struct ModelSpec {
+  models::Architecture architecture;
+  models::CarnetOptions carnet;             // rnn, sensor fusion, action conditioning
+  models::CarnetLossOptions loss;           // form, image loss, MS-SSIM levels
+  std::vector<float> class_weights;         // empty: none (the reference code)
+  world_models::WorldModelOptions world_model;
+  double wm_kl_weight = 1.0;
+  int image_size() const { return architecture.input_size; }
+};
+
+// model.architecture (a built-in name), rnn ("gru"|"lstm"), sensors,
+// actions, loss_form ("code"|"paper"), image_loss ("ms_ssim"|"mse"),
+// ms_ssim_levels (at most what the image size allows), class_weights (empty
+// or 9), wm_rnn_hidden, wm_gaussians, wm_kl_weight. World Models is
+// conditioned on the previous actions with `actions`, else on the sensors
+// with `sensors`, else on nothing.
+absl::StatusOr<ModelSpec> ParseModelSpec(const Json& model);
+
+struct DataSpec {
+  std::string dataset;
+  std::vector<std::string> cameras;  // of the windowed stages
+  data::WindowSpec window;
+  data::ActionClassOptions classes;
+  int64_t max_examples = 0;
+  bool verify = false;
+};
+
+absl::StatusOr<DataSpec> ParseDataSpec(const Json& data);
+
+// "stage \"<name>\" (<kind>)": how errors name a stage.
+std::string StageWhere(const StageContext& ctx);
+
+// The data a stage trains on: options.dataset if the stage gives one, else
+// data.dataset; for single frames options.cameras (empty: every camera),
+// for windows data.cameras; frames resized to `image_size`; the run's
+// "data/split" stream and the stage's shuffle stream.
+StageDataOptions MakeStageDataOptions(const StageContext& ctx, const DataSpec& data, SampleView view, int image_size);
+
+// Opens a stage's data (errors name the stage and the dataset).
+absl::StatusOr<std::unique_ptr<StageData>> OpenStageData(const StageContext& ctx, SampleView view, int image_size);
+
+}  // namespace carnet::train
+
+#endif  // CARNET_TRAIN_MODEL_SPEC_H_

@@ -1,0 +1,197 @@
+#include "train/world_model_stages.h"
+
+#include <torch/torch.h>
+
+#include <ATen/CPUGeneratorImpl.h>
+
+#include "absl/strings/str_cat.h"
+#include "baselines/world_models/dream.h"
+#include "baselines/world_models/vae.h"
+#include "baselines/world_models/world_model.h"
+#include "core/seeding.h"
+#include "core/status_macros.h"
+#include "train/frozen_feature_classifier.h"
+#include "train/model_spec.h"
+#include "train/sample_strips.h"
+#include "train/stage_data.h"
+
+namespace carnet::train {
+namespace {
+
+using torch::indexing::Slice;
+using world_models::WorldModelStage;
+
+constexpr int kSampleImages = 8;
+
+// c_t for t = 0..T-2, (B, T-1, C), or undefined without conditioning.
+at::Tensor Conditioning(const data::Batch& batch, const world_models::WorldModelOptions& o,
+                        const data::ActionClassOptions& classes, c10::Device device) {
+  if (o.conditioning == 0) return {};
+  if (o.conditioning == data::kNumActionClasses) {
+    const at::Tensor taken = FrameActionClasses(batch.sensors, classes).index({Slice(), Slice(0, -1)});
+    return torch::one_hot(taken, o.conditioning).to(torch::kFloat).to(device);
+  }
+  return ModelSensors(batch.sensors).index({Slice(), Slice(0, -1)}).to(device);
+}
+
+at::Generator& DefaultGenerator() {
+  static at::Generator generator = at::detail::getDefaultCPUGenerator();
+  return generator;
+}
+
+// What the three kinds share: the whole WorldModel and its data.
+class WorldModelStageBase : public Stage {
+ public:
+  WorldModelStageBase(WorldModelStage which, ModelSpec spec, c10::Device device)
+      : which_(which), spec_(std::move(spec)), device_(device), model_(spec_.architecture, spec_.world_model) {
+    model_->to(device);
+  }
+  std::shared_ptr<torch::nn::Module> model() override { return model_.ptr(); }
+  std::vector<std::string> frozen_prefixes() const override { return world_models::FrozenPrefixes(which_); }
+
+ protected:
+  // Draws for the VAE and the target z: torch's generator on the CPU, which
+  // the engine checkpoints (CUDA draws would need their own).
+  at::Generator& generator() { return DefaultGenerator(); }
+
+  WorldModelStage which_;
+  ModelSpec spec_;
+  c10::Device device_;
+  world_models::WorldModel model_;
+};
+
+// ---- wm_vae -----------------------------------------------------------------
+
+class VaeStage : public WorldModelStageBase {
+ public:
+  VaeStage(ModelSpec spec, std::unique_ptr<StageData> data, c10::Device device)
+      : WorldModelStageBase(WorldModelStage::kVae, std::move(spec), device), data_(std::move(data)) {
+    loss_.reconstruction = spec_.loss.image_loss == models::ImageLoss::kMse ? world_models::ReconstructionLoss::kMse
+                                                                           : world_models::ReconstructionLoss::kMsSsim;
+    loss_.ms_ssim = spec_.loss.ms_ssim;
+    loss_.kl_weight = spec_.wm_kl_weight;
+  }
+  absl::StatusOr<int64_t> BeginPass(Split split, int epoch) override { return data_->BeginPass(split, epoch); }
+  absl::StatusOr<BatchOutput> NextBatch() override {
+    ASSIGN_OR_RETURN(data::Batch batch, data_->Next());
+    const at::Tensor images = batch.frames.flatten(0, 1).to(device_);
+    const world_models::VaeLoss l = world_models::VaeBatchLoss(model_->vae(), images, loss_, generator());
+    BatchOutput out;
+    out.loss = l.total;
+    out.count = images.size(0);
+    out.terms["reconstruction"] = l.reconstruction.item<double>();
+    out.terms["kl"] = l.kl.item<double>();
+    return out;
+  }
+  absl::Status WriteSamples(const std::string& dir) override {
+    ASSIGN_OR_RETURN(std::unique_ptr<data::Loader> loader, data_->OrderedLoader(Split::kTest, kSampleImages));
+    ASSIGN_OR_RETURN(data::Batch batch, loader->Next());
+    const at::Tensor images = batch.frames.flatten(0, 1).to(device_);
+    at::Generator sample_generator = at::detail::createCPUGenerator(1);
+    const world_models::VaeOutput out = model_->vae()->Forward(images, sample_generator);  // eval: z = mu
+    return WriteStrip(dir + "/reconstructions/vae.png", {images, out.reconstruction});
+  }
+
+ private:
+  std::unique_ptr<StageData> data_;
+  world_models::VaeLossOptions loss_;
+};
+
+// ---- wm_mdnrnn --------------------------------------------------------------
+
+class MdnRnnStage : public WorldModelStageBase {
+ public:
+  MdnRnnStage(ModelSpec spec, std::unique_ptr<StageData> data, c10::Device device)
+      : WorldModelStageBase(WorldModelStage::kMdnRnn, std::move(spec), device), data_(std::move(data)) {}
+  absl::StatusOr<int64_t> BeginPass(Split split, int epoch) override { return data_->BeginPass(split, epoch); }
+  absl::StatusOr<BatchOutput> NextBatch() override {
+    ASSIGN_OR_RETURN(data::Batch batch, data_->Next());
+    const at::Tensor frames = batch.frames.to(device_);
+    const at::Tensor c = Conditioning(batch, spec_.world_model, data_->options().classes, device_);
+    BatchOutput out;
+    ASSIGN_OR_RETURN(out.loss, world_models::MdnRnnBatchLoss(*model_, frames, c, generator()));
+    out.count = frames.size(0);
+    return out;
+  }
+  absl::Status WriteSamples(const std::string& dir) override {
+    ASSIGN_OR_RETURN(std::unique_ptr<data::Loader> loader, data_->OrderedLoader(Split::kTest, 1));
+    ASSIGN_OR_RETURN(data::Batch batch, loader->Next());
+    const at::Tensor window = batch.frames[0].to(device_);
+    world_models::DreamOptions options;
+    // An action-conditioned model dreams holding the window's last action.
+    if (spec_.world_model.conditioning == data::kNumActionClasses) options.action = batch.labels[0].item<int>();
+    if (spec_.world_model.conditioning != 0 && options.action < 0) return absl::OkStatus();  // sensors: no dream
+    at::Generator dream_generator = at::detail::createCPUGenerator(1);
+    ASSIGN_OR_RETURN(world_models::Dream dream, world_models::DreamWorldModel(*model_, window, options, dream_generator));
+    return WriteStrip(dir + "/dreams/mdnrnn.png", {window, dream.frames});
+  }
+
+ private:
+  std::unique_ptr<StageData> data_;
+};
+
+// ---- wm_controller ----------------------------------------------------------
+
+class ControllerStage : public WorldModelStageBase {
+ public:
+  ControllerStage(ModelSpec spec, std::unique_ptr<StageData> data, bool cache_features, uint64_t shuffle_seed,
+                  c10::Device device)
+      : WorldModelStageBase(WorldModelStage::kController, std::move(spec), device),
+        classifier_(
+            std::move(data),
+            [this](const data::Batch& batch) -> absl::StatusOr<at::Tensor> {
+              const at::Tensor c = Conditioning(batch, spec_.world_model, classifier_.data().options().classes, device_);
+              return world_models::ControllerFeatures(*model_, batch.frames.to(device_), c);
+            },
+            [this](const at::Tensor& features) { return model_->controller()->forward(features); },
+            spec_.class_weights.empty() ? at::Tensor() : torch::tensor(spec_.class_weights), cache_features,
+            shuffle_seed, device) {}
+  bool selects_by_accuracy() const override { return true; }
+  absl::StatusOr<int64_t> BeginPass(Split split, int epoch) override { return classifier_.BeginPass(split, epoch); }
+  absl::StatusOr<BatchOutput> NextBatch() override { return classifier_.NextBatch(); }
+
+ private:
+  FrozenFeatureClassifier classifier_;
+};
+
+// ---- registration -----------------------------------------------------------
+
+template <typename StageT>
+StageFactory WindowedFactory(SampleView view) {
+  return [view](const StageContext& ctx) -> absl::StatusOr<std::unique_ptr<Stage>> {
+    ASSIGN_OR_RETURN(ModelSpec spec, ParseModelSpec(ctx.run->model));
+    ASSIGN_OR_RETURN(auto data, OpenStageData(ctx, view, spec.image_size()));
+    return std::unique_ptr<Stage>(new StageT(std::move(spec), std::move(data), ctx.device));
+  };
+}
+
+}  // namespace
+
+absl::Status RegisterWorldModelStages(StageRegistry& registry) {
+  // The same schedules as CARNet's corresponding stages (SPEC 3), so the
+  // comparison differs in the model only.
+  const Json pretrain{{"batch_size", 64}, {"epochs", 200}, {"patience_lr", 10}, {"patience_es", 20},
+                      {"optimizer", {{"lr", 1e-4}, {"weight_decay", 1e-4}}}};
+  const Json recurrent{{"batch_size", 32}, {"epochs", 100}, {"patience_lr", 5}, {"patience_es", 12},
+                       {"optimizer", {{"lr", 1e-4}, {"weight_decay", 1e-4}}}};
+  const Json controller{{"batch_size", 64}, {"epochs", 250}, {"patience_lr", 8}, {"patience_es", 20},
+                        {"optimizer", {{"lr", 1e-3}, {"weight_decay", 1e-6}}}};
+  StageKind vae{"wm_vae",
+                MakeStageDefaults(pretrain, Json{{"dataset", ""},
+                                                 {"cameras", {{"$array_of", "string"}, {"default", Json::array()}}}}),
+                WindowedFactory<VaeStage>(SampleView::kSingleFrames)};
+  StageKind mdn_rnn{"wm_mdnrnn", MakeStageDefaults(recurrent, Json{{"dataset", ""}}),
+                    WindowedFactory<MdnRnnStage>(SampleView::kWindows)};
+  StageKind control{"wm_controller", MakeStageDefaults(controller, Json{{"dataset", ""}, {"cache_features", true}}),
+                    [](const StageContext& ctx) -> absl::StatusOr<std::unique_ptr<Stage>> {
+                      ASSIGN_OR_RETURN(ModelSpec spec, ParseModelSpec(ctx.run->model));
+                      ASSIGN_OR_RETURN(auto data, OpenStageData(ctx, SampleView::kWindows, spec.image_size()));
+                      const bool cache = ctx.stage->options.at("cache_features").get<bool>();
+                      return std::unique_ptr<Stage>(
+                          new ControllerStage(std::move(spec), std::move(data), cache, ctx.shuffle_seed, ctx.device));
+                    }};
+  for (StageKind* kind : {&vae, &mdn_rnn, &control}) RETURN_IF_ERROR(registry.Add(std::move(*kind)));
+  return absl::OkStatus();
+}
+
+}  // namespace carnet::train
