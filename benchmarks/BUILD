@@ -66,3 +66,26 @@ carnet_cc_binary(
         "@nlohmann_json",
     ],
 )
+
+# The driving DQN's steps/s by part (simulator, backbone pipeline, agent) on
+# a random backbone; one JSON line.
+carnet_cc_binary(
+    name = "dqn_driving",
+    srcs = ["dqn_driving.cc"],
+    data = ["//envs:specs"],
+    deps = [
+        "//baselines/world_models:world_model",
+        "//core:torch_runtime",
+        "//envs:driving_env",
+        "//envs:vehicle",
+        "//models:architecture",
+        "//models:carnet",
+        "//models:state_dict",
+        "//rl:dqn_agent",
+        "//rl:driving_backbone",
+        "//rl:observation_pipeline",
+        "@absl",
+        "@libtorch",
+        "@nlohmann_json",
+    ],
+)

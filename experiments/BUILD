@@ -64,6 +64,7 @@ carnet_cc_binary(
         ":specs",
         "//data:make_synthetic",
         "//envs:record",
+        "//rl:train_dqn",
         "//train:run",
         "@shared//:spec",
     ],
@@ -108,6 +109,7 @@ EXPERIMENTS = [
     "imitation_real",
     "sim_to_real",
     "params",
+    "rl_reward",
 ]
 
 [sh_binary(

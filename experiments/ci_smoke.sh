@@ -8,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bazel_cmd=(bazel ${CARNET_BAZEL_STARTUP:-} run --jobs=2)
 status=0
-for experiment in imitation_sim ablation_latent ablation_rnn ablation_loss imitation_real sim_to_real; do
+for experiment in imitation_sim ablation_latent ablation_rnn ablation_loss imitation_real sim_to_real rl_reward; do
   echo "=== $experiment (smoke)"
   if ! "${bazel_cmd[@]}" "//experiments:$experiment" -- --profile=smoke --jobs=2; then
     echo "FAILED: $experiment" >&2

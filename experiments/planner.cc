@@ -54,7 +54,7 @@ Json Plan::RecordJson() const { return reports::ExperimentRecordJson(record, tab
 absl::StatusOr<Plan> MakePlan(const Json& spec, const std::string& origin, const PlanOptions& options) {
   JsonFields f(spec, origin);
   RETURN_IF_ERROR(f.Check({"experiment", "title", "description", "seed", "seeds", "datasets", "external_dataset",
-                           "base", "pipelines", "variants", "profiles", "tables", "figures"}));
+                           "base", "pipelines", "variants", "profiles", "tables", "figures", "dqn"}));
   Plan plan;
   plan.profile = options.profile;
   ASSIGN_OR_RETURN(plan.experiment, f.String("experiment"));
@@ -66,6 +66,7 @@ absl::StatusOr<Plan> MakePlan(const Json& spec, const std::string& origin, const
   ASSIGN_OR_RETURN(Json pipelines, f.Object("pipelines"));
   ASSIGN_OR_RETURN(Json profiles, f.Object("profiles"));
   ASSIGN_OR_RETURN(Json datasets, f.Object("datasets"));
+  ASSIGN_OR_RETURN(Json dqn_base, f.Object("dqn"));
   if (base.contains("stages") || base.contains("seed")) {
     return absl::InvalidArgumentError(
         absl::StrCat(f.Path("base"), ": must not set \"stages\" or \"seed\" (pipelines and repeats do)"));
@@ -81,13 +82,17 @@ absl::StatusOr<Plan> MakePlan(const Json& spec, const std::string& origin, const
   const std::string ppath = f.Path("profiles." + options.profile);
   const Json& profile = profiles[options.profile];
   JsonFields pf(profile, ppath);
-  RETURN_IF_ERROR(pf.Check({"description", "seeds", "datasets", "run", "stages", "variants"}));
+  RETURN_IF_ERROR(pf.Check({"description", "seeds", "datasets", "run", "stages", "variants", "dqn"}));
   ASSIGN_OR_RETURN(std::string profile_description, pf.String("description"));
   ASSIGN_OR_RETURN(int64_t profile_seeds, pf.Int("seeds", spec_seeds));
   ASSIGN_OR_RETURN(Json profile_datasets, pf.Object("datasets"));
   ASSIGN_OR_RETURN(Json profile_run, pf.Object("run"));
   ASSIGN_OR_RETURN(Json profile_stages, pf.Object("stages"));
   ASSIGN_OR_RETURN(Json profile_variants, pf.Object("variants"));
+  ASSIGN_OR_RETURN(Json profile_dqn, pf.Object("dqn"));
+  if (dqn_base.empty() && !profile_dqn.empty()) {
+    return absl::InvalidArgumentError(absl::StrCat(ppath, ".dqn: the spec has no \"dqn\" step to patch"));
+  }
   const int seeds = options.seeds > 0 ? options.seeds : static_cast<int>(profile_seeds);
   if (seeds < 1) return absl::InvalidArgumentError(absl::StrCat(ppath, ".seeds: must be >= 1, got ", seeds));
 
@@ -162,7 +167,7 @@ absl::StatusOr<Plan> MakePlan(const Json& spec, const std::string& origin, const
   std::set<std::string> variant_ids;
   for (const auto& [v, vpath] : variants) {
     JsonFields vf(*v, vpath);
-    RETURN_IF_ERROR(vf.Check({"id", "model", "paper_model", "pipeline", "run", "stages"}));
+    RETURN_IF_ERROR(vf.Check({"id", "model", "paper_model", "pipeline", "run", "stages", "dqn"}));
     reports::VariantInfo info;
     ASSIGN_OR_RETURN(info.id, vf.String("id"));
     ASSIGN_OR_RETURN(info.model, vf.String("model"));
@@ -170,6 +175,25 @@ absl::StatusOr<Plan> MakePlan(const Json& spec, const std::string& origin, const
     ASSIGN_OR_RETURN(std::string pipeline, vf.String("pipeline"));
     ASSIGN_OR_RETURN(Json variant_run, vf.Object("run"));
     ASSIGN_OR_RETURN(Json variant_stages, vf.Object("stages"));
+    ASSIGN_OR_RETURN(Json variant_dqn, vf.Object("dqn"));
+    Json dqn = Json();  // null: no DQN step
+    if (!dqn_base.empty()) {
+      dqn = dqn_base;
+      dqn.merge_patch(profile_dqn);
+      dqn.merge_patch(variant_dqn);
+      JsonFields df(dqn, vpath + ".dqn");
+      RETURN_IF_ERROR(df.Check({"stage", "config"}));
+      ASSIGN_OR_RETURN(std::string dqn_stage, df.String("stage"));
+      ASSIGN_OR_RETURN(Json dqn_config, df.Object("config"));
+      bool found = false;
+      for (const Json& stage : pipelines[pipeline]) found = found || stage.value("name", "") == dqn_stage;
+      if (!found) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(vpath, ".dqn.stage: pipeline '", pipeline, "' has no stage named '", dqn_stage, "'"));
+      }
+    } else if (!variant_dqn.empty()) {
+      return absl::InvalidArgumentError(absl::StrCat(vpath, ".dqn: the spec has no \"dqn\" step to patch"));
+    }
     if (!variant_ids.insert(info.id).second) {
       return absl::InvalidArgumentError(absl::StrCat(vpath, ".id: duplicate variant '", info.id, "'"));
     }
@@ -212,7 +236,11 @@ absl::StatusOr<Plan> MakePlan(const Json& spec, const std::string& origin, const
       doc["stages"] = stages;
       RETURN_IF_ERROR(SubstituteDatasets(doc, dataset_dirs, vpath));
       run.document = std::move(doc);
-      run.hash = JsonHash(run.document);
+      if (!dqn.is_null()) {
+        run.dqn = dqn;
+        run.dqn["config"]["seed"] = run.seed;
+      }
+      run.hash = run.dqn.is_null() ? JsonHash(run.document) : JsonHash({{"run", run.document}, {"dqn", run.dqn}});
       run.dir = absl::StrCat("runs/", info.id, "/s", repeat, "-", run.hash.substr(0, 8));
       plan.record.runs.push_back({run.variant, run.seed, run.dir});
       plan.runs.push_back(std::move(run));

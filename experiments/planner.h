@@ -7,12 +7,18 @@
 //    "base": {run spec without stages, e.g. "model": {...}, "data": {"dataset": "$sim"}},
 //    "pipelines": {"carnet": [stage, ...], "world_models": [...]},
 //    "variants": [{"id", "model", "paper_model"?, "pipeline", "run"?: merge patch,
-//                  "stages"?: {"<stage kind>": patch}}],
+//                  "stages"?: {"<stage kind>": patch}, "dqn"?: patch}],
 //    "profiles": {"smoke"|"cpu"|"paper": {"description", "seeds"?,
 //                  "datasets"?: {"sim": {"args": patch}}, "run"?: patch,
 //                  "stages"?: {"*": patch, "<stage kind>": patch},
-//                  "variants"?: {"<id>": {"run": patch}}}},
-//    "tables": [reports/experiment_record.h TableSpec], "figures": [FigureSpec]}
+//                  "variants"?: {"<id>": {"run": patch}}, "dqn"?: patch}},
+//    "tables": [reports/experiment_record.h TableSpec], "figures": [FigureSpec],
+//    "dqn"?: {"stage": "<stage>", "config": {//rl:train_dqn config}}}
+//
+// "dqn" adds a step after the training run: DQN on the frozen backbone of
+// the finished stage <stage> (rl/dqn_training.h); a variant's and the
+// profile's "dqn" are merge patches over it, and the config's "seed" is the
+// repeat's seed. The DQN run's directory then holds the run's result.
 //
 // A run document is `base`, then the profile's "run", the variant's "run" and
 // the profile's patch for that variant (JSON merge patches, RFC 7386); its
@@ -53,7 +59,8 @@ struct PlannedRun {
   int repeat = 0;
   uint64_t seed = 0;
   Json document;     // the run spec handed to the training engine
-  std::string hash;  // 16 hex digits over `document`
+  Json dqn;          // null, or the DQN step after it: {"stage", "config"} (spec key "dqn")
+  std::string hash;  // 16 hex digits over `document` (and `dqn` when there is one)
   std::string dir;   // relative to the output directory: runs/<variant>/s<repeat>-<hash 8>
 };
 

@@ -42,7 +42,7 @@ TEST(PlannerTest, EveryShippedSpecPlansInEveryProfileAgainstThePaper) {
   auto published = reports::LoadPublished(reports::kDefaultPublishedPath);
   ASSERT_TRUE(published.ok()) << published.status();
   const std::vector<std::string> specs = ShippedSpecs();
-  EXPECT_EQ(specs.size(), 6u);  // params has no training runs and no spec here
+  EXPECT_EQ(specs.size(), 7u);  // params has no training runs and no spec here
   for (const std::string& path : specs) {
     for (const char* profile : {"smoke", "cpu", "paper"}) {
       auto plan = MakePlanFromFile(path, Options(profile));
@@ -110,6 +110,37 @@ TEST(PlannerTest, ExpandsVariantsTimesSeedsWithProfilePatches) {
   EXPECT_EQ(paper_doc["device"], "cuda");
   EXPECT_EQ(paper_doc["stages"][0], Json::parse(R"({"name": "ae", "kind": "ae_pretrain"})"));
   EXPECT_EQ(paper->datasets[0].args["steps"], 300000);
+}
+
+TEST(PlannerTest, ADqnStepIsPatchedByProfileAndSeededByRepeat) {
+  auto plan = MakePlanFromFile("experiments/specs/rl_reward.json", Options("smoke"));
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_EQ(plan->runs.size(), 4u);  // wm, carnet x 2 smoke seeds
+  for (const PlannedRun& run : plan->runs) {
+    ASSERT_FALSE(run.dqn.is_null()) << run.dir;
+    EXPECT_EQ(run.dqn["stage"], "imitation");
+    EXPECT_EQ(run.dqn["config"]["seed"], run.seed);
+    EXPECT_EQ(run.dqn["config"]["total_steps"], 200);  // the smoke profile's patch
+    EXPECT_EQ(run.hash, JsonHash({{"run", run.document}, {"dqn", run.dqn}}));
+  }
+  EXPECT_EQ(Find(*plan, "carnet", 0).document["model"]["sensors"], true);
+  EXPECT_EQ(Find(*plan, "wm", 1).document["model"]["actions"], true);
+  auto paper = MakePlanFromFile("experiments/specs/rl_reward.json", Options("paper"));
+  ASSERT_TRUE(paper.ok());
+  EXPECT_EQ(Find(*paper, "wm", 0).dqn["config"], Json({{"seed", Find(*paper, "wm", 0).seed}}));  // SPEC 4 defaults
+  // Specs without a DQN step plan as before.
+  auto imitation = MakePlanFromFile("experiments/specs/imitation_sim.json", Options("smoke"));
+  ASSERT_TRUE(imitation.ok());
+  EXPECT_TRUE(imitation->runs[0].dqn.is_null());
+  EXPECT_EQ(imitation->runs[0].hash, JsonHash(imitation->runs[0].document));
+  // A DQN stage the pipeline lacks is an error naming the variant.
+  Json spec = *LoadSpec("experiments/specs/rl_reward.json");
+  spec["variants"][0]["dqn"] = {{"stage", "nope"}};
+  auto bad = MakePlan(spec, "rl.json", Options("smoke"));
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("dqn.stage: pipeline 'world_models' has no stage named 'nope'"),
+            std::string::npos)
+      << bad.status();
 }
 
 TEST(PlannerTest, HashesAreStableAndMoreSeedsKeepTheFirstRuns) {

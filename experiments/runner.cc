@@ -163,9 +163,21 @@ absl::StatusOr<ExecutionSummary> ExecuteRuns(const Plan& plan, const RunnerOptio
   if (options.train_binary.empty() || !Exists(options.train_binary)) {
     return absl::FailedPreconditionError(absl::StrCat("training binary not found: '", options.train_binary, "'"));
   }
+  for (const PlannedRun* run : pending) {
+    if (!run->dqn.is_null() && (options.dqn_binary.empty() || !Exists(options.dqn_binary))) {
+      return absl::FailedPreconditionError(
+          absl::StrCat(run->dir, " has a DQN step but the DQN binary was not found: '", options.dqn_binary, "'"));
+    }
+  }
   Progress progress(absl::StrCat(plan.experiment, "/", plan.profile, " runs"), static_cast<int64_t>(pending.size()),
                     "runs", 30.0);
-  std::map<pid_t, const PlannedRun*> running;
+  // A run's process: its training, or then its DQN step on `train_dir`.
+  struct Job {
+    const PlannedRun* run;
+    bool dqn = false;
+    std::string train_dir;  // relative to out_dir
+  };
+  std::map<pid_t, Job> running;
   int done = 0;
   const int jobs = std::max(1, options.jobs);
   auto log_of = [&](const PlannedRun& run) { return absl::StrCat(options.out_dir, "/", run.dir, "/train.log"); };
@@ -179,29 +191,46 @@ absl::StatusOr<ExecutionSummary> ExecuteRuns(const Plan& plan, const RunnerOptio
       auto pid = Spawn({options.train_binary, absl::StrCat("--spec=", dir, "/run_spec.json"), absl::StrCat("--out=", dir)},
                        log_of(run));
       if (!pid.ok()) return pid.status();
-      running[*pid] = &run;
+      running[*pid] = Job{&run, false, ""};
     }
     int status = 0;
     const pid_t pid = wait(&status);
     if (pid < 0) return absl::InternalError("wait() failed with runs outstanding");
     auto it = running.find(pid);
     if (it == running.end()) continue;
-    const PlannedRun& run = *it->second;
+    const Job job = it->second;
+    const PlannedRun& run = *job.run;
     running.erase(it);
-    ++done;
     const std::string log = log_of(run);
+    const std::string dir = absl::StrCat(options.out_dir, "/", run.dir);
     if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
-      summary.failures.push_back(absl::StrCat(run.dir, ": training failed (",
+      summary.failures.push_back(absl::StrCat(run.dir, job.dqn ? ": DQN failed (" : ": training failed (",
                                               WIFEXITED(status) ? absl::StrCat("exit ", WEXITSTATUS(status))
                                                                 : absl::StrCat("signal ", WTERMSIG(status)),
                                               "), see ", log));
+    } else if (job.dqn) {
+      RETURN_IF_ERROR(WriteFileAtomically(absl::StrCat(dir, "/", reports::kOutcomeFile),
+                                          Json{{"run_dir", run.dir + "/dqn"}, {"train_run_dir", job.train_dir}}.dump() +
+                                              "\n"));
+      ++summary.trained;
     } else if (auto rel = FinishedDirFromLog(log, options.out_dir); !rel.ok()) {
       summary.failures.push_back(absl::StrCat(run.dir, ": ", rel.status().message()));
+    } else if (!run.dqn.is_null()) {
+      // The DQN step on the finished training run; it resumes by itself.
+      RETURN_IF_ERROR(WriteFileAtomically(dir + "/dqn_config.json", run.dqn.at("config").dump(2) + "\n"));
+      auto pid = Spawn({options.dqn_binary, absl::StrCat("--run_dir=", options.out_dir, "/", *rel),
+                        absl::StrCat("--stage=", run.dqn.at("stage").get<std::string>()),
+                        absl::StrCat("--config=", dir, "/dqn_config.json"), absl::StrCat("--out=", dir, "/dqn")},
+                       log);
+      if (!pid.ok()) return pid.status();
+      running[*pid] = Job{&run, true, *rel};
+      continue;
     } else {
-      RETURN_IF_ERROR(WriteFileAtomically(absl::StrCat(options.out_dir, "/", run.dir, "/", reports::kOutcomeFile),
+      RETURN_IF_ERROR(WriteFileAtomically(absl::StrCat(dir, "/", reports::kOutcomeFile),
                                           Json{{"run_dir", *rel}}.dump() + "\n"));
       ++summary.trained;
     }
+    ++done;
     progress.Update(done, absl::StrCat(summary.failures.size(), " failed"));
   }
   progress.Finish(absl::StrCat(summary.trained, " trained, ", summary.reused, " reused, ", summary.failures.size(),

@@ -3,7 +3,11 @@
 // training engine's binary (--jobs at a time; an interrupted run is started
 // again with the same spec and the engine resumes it from its checkpoint),
 // and records each finished run's directory in <run>/outcome.json for
-// //reports:render.
+// //reports:render. A run with a DQN step (PlannedRun::dqn) then runs
+// //rl:train_dqn on the finished training run, in <run>/dqn, and that
+// directory is the one outcome.json names (its result.json and metrics.csv
+// read like a training run's); the training run directory is kept there as
+// "train_run_dir".
 #ifndef CARNET_EXPERIMENTS_RUNNER_H_
 #define CARNET_EXPERIMENTS_RUNNER_H_
 
@@ -28,6 +32,7 @@ struct RunnerOptions {
   std::string out_dir;                       // absolute
   int jobs = 1;
   std::string train_binary;                  // //train:run
+  std::string dqn_binary;                    // //rl:train_dqn, for runs with a DQN step (PlannedRun::dqn)
   std::map<std::string, std::string> tools;  // data tool -> binary, e.g. "synthetic" -> .../data/make_synthetic
 };
 

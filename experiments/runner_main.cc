@@ -91,6 +91,7 @@ int main(int argc, char** argv) {
                                       : absl::GetFlag(FLAGS_out));
   options.jobs = absl::GetFlag(FLAGS_jobs);
   options.train_binary = runfiles + "/train/run";
+  options.dqn_binary = runfiles + "/rl/train_dqn";
   options.tools = {{"simulator", runfiles + "/envs/record"}, {"synthetic", runfiles + "/data/make_synthetic"}};
 
   std::printf("%s, profile %s: %zu runs in %s\n", plan->experiment.c_str(), plan->profile.c_str(), plan->runs.size(),

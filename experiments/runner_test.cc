@@ -1,5 +1,7 @@
 #include "experiments/runner.h"
 
+#include <sys/stat.h>
+
 #include <cstdlib>
 
 #include "core/atomic_file.h"
@@ -54,6 +56,57 @@ TEST(RunnerTest, MissingToolsAndDatasetsAreClearErrors) {
   plan.datasets[0].external = true;
   plan.datasets[0].dir = Tmp("not_a_dataset");
   EXPECT_EQ(BuildDatasets(plan, options).code(), absl::StatusCode::kNotFound);
+}
+
+// Writes an executable shell script.
+void Script(const std::string& path, const std::string& body) {
+  ASSERT_TRUE(WriteFileAtomically(path, "#!/bin/sh\n" + body).ok());
+  ASSERT_EQ(chmod(path.c_str(), 0755), 0);
+}
+
+TEST(RunnerTest, ADqnStepRunsOnTheFinishedTrainingRunAndItsDirectoryIsTheOutcome) {
+  const std::string out = Tmp("dqn_step");
+  ASSERT_TRUE(MakeDirs(out).ok());
+  // Stand-ins for //train:run and //rl:train_dqn with their command lines.
+  Script(out + "/train", R"(for a; do case $a in --out=*) o=${a#--out=};; esac; done
+mkdir -p $o/r && echo '{"status": "finished"}' > $o/r/result.json && echo "finished: $o/r"
+)");
+  Script(out + "/dqn", R"(for a; do case $a in --out=*) o=${a#--out=};; esac; done
+mkdir -p $o && echo "$@" > $o/args.txt && echo '{"status": "finished"}' > $o/result.json
+)");
+  Plan plan;
+  PlannedRun plain, with_dqn;
+  plain.variant = "a";
+  plain.dir = "runs/a/s0-00000000";
+  with_dqn.variant = "b";
+  with_dqn.dir = "runs/b/s0-11111111";
+  with_dqn.dqn = Json::parse(R"({"stage": "imitation", "config": {"seed": 5, "total_steps": 3}})");
+  plan.runs = {plain, with_dqn};
+  RunnerOptions options;
+  options.out_dir = out;
+  options.jobs = 2;
+  options.train_binary = out + "/train";
+  options.dqn_binary = out + "/missing";
+  EXPECT_EQ(ExecuteRuns(plan, options).status().code(), absl::StatusCode::kFailedPrecondition);
+
+  options.dqn_binary = out + "/dqn";
+  auto summary = ExecuteRuns(plan, options);
+  ASSERT_TRUE(summary.ok()) << summary.status();
+  EXPECT_EQ(summary->trained, 2);
+  EXPECT_TRUE(summary->failures.empty()) << summary->failures[0];
+  const std::string dir = out + "/" + with_dqn.dir;
+  EXPECT_EQ(Json::parse(*ReadFile(dir + "/outcome.json")),
+            Json::parse(R"({"run_dir": "runs/b/s0-11111111/dqn", "train_run_dir": "runs/b/s0-11111111/r"})"));
+  EXPECT_EQ(Json::parse(*ReadFile(dir + "/dqn_config.json")), with_dqn.dqn["config"]);
+  EXPECT_EQ(*ReadFile(dir + "/dqn/args.txt"), "--run_dir=" + dir + "/r --stage=imitation --config=" + dir +
+                                                 "/dqn_config.json --out=" + dir + "/dqn\n");
+  EXPECT_EQ(Json::parse(*ReadFile(out + "/" + plain.dir + "/outcome.json")),
+            Json::parse(R"({"run_dir": "runs/a/s0-00000000/r"})"));
+  EXPECT_EQ(StateOf(out, with_dqn), RunState::kFinished);
+  auto again = ExecuteRuns(plan, options);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->reused, 2);
+  EXPECT_EQ(again->trained, 0);
 }
 
 }  // namespace

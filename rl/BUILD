@@ -92,3 +92,139 @@ carnet_cc_test(
     srcs = ["frame_window_test.cc"],
     deps = [":frame_window"],
 )
+
+carnet_cc_library(
+    name = "driving_backbone",
+    srcs = ["driving_backbone.cc"],
+    hdrs = ["driving_backbone.h"],
+    deps = [
+        "//baselines/world_models:freeze",
+        "//baselines/world_models:world_model",
+        "//core:pt_file",
+        "//core:status_macros",
+        "//models:architecture",
+        "//models:carnet",
+        "//models:controller",
+        "//models:state_dict",
+        "@absl",
+        "@libtorch",
+        "@xxhash",
+    ],
+)
+
+carnet_cc_library(
+    name = "observation_pipeline",
+    srcs = ["observation_pipeline.cc"],
+    hdrs = ["observation_pipeline.h"],
+    deps = [
+        ":driving_backbone",
+        ":frame_window",
+        "//core:status_macros",
+        "//envs:driving_env",
+        "//models:carnet",
+        "@absl",
+        "@libtorch",
+        "@opencv",
+    ],
+)
+
+carnet_cc_test(
+    name = "observation_pipeline_test",
+    srcs = ["observation_pipeline_test.cc"],
+    data = ["//envs:specs"],
+    deps = [
+        ":driving_backbone",
+        ":observation_pipeline",
+        "//baselines/world_models:world_model",
+        "//core:torch_runtime",
+        "//envs:driving_env",
+        "//models:carnet",
+        "//models:controller",
+        "//models:state_dict",
+        "@libtorch",
+        "@opencv",
+    ],
+)
+
+carnet_cc_library(
+    name = "evaluation",
+    srcs = ["evaluation.cc"],
+    hdrs = ["evaluation.h"],
+    deps = [
+        ":observation_pipeline",
+        "//core:status_macros",
+        "//envs:driving_env",
+        "//envs:vehicle",
+        "@absl",
+        "@libtorch",
+        "@nlohmann_json",
+    ],
+)
+
+carnet_cc_library(
+    name = "dqn_training",
+    srcs = ["dqn_training.cc"],
+    hdrs = ["dqn_training.h"],
+    deps = [
+        ":dqn_agent",
+        ":driving_backbone",
+        ":evaluation",
+        ":frame_window",
+        ":observation_pipeline",
+        "//core:atomic_file",
+        "//core:progress",
+        "//core:seeding",
+        "//core:status_macros",
+        "//core:torch_runtime",
+        "//envs:driving_env",
+        "//envs:vehicle",
+        "//train:run_dir",
+        "//train:spec",
+        "@absl",
+        "@libtorch",
+        "@nlohmann_json",
+        "@opencv",
+    ],
+)
+
+carnet_cc_test(
+    name = "dqn_training_test",
+    size = "medium",
+    srcs = ["dqn_training_test.cc"],
+    data = [
+        "//envs:specs",
+        "//experiments:specs",
+    ],
+    deps = [
+        ":dqn_agent",
+        ":driving_backbone",
+        ":dqn_training",
+        ":evaluation",
+        "//core:atomic_file",
+        "//core:pt_file",
+        "//models:architecture",
+        "//models:carnet",
+        "//models:state_dict",
+        "@libtorch",
+        "@nlohmann_json",
+    ],
+)
+
+# DQN on a frozen backbone from a finished //train:run directory (SPEC 4).
+carnet_cc_binary(
+    name = "train_dqn",
+    srcs = ["train_dqn_main.cc"],
+    data = ["//envs:specs"],
+    deps = [
+        ":dqn_training",
+        ":driving_backbone",
+        "//core:atomic_file",
+        "//core:pt_file",
+        "//core:status_macros",
+        "//models:architecture",
+        "//models:carnet",
+        "//train:engine",
+        "@absl",
+        "@nlohmann_json",
+    ],
+)

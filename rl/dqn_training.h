@@ -1,0 +1,79 @@
+// DQN training in the driving simulator on a frozen backbone (SPEC 4, paper
+// Table V), as data: a JSON config resolved against DqnTrainingDefaults()
+// (the paper's values; profiles patch them), one run seed from which every
+// stream is derived (all logged in the result), and an output directory:
+//   config.json         the resolved config and where the backbone came from
+//   checkpoints/        state.json + agent_<step>.pt, written atomically
+//   eval_curve.csv      one row per evaluation: step, mean reward, terms, length, route completion
+//   train_episodes.csv  one row per finished training episode
+//   metrics.csv         the evaluations as a training run's metric rows (stage "dqn")
+//   samples/evaluation/eval_episode.png   frames of one greedy evaluation episode
+//   result.json         written last ("status": "finished", "metrics": headline numbers)
+// Resume is exact: the checkpoint holds the whole agent (both heads, Adam,
+// the replay buffer with its priorities, the RNGs) and the current episode's
+// seed and actions, and the simulator (deterministic for a seed and a
+// sequence of controls) is brought back to the same state by replaying
+// those actions. A run whose result.json exists is not run again.
+#ifndef CARNET_RL_DQN_TRAINING_H_
+#define CARNET_RL_DQN_TRAINING_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "envs/driving_env.h"
+#include "nlohmann/json.hpp"
+#include "rl/dqn_agent.h"
+#include "rl/driving_backbone.h"
+#include "rl/frame_window.h"
+
+namespace carnet::rl {
+
+using Json = nlohmann::json;
+
+struct DqnTrainingConfig {
+  uint64_t seed = 1;
+  int threads = 1;
+  int64_t total_steps = 500000;        // SPEC 4
+  int64_t eval_period = 25000;         // K agent steps between evaluations
+  std::vector<uint64_t> eval_seeds;    // M episodes per evaluation, always these
+  int64_t checkpoint_period = 5000;
+  bool warm_start = false;             // the head starts from the imitation head
+  int strip_frames = 8;
+  FrameWindowConfig window;
+  envs::EnvConfig env;
+  DqnConfig dqn;
+  Json resolved;  // the whole resolved document
+};
+
+// Every key with its default (the paper's scale).
+const Json& DqnTrainingDefaults();
+
+// Resolves `document` against the defaults (unknown keys and wrong types are
+// errors naming `origin` and the key path) and checks the ranges.
+absl::StatusOr<DqnTrainingConfig> ParseDqnTrainingConfig(const Json& document, const std::string& origin);
+
+struct DqnTrainingOptions {
+  std::string out_dir;
+  // Where the backbone came from (run dir, stage, kind, architecture, weight
+  // hash): stored in config.json and the result, checked on resume.
+  Json backbone_source;
+  // For tests: behave as if killed right after this agent step (nothing of
+  // the step is saved; the call returns Aborted). 0: never.
+  int64_t stop_after_step = 0;
+  bool show_progress = true;
+};
+
+struct DqnTrainingOutcome {
+  Json result;
+  bool already_finished = false;
+  int64_t resumed_at_step = -1;  // -1: started from scratch
+};
+
+absl::StatusOr<DqnTrainingOutcome> TrainDqn(const DqnTrainingConfig& config, DrivingBackbone& backbone,
+                                            const DqnTrainingOptions& options);
+
+}  // namespace carnet::rl
+
+#endif  // CARNET_RL_DQN_TRAINING_H_

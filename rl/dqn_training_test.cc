@@ -1,0 +1,219 @@
+#include "rl/dqn_training.h"
+
+#include <torch/torch.h>
+
+#include <cstdlib>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "core/atomic_file.h"
+#include "core/torch_runtime.h"
+#include "models/architecture.h"
+#include "models/carnet.h"
+#include "models/controller.h"
+#include "models/state_dict.h"
+#include "rl/dqn_agent.h"
+#include "rl/driving_backbone.h"
+
+namespace carnet::rl {
+namespace {
+
+models::Architecture Arch() { return *models::LoadArchitecture("ae_64_64"); }
+
+std::unique_ptr<DrivingBackbone> RandomCarnet(TensorDict* weights_out = nullptr) {
+  SeedTorch(11);
+  models::CarnetOptions options;
+  options.num_sensors = 4;
+  models::ImitationController controller(models::Carnet(Arch(), options));
+  const TensorDict weights = models::ModuleStateDict(*controller);
+  if (weights_out != nullptr) *weights_out = weights;
+  auto backbone = DrivingBackbone::Create(BackboneKind::kCarnet, Arch(), weights, "test");
+  EXPECT_TRUE(backbone.ok()) << backbone.status();
+  return std::move(*backbone);
+}
+
+// A tiny run: 40 agent steps, updates from step 10, an evaluation every 20
+// steps (one 30-step episode), a checkpoint every 10.
+DqnTrainingConfig TinyConfig() {
+  const Json doc = Json::parse(R"({
+    "seed": 3, "total_steps": 40, "checkpoint_period": 10, "strip_frames": 4,
+    "eval": {"period": 20, "seeds": [11]},
+    "env": {"max_steps": 30, "traffic_vehicles": 2},
+    "dqn": {"learning_starts": 10, "batch_size": 8, "target_update_period": 10, "exploration_fraction": 0.5},
+    "replay": {"capacity": 64}
+  })");
+  auto config = ParseDqnTrainingConfig(doc, "tiny");
+  EXPECT_TRUE(config.ok()) << config.status();
+  return *config;
+}
+
+std::string TempDir(const std::string& name) {
+  const char* base = std::getenv("TEST_TMPDIR");
+  return std::string(base != nullptr ? base : "/tmp") + "/" + name;
+}
+
+std::string Read(const std::string& path) {
+  auto text = ReadFile(path);
+  EXPECT_TRUE(text.ok()) << text.status();
+  return text.ok() ? *text : "";
+}
+
+TEST(DqnTrainingConfigTest, DefaultsAreSpec4AndErrorsNameTheKey) {
+  auto config = ParseDqnTrainingConfig(Json::object(), "defaults");
+  ASSERT_TRUE(config.ok()) << config.status();
+  EXPECT_EQ(config->total_steps, 500000);
+  EXPECT_EQ(config->dqn.replay.capacity, 5000);
+  EXPECT_EQ(config->dqn.learning_rate, 5e-3);
+  EXPECT_EQ(config->dqn.batch_size, 64);
+  EXPECT_EQ(config->dqn.n_step, 1);
+  EXPECT_EQ(config->dqn.replay.alpha, 0.6);
+  EXPECT_EQ(config->dqn.replay.beta_start, 0.4);
+  EXPECT_EQ(config->dqn.replay.beta_end, 1.0);
+  EXPECT_EQ(config->dqn.replay.beta_anneal_steps, 500000);
+  EXPECT_EQ(config->dqn.epsilon_decay_steps, 50000);
+  EXPECT_EQ(config->dqn.replay.storage, ObsStorage::kFloat16);
+  EXPECT_EQ(config->window.frames, 5);
+  EXPECT_EQ(config->window.delta, 4);
+
+  auto bad = ParseDqnTrainingConfig(Json::parse(R"({"dqn": {"lr": 1}})"), "x.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("x.json.dqn.lr: unknown key"), std::string::npos) << bad.status();
+  bad = ParseDqnTrainingConfig(Json::parse(R"({"eval": {"seeds": []}})"), "x.json");
+  EXPECT_NE(bad.status().message().find("eval.seeds"), std::string::npos) << bad.status();
+  bad = ParseDqnTrainingConfig(Json::parse(R"({"replay": {"storage": "uint8"}})"), "x.json");
+  EXPECT_NE(bad.status().message().find("replay.storage"), std::string::npos) << bad.status();
+}
+
+TEST(DqnTrainingConfigTest, EveryProfileOfTheRlRewardExperimentIsAValidConfig) {
+  auto text = ReadFile("experiments/specs/rl_reward.json");
+  ASSERT_TRUE(text.ok()) << text.status();
+  const Json spec = Json::parse(*text);
+  for (const char* profile : {"smoke", "cpu", "paper"}) {
+    Json config = spec.at("dqn").at("config");
+    const Json& p = spec.at("profiles").at(profile);
+    if (p.contains("dqn")) config.merge_patch(p.at("dqn").at("config"));
+    auto parsed = ParseDqnTrainingConfig(config, profile);
+    ASSERT_TRUE(parsed.ok()) << parsed.status();
+    EXPECT_EQ(parsed->dqn.replay.alpha, 0.6) << profile;
+    EXPECT_EQ(parsed->dqn.learning_rate, 5e-3) << profile;
+    if (std::string(profile) == "paper") {
+      EXPECT_EQ(parsed->total_steps, 500000);
+      EXPECT_EQ(parsed->dqn.replay.capacity, 5000);
+      EXPECT_EQ(parsed->dqn.batch_size, 64);
+    }
+  }
+}
+
+TEST(DqnTrainingTest, ResumeEqualsUninterruptedAndTheBackboneStaysBitwiseTheSame) {
+  SetTorchThreads(1);
+  const DqnTrainingConfig config = TinyConfig();
+  auto backbone = RandomCarnet();
+  const std::string hash_before = TensorsHash(backbone->StateTensors());
+  const std::vector<at::Tensor> before = [&] {
+    std::vector<at::Tensor> copies;
+    for (const at::Tensor& t : backbone->StateTensors()) copies.push_back(t.clone());
+    return copies;
+  }();
+
+  DqnTrainingOptions options;
+  options.backbone_source = {{"test", "random carnet"}};
+  options.show_progress = false;
+  options.out_dir = TempDir("uninterrupted");
+  auto whole = TrainDqn(config, *backbone, options);
+  ASSERT_TRUE(whole.ok()) << whole.status();
+  EXPECT_EQ(whole->resumed_at_step, -1);
+
+  options.out_dir = TempDir("interrupted");
+  options.stop_after_step = 25;  // killed between the checkpoints at 20 and 30
+  auto killed = TrainDqn(config, *backbone, options);
+  ASSERT_EQ(killed.status().code(), absl::StatusCode::kAborted) << killed.status();
+  options.stop_after_step = 0;
+  auto resumed = TrainDqn(config, *backbone, options);
+  ASSERT_TRUE(resumed.ok()) << resumed.status();
+  EXPECT_EQ(resumed->resumed_at_step, 20);
+
+  for (const char* file : {"result.json", "eval_curve.csv", "train_episodes.csv", "samples/evaluation/eval_episode.png",
+                           "metrics.csv", "checkpoints/state.json"}) {
+    EXPECT_EQ(Read(TempDir("uninterrupted/") + file), Read(TempDir("interrupted/") + file)) << file;
+  }
+  // The final agents (a torch archive's bytes carry per-process names, so
+  // compare what they hold): both heads, counters and the replay buffer,
+  // down to the next batch it samples.
+  {
+    std::vector<std::unique_ptr<DqnAgent>> agents;
+    for (const char* dir : {"uninterrupted", "interrupted"}) {
+      auto agent = DqnAgent::Create(config.dqn, MakeIdentityExtractor(128), {128}, 0);
+      ASSERT_TRUE(agent.ok());
+      ASSERT_TRUE((*agent)->Load(TempDir(dir) + "/checkpoints/agent_40.pt").ok());
+      agents.push_back(std::move(*agent));
+    }
+    EXPECT_EQ(agents[0]->steps(), 40);
+    EXPECT_EQ(agents[1]->steps(), 40);
+    EXPECT_EQ(agents[0]->updates(), agents[1]->updates());
+    const auto a = agents[0]->OnlineParameters(), b = agents[1]->OnlineParameters();
+    for (size_t i = 0; i < a.size(); ++i) EXPECT_TRUE(torch::equal(a[i], b[i])) << "online " << i;
+    const auto ta = agents[0]->TargetParameters(), tb = agents[1]->TargetParameters();
+    for (size_t i = 0; i < ta.size(); ++i) EXPECT_TRUE(torch::equal(ta[i], tb[i])) << "target " << i;
+    auto sa = agents[0]->replay().Sample(8, 0.5), sb = agents[1]->replay().Sample(8, 0.5);
+    ASSERT_TRUE(sa.ok() && sb.ok());
+    EXPECT_EQ(sa->indices, sb->indices);
+    EXPECT_TRUE(torch::equal(sa->obs, sb->obs));
+    EXPECT_TRUE(torch::equal(sa->weights, sb->weights));
+    EXPECT_EQ(agents[0]->Act(sa->obs[0]), agents[1]->Act(sb->obs[0]));  // same exploration stream
+  }
+  const Json& r = whole->result;
+  EXPECT_EQ(r.at("steps").get<int64_t>(), 40);
+  EXPECT_EQ(r.at("updates").get<int64_t>(), 30);  // one per step after learning_starts
+  EXPECT_EQ(r.at("curve").size(), 3u);            // steps 0, 20, 40
+  EXPECT_EQ(r.at("curve")[2].at("agent_step").get<int64_t>(), 40);
+  EXPECT_EQ(r.at("replay").at("size").get<int64_t>(), 40);
+  EXPECT_EQ(r.at("replay").at("storage").get<std::string>(), "float16");
+  // Two float16 arrays of 64 x 128 features, plus the scalar columns and trees.
+  EXPECT_GE(r.at("replay").at("memory_bytes").get<int64_t>(), 2 * 64 * 128 * 2);
+  EXPECT_LT(r.at("replay").at("memory_bytes").get<int64_t>(), 2 * 64 * 128 * 2 + 16384);
+  const Json& final_eval = r.at("final_eval");
+  double sum = 0;
+  for (const char* term : {"collision", "speed", "fast", "out", "steer", "lateral", "constant"}) {
+    sum += final_eval.at("mean_terms").at(term).get<double>();
+  }
+  EXPECT_NEAR(sum, final_eval.at("mean_reward").get<double>(), 1e-9);
+  EXPECT_GE(final_eval.at("mean_length").get<double>(), 1.0);
+  EXPECT_LE(final_eval.at("mean_length").get<double>(), 30.0);
+  EXPECT_TRUE(r.at("seeds").contains("agent/exploration"));
+
+  // The frozen backbone: bitwise what it was, through three runs.
+  EXPECT_EQ(TensorsHash(backbone->StateTensors()), hash_before);
+  const std::vector<at::Tensor> after = backbone->StateTensors();
+  ASSERT_EQ(after.size(), before.size());
+  for (size_t i = 0; i < after.size(); ++i) EXPECT_TRUE(torch::equal(after[i], before[i])) << i;
+  EXPECT_TRUE(r.at("backbone_unchanged").get<bool>());
+
+  // A finished run is read back, not trained again.
+  auto again = TrainDqn(config, *backbone, options);
+  ASSERT_TRUE(again.ok());
+  EXPECT_TRUE(again->already_finished);
+  EXPECT_EQ(again->result, resumed->result);
+  // Another config in the same directory is refused.
+  DqnTrainingConfig other = config;
+  other.resolved["seed"] = 4;
+  EXPECT_EQ(TrainDqn(other, *backbone, options).status().code(), absl::StatusCode::kFailedPrecondition);
+}
+
+TEST(DqnTrainingTest, WarmStartedHeadIsTheImitationHead) {
+  SetTorchThreads(1);
+  TensorDict weights;
+  auto backbone = RandomCarnet(&weights);
+  models::ImitationHead head(128, models::ControllerOptions());
+  ASSERT_TRUE(models::LoadStateDict(*head, models::SubDict(weights, "imitation."), {}, "test").ok());
+  DqnConfig config;
+  auto agent = DqnAgent::Create(config, MakeIdentityExtractor(128), {128}, 1);
+  ASSERT_TRUE(agent.ok());
+  ASSERT_TRUE((*agent)->WarmStartHead(backbone->imitation_head()).ok());
+  const at::Tensor features = torch::randn({6, 128});
+  torch::NoGradGuard no_grad;
+  EXPECT_TRUE(torch::equal((*agent)->QValues(features), head->forward(features)));
+}
+
+}  // namespace
+}  // namespace carnet::rl

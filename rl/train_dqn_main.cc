@@ -1,0 +1,149 @@
+// DQN on a frozen CARNet or World Models backbone in the driving simulator
+// (SPEC 4, paper Table V):
+//   bazel run //rl:train_dqn -- --run_dir=RUN --stage=imitation --config=rl/specs/dqn_smoke.json --out=DIR
+// loads the best weights of a finished stage of a //train:run directory
+// (its spec.json names the architecture; the stage's kind tells CARNet from
+// World Models), or, with --weights=FILE.pt --backbone=carnet|world_models
+// --architecture=NAME, a state dict saved with core/pt_file. Started again
+// with the same arguments, a killed run resumes exactly; a finished one is
+// reported without training. Prints the result's headline as one JSON line.
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "absl/strings/str_cat.h"
+#include "core/atomic_file.h"
+#include "core/pt_file.h"
+#include "core/status_macros.h"
+#include "models/architecture.h"
+#include "models/carnet.h"
+#include "nlohmann/json.hpp"
+#include "rl/dqn_training.h"
+#include "rl/driving_backbone.h"
+#include "train/engine.h"
+
+ABSL_FLAG(std::string, config, "", "DQN config (JSON, see rl/dqn_training.h); empty: the paper's defaults");
+ABSL_FLAG(std::string, out, "", "output directory of this DQN run");
+ABSL_FLAG(std::string, run_dir, "", "finished //train:run directory holding the backbone");
+ABSL_FLAG(std::string, stage, "imitation", "stage of --run_dir whose best weights are the backbone");
+ABSL_FLAG(std::string, weights, "", "instead of --run_dir: a state dict (.pt) of the backbone");
+ABSL_FLAG(std::string, backbone, "", "carnet or world_models (default: from the stage's kind)");
+ABSL_FLAG(std::string, architecture, "", "autoencoder architecture (default: the run's model.architecture)");
+ABSL_FLAG(int64_t, seed, -1, "run seed; -1: the config's");
+ABSL_FLAG(int64_t, stop_after_step, 0, "for tests: exit as if killed after this agent step");
+
+namespace {
+
+using carnet::rl::Json;
+
+// Resolves a relative path against the directory `bazel run` was started in.
+std::string UserPath(const std::string& path) {
+  const char* cwd = std::getenv("BUILD_WORKING_DIRECTORY");
+  if (cwd == nullptr || path.empty() || path[0] == '/') return path;
+  return absl::StrCat(cwd, "/", path);
+}
+
+absl::StatusOr<Json> ReadJson(const std::string& path) {
+  ASSIGN_OR_RETURN(const std::string text, carnet::ReadFile(path));
+  Json j = Json::parse(text, nullptr, false);
+  if (j.is_discarded()) return absl::InvalidArgumentError(absl::StrCat(path, ": not valid JSON"));
+  return j;
+}
+
+absl::StatusOr<carnet::rl::BackboneKind> KindOfStage(const Json& spec, const std::string& stage,
+                                                     const std::string& origin) {
+  for (const Json& s : spec.at("stages")) {
+    if (s.value("name", "") != stage) continue;
+    const std::string kind = s.value("kind", "");
+    if (kind.rfind("wm_", 0) == 0) return carnet::rl::BackboneKind::kWorldModels;
+    if (kind == "carnet_joint" || kind == "imitation") return carnet::rl::BackboneKind::kCarnet;
+    return absl::InvalidArgumentError(absl::StrCat(origin, ": stage \"", stage, "\" has kind \"", kind,
+                                                   "\", which holds no driving backbone"));
+  }
+  return absl::NotFoundError(absl::StrCat(origin, ": no stage named \"", stage, "\""));
+}
+
+absl::Status Run() {
+  Json document = Json::object();
+  const std::string config_path = UserPath(absl::GetFlag(FLAGS_config));
+  if (!config_path.empty()) {
+    ASSIGN_OR_RETURN(document, ReadJson(config_path));
+  }
+  if (absl::GetFlag(FLAGS_seed) >= 0) document["seed"] = absl::GetFlag(FLAGS_seed);
+  ASSIGN_OR_RETURN(carnet::rl::DqnTrainingConfig config,
+                   carnet::rl::ParseDqnTrainingConfig(document, config_path.empty() ? "defaults" : config_path));
+  const std::string out = UserPath(absl::GetFlag(FLAGS_out));
+  if (out.empty()) return absl::InvalidArgumentError("--out: required");
+
+  std::string backbone_name = absl::GetFlag(FLAGS_backbone);
+  std::string architecture = absl::GetFlag(FLAGS_architecture);
+  carnet::TensorDict weights;
+  carnet::rl::BackboneOptions backbone_options;
+  Json source;
+  const std::string run_dir = UserPath(absl::GetFlag(FLAGS_run_dir));
+  const std::string weights_path = UserPath(absl::GetFlag(FLAGS_weights));
+  if (run_dir.empty() == weights_path.empty()) return absl::InvalidArgumentError("give one of --run_dir, --weights");
+  if (!run_dir.empty()) {
+    const std::string spec_path = run_dir + "/spec.json";
+    ASSIGN_OR_RETURN(const Json spec, ReadJson(spec_path));
+    const std::string stage = absl::GetFlag(FLAGS_stage);
+    ASSIGN_OR_RETURN(const carnet::rl::BackboneKind kind, KindOfStage(spec, stage, spec_path));
+    if (backbone_name.empty()) backbone_name = carnet::rl::BackboneKindName(kind);
+    const Json& model = spec.at("model");
+    if (architecture.empty()) architecture = model.value("architecture", "");
+    // The backbone must have been trained with the conditioning DQN feeds it.
+    const char* needs = kind == carnet::rl::BackboneKind::kCarnet ? "sensors" : "actions";
+    if (model.contains(needs) && !model.at(needs).get<bool>()) {
+      return absl::FailedPreconditionError(absl::StrCat(spec_path, ": model.", needs, " is false, but DQN conditions ",
+                                                        carnet::rl::BackboneKindName(kind), " on ", needs, " (SPEC 4)"));
+    }
+    if (model.value("rnn", "gru") == "lstm") backbone_options.recurrent = carnet::models::RecurrentKind::kLstm;
+    backbone_options.wm_rnn_hidden = model.value("wm_rnn_hidden", backbone_options.wm_rnn_hidden);
+    backbone_options.wm_gaussians = model.value("wm_gaussians", backbone_options.wm_gaussians);
+    ASSIGN_OR_RETURN(weights, carnet::train::LoadFinishedStageWeights(run_dir, stage));
+    source = {{"run_dir", run_dir}, {"stage", stage}};
+  } else {
+    ASSIGN_OR_RETURN(weights, carnet::LoadTensorDict(weights_path));
+    source = {{"weights", weights_path}};
+  }
+  if (backbone_name.empty()) return absl::InvalidArgumentError("--backbone: required with --weights");
+  if (architecture.empty()) return absl::InvalidArgumentError("--architecture: required (the run's spec names none)");
+  ASSIGN_OR_RETURN(const carnet::rl::BackboneKind kind, carnet::rl::ParseBackboneKind(backbone_name));
+  ASSIGN_OR_RETURN(const carnet::models::Architecture arch, carnet::models::LoadArchitecture(architecture));
+  const std::string origin = run_dir.empty() ? weights_path : run_dir;
+  ASSIGN_OR_RETURN(auto backbone, carnet::rl::DrivingBackbone::Create(kind, arch, weights, origin, backbone_options));
+  source["kind"] = backbone_name;
+  source["architecture"] = architecture;
+  source["weights_hash"] = carnet::rl::TensorsHash(backbone->StateTensors());
+
+  carnet::rl::DqnTrainingOptions options;
+  options.out_dir = out;
+  options.backbone_source = source;
+  options.stop_after_step = absl::GetFlag(FLAGS_stop_after_step);
+  ASSIGN_OR_RETURN(const carnet::rl::DqnTrainingOutcome outcome, carnet::rl::TrainDqn(config, *backbone, options));
+  const Json& r = outcome.result;
+  Json line = {{"out", out},
+               {"already_finished", outcome.already_finished},
+               {"backbone", r.at("backbone_kind")},
+               {"steps", r.at("steps")},
+               {"mean_eval_reward", r.at("mean_eval_reward")},
+               {"terms", r.at("final_eval").at("mean_terms")},
+               {"mean_length", r.at("final_eval").at("mean_length")},
+               {"mean_route_completion", r.at("final_eval").at("mean_route_completion")}};
+  std::printf("%s\n", line.dump().c_str());
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  absl::ParseCommandLine(argc, argv);
+  const absl::Status status = Run();
+  if (!status.ok()) {
+    std::fprintf(stderr, "train_dqn: %s\n", status.ToString().c_str());
+    return 1;
+  }
+  return 0;
+}
