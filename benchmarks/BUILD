@@ -75,6 +75,7 @@ carnet_cc_binary(
     data = ["//envs:specs"],
     deps = [
         "//baselines/world_models:world_model",
+        "//core:pt_file",
         "//core:torch_runtime",
         "//envs:driving_env",
         "//envs:vehicle",

@@ -16,6 +16,7 @@
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
+#include "core/pt_file.h"
 #include "core/torch_runtime.h"
 #include "envs/driving_env.h"
 #include "envs/vehicle.h"
@@ -33,6 +34,8 @@ ABSL_FLAG(std::string, architecture, "ae_64_128", "autoencoder architecture (its
 ABSL_FLAG(int, steps, 300, "agent steps");
 ABSL_FLAG(int, learning_starts, 100, "steps before learner updates begin");
 ABSL_FLAG(int, threads, 1, "torch intra-op threads");
+ABSL_FLAG(std::string, save_weights, "",
+          "also write the random backbone's state dict here (to try //rl:train_dqn --weights=... by hand)");
 
 namespace {
 
@@ -67,6 +70,9 @@ int main(int argc, char** argv) {
     carnet::world_models::WorldModelOptions options;
     options.conditioning = rl::kBackboneActions;
     weights = carnet::models::ModuleStateDict(*carnet::world_models::WorldModel(*arch, options));
+  }
+  if (const std::string path = absl::GetFlag(FLAGS_save_weights); !path.empty()) {
+    if (absl::Status s = carnet::SaveTensorDict(path, weights); !s.ok()) return Fail(s);
   }
   auto backbone = rl::DrivingBackbone::Create(*kind, *arch, weights, "random");
   if (!backbone.ok()) return Fail(backbone.status());

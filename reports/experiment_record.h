@@ -17,7 +17,8 @@
 //   "variants"? (subset, in order; default all), "claims"?: [{"claim", "part"?,
 //   "test": "greater"|"less"|"no_gain", "a", "b"}]}
 // FigureSpec, by "kind":
-//   "curves": {"name", "title", "stage", "column", "y_label", "log_y"?, "variants"?}
+//   "curves": {"name", "title", "stage", "column", "y_label", "x_label"? (default "epoch",
+//     the metrics.csv column on the x axis), "log_y"?, "variants"?}
 //     one line per variant: mean over seeds with a +-1 std band, from metrics.csv
 //   "class_histogram": {"name", "title", "file"?} action classes per split from
 //     the first finished run's <file> (default "splits.json", the shape of
@@ -59,6 +60,7 @@ struct TableSpec {
 struct FigureSpec {
   std::string kind, name, title;
   std::string stage, column, y_label;  // curves
+  std::string x_label = "epoch";       // curves
   bool log_y = false;
   std::string file = "splits.json";    // class_histogram
   std::string samples;                 // strips

@@ -26,6 +26,10 @@ TEST(ExperimentRecordTest, ParsesAndRoundTrips) {
   EXPECT_EQ(r->tables[0].layout.decimals, 2);
   EXPECT_EQ(r->tables[0].layout.claims[0].kind, ClaimTest::Kind::kNoGain);
   EXPECT_EQ(r->figures[0].y_label, "val_loss");  // defaults to the column
+  EXPECT_EQ(r->figures[0].x_label, "epoch");
+  json with_x = Minimal();
+  with_x["figures"][0]["x_label"] = "agent steps";
+  EXPECT_EQ(ParseExperimentRecord(with_x, "x")->figures[0].x_label, "agent steps");
   EXPECT_EQ(r->figures[1].max_images, 4);
   const json again = ExperimentRecordJson(*r, Minimal()["tables"], Minimal()["figures"]);
   auto r2 = ParseExperimentRecord(again, "again");

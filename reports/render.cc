@@ -66,7 +66,8 @@ absl::StatusOr<RenderedTable> MakeTable(const ExperimentRecord& record, const Ta
   TableInput in = spec.layout;
   in.context = absl::StrCat(record.context, record.context.empty() ? "" : " ", "Profile `", record.profile, "`.");
   for (const VariantInfo* v : Selected(record, spec.variants)) {
-    VariantResult row{v->id, v->model, v->paper_model, {}};
+    // The paper's value only where the table sits beside a published one.
+    VariantResult row{v->id, v->model, spec.layout.published_table.empty() ? "" : v->paper_model, {}};
     auto it = runs.find(v->id);
     if (it != runs.end()) {
       for (const FinishedRun& run : it->second) {
@@ -89,6 +90,7 @@ absl::StatusOr<std::string> MakeFigure(const std::string& out_dir, const Experim
     CurvePlot plot;
     plot.title = spec.title;
     plot.y_label = spec.y_label;
+    plot.x_label = spec.x_label;
     plot.log_y = spec.log_y;
     for (const VariantInfo* v : Selected(record, spec.variants)) {
       auto it = runs.find(v->id);

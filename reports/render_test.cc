@@ -159,6 +159,24 @@ TEST(RenderTest, MissingGnuplotStillWritesTablesAndNamesThePackage) {
   EXPECT_NE(summary->figure_errors[0].find("gnuplot-nox"), std::string::npos);
 }
 
+TEST(RenderTest, ATableBesideNoPublishedTableListsNoPaperValueAndCurvesTakeAnXLabel) {
+  const std::string out = MakeExperiment("unpublished");
+  json record = Record();
+  json extra = record["tables"][0];
+  extra["name"] = "unpublished";
+  extra.erase("published_table");
+  extra.erase("claims");
+  record["tables"].push_back(extra);
+  record["figures"][0]["x_label"] = "agent steps";
+  Write(out + "/experiment.json", record.dump(2));
+  auto published = LoadPublished(kDefaultPublishedPath);
+  auto summary = RenderExperiment(out, *published);
+  ASSERT_TRUE(summary.ok()) << summary.status();
+  const std::string csv = *ReadFile(out + "/tables/unpublished.csv");
+  EXPECT_NE(csv.find("wm,World Models,2,71,0.707107,70.5,71.5,,,"), std::string::npos) << csv;
+  EXPECT_NE(ReadFile(out + "/figures/val_accuracy.gp")->find("set xlabel \"agent steps\""), std::string::npos);
+}
+
 TEST(RenderTest, ATableWithoutFinishedRunsIsAnError) {
   const std::string out = absl::StrCat(std::getenv("TEST_TMPDIR"), "/empty");
   Write(out + "/experiment.json", Record().dump());

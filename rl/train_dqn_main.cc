@@ -13,6 +13,7 @@
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "core/atomic_file.h"
 #include "core/pt_file.h"
@@ -31,7 +32,7 @@ ABSL_FLAG(std::string, stage, "imitation", "stage of --run_dir whose best weight
 ABSL_FLAG(std::string, weights, "", "instead of --run_dir: a state dict (.pt) of the backbone");
 ABSL_FLAG(std::string, backbone, "", "carnet or world_models (default: from the stage's kind)");
 ABSL_FLAG(std::string, architecture, "", "autoencoder architecture (default: the run's model.architecture)");
-ABSL_FLAG(int64_t, seed, -1, "run seed; -1: the config's");
+ABSL_FLAG(std::string, seed, "", "run seed (a uint64); empty: the config's");
 ABSL_FLAG(int64_t, stop_after_step, 0, "for tests: exit as if killed after this agent step");
 
 namespace {
@@ -71,7 +72,11 @@ absl::Status Run() {
   if (!config_path.empty()) {
     ASSIGN_OR_RETURN(document, ReadJson(config_path));
   }
-  if (absl::GetFlag(FLAGS_seed) >= 0) document["seed"] = absl::GetFlag(FLAGS_seed);
+  if (const std::string seed = absl::GetFlag(FLAGS_seed); !seed.empty()) {
+    uint64_t value = 0;
+    if (!absl::SimpleAtoi(seed, &value)) return absl::InvalidArgumentError(absl::StrCat("--seed: \"", seed, "\" is not a uint64"));
+    document["seed"] = value;
+  }
   ASSIGN_OR_RETURN(carnet::rl::DqnTrainingConfig config,
                    carnet::rl::ParseDqnTrainingConfig(document, config_path.empty() ? "defaults" : config_path));
   const std::string out = UserPath(absl::GetFlag(FLAGS_out));
