@@ -228,3 +228,21 @@ carnet_cc_binary(
         "@nlohmann_json",
     ],
 )
+
+carnet_cc_test(
+    name = "evaluation_test",
+    srcs = ["evaluation_test.cc"],
+    data = ["//envs:specs"],
+    deps = [
+        ":driving_backbone",
+        ":evaluation",
+        ":observation_pipeline",
+        "//core:torch_runtime",
+        "//envs:driving_env",
+        "//envs:vehicle",
+        "//models:carnet",
+        "//models:state_dict",
+        "@libtorch",
+        "@nlohmann_json",
+    ],
+)
