@@ -308,6 +308,15 @@ absl::StatusOr<DqnTrainingOutcome> TrainDqn(const DqnTrainingConfig& config, Dri
     RETURN_IF_ERROR(agent->WarmStartHead(backbone.imitation_head()));
   }
   const std::string backbone_hash = TensorsHash(backbone.StateTensors());
+  {
+    // Where and how this process ran (not part of the result: it differs
+    // between an uninterrupted and a resumed run).
+    const train::GitState git = train::DescribeGit();
+    const Json run = {{"seed", config.seed},      {"git_commit", git.commit},      {"git_dirty", git.dirty},
+                      {"git_known", git.known},   {"versions", train::LibraryVersions()},
+                      {"threads", config.threads}, {"torch_threads", TorchThreads()}, {"host", train::HostName()}};
+    RETURN_IF_ERROR(WriteFileAtomically(dir->File("run.json"), run.dump(2) + "\n"));
+  }
   std::fprintf(stderr, "dqn: %s backbone, %lld features, head %lld parameters; %s\n",
                BackboneKindName(backbone.kind()).c_str(), static_cast<long long>(dim),
                static_cast<long long>(agent->HeadParameterCount()), agent->replay().Describe().c_str());

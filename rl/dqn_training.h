@@ -3,6 +3,7 @@
 // (the paper's values; profiles patch them), one run seed from which every
 // stream is derived (all logged in the result), and an output directory:
 //   config.json         the resolved config and where the backbone came from
+//   run.json            git commit, library versions, threads, host (of the last start)
 //   checkpoints/        state.json + agent_<step>.pt, written atomically
 //   eval_curve.csv      one row per evaluation: step, mean reward, terms, length, route completion
 //   train_episodes.csv  one row per finished training episode
