@@ -64,6 +64,7 @@ carnet_cc_binary(
         ":specs",
         "//data:make_synthetic",
         "//envs:record",
+        "//rl:train_dqn",
         "//train:run",
         "@shared//:spec",
     ],
@@ -107,6 +108,7 @@ EXPERIMENTS = [
     "ablation_loss",
     "imitation_real",
     "sim_to_real",
+    "rl_reward",
 ]
 
 [sh_binary(
