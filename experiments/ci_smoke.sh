@@ -25,4 +25,14 @@ for experiment in imitation_sim ablation_latent ablation_rnn ablation_loss imita
     done
   done
 done
+echo "=== params"
+if bazel ${CARNET_BAZEL_STARTUP:-} run --jobs=2 //experiments:params; then
+  for f in reports/runs/params/tables/params.md reports/runs/params/tables/params.csv \
+           reports/runs/params/tables/params_claims.csv; do
+    [[ -s "$f" ]] || { echo "FAILED: params: missing or empty $f" >&2; status=1; }
+  done
+else
+  echo "FAILED: params" >&2
+  status=1
+fi
 exit $status
