@@ -61,6 +61,7 @@ carnet_cc_binary(
         "//models:architecture",
         "//models:carnet",
         "//models:carnet_loss",
+        "//models:fast_layers",
         "@absl",
         "@libtorch",
         "@nlohmann_json",

@@ -1,13 +1,26 @@
 // One CARNet joint training step on random data (SPEC 1.3: encode B*5
 // frames, GRU over 4 steps, decode 5 + 4 images per window, MS-SSIM +
-// smooth-L1 loss, backward, Adam), timed per part:
+// smooth-L1 loss, backward, Adam), timed per part, and the inference cost
+// of the RL agent (encoder + GRU on one frame, batch 1, eval mode):
 //   bazel run -c opt //benchmarks:train_step -- --batch=8 --steps=4 --threads=2 --size=256
-// Prints one JSON line; frames_per_s counts input frames (batch x 5).
+// Prints one JSON line; frames_per_s counts input frames (batch x 5). Each
+// part is reported as wall and process CPU seconds per step (CPU time is
+// steadier on a shared machine). The backward pass is split by gradient
+// hooks at the parts' boundaries (autograd runs the parts in reverse order
+// of creation: loss, the two decodes, GRU, encoder).
+// --nofast_layers --nokeep_freed_memory with OMP_WAIT_POLICY=ACTIVE in the
+// environment times the code as it was before the fast paths (the binary
+// otherwise re-executes itself with OMP_WAIT_POLICY=PASSIVE).
+#include <time.h>
+#include <torch/csrc/autograd/profiler_legacy.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
+#include <memory>
 #include <string>
 
 #include "absl/flags/flag.h"
@@ -18,6 +31,7 @@
 #include "models/architecture.h"
 #include "models/carnet.h"
 #include "models/carnet_loss.h"
+#include "models/fast_layers.h"
 #include "nlohmann/json.hpp"
 
 ABSL_FLAG(int, batch, 8, "windows per step");
@@ -28,6 +42,10 @@ ABSL_FLAG(int, size, 256, "image side (256 or 64)");
 ABSL_FLAG(int, latent, 128, "latent size (architecture ae_<size>_<latent>)");
 ABSL_FLAG(std::string, recurrent, "gru", "gru or lstm");
 ABSL_FLAG(uint64_t, seed, 1, "seed of the weights and the random frames");
+ABSL_FLAG(bool, fast_layers, true, "false: none of models/fast_layers.h (else the default set, or CARNET_FAST_LAYERS)");
+ABSL_FLAG(bool, keep_freed_memory, true, "KeepFreedTensorMemory (core/torch_runtime.h) at startup");
+ABSL_FLAG(int, inference_frames, 200, "timed single-frame encoder + GRU calls (0: skip)");
+ABSL_FLAG(std::string, trace, "", "write a chrome://tracing profile of one more (untimed) step here");
 
 namespace {
 
@@ -35,7 +53,49 @@ constexpr int kFrames = 5;  // frames per window (SPEC 1.3)
 
 using Clock = std::chrono::steady_clock;
 
-double Seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
+// Wall and process CPU time at one instant.
+struct Instant {
+  Clock::time_point wall;
+  double cpu_s;
+  static Instant Now() {
+    timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return {Clock::now(), ts.tv_sec + 1e-9 * ts.tv_nsec};
+  }
+};
+
+struct Span {
+  double wall_s = 0, cpu_s = 0;
+  void Add(const Instant& from, const Instant& to) {
+    wall_s += std::max(0.0, std::chrono::duration<double>(to.wall - from.wall).count());
+    cpu_s += std::max(0.0, to.cpu_s - from.cpu_s);
+  }
+};
+
+// The time of the latest gradient hook call on any of some tensors.
+struct GradMark {
+  Instant at{};
+  void Watch(const at::Tensor& t) {
+    t.register_hook([this](const at::Tensor&) { at = Instant::Now(); });
+  }
+};
+
+// Frames/s of the RL agent's per-step work: encode one frame, one GRU step.
+double InferenceFramesPerSecond(carnet::models::Carnet& model, int size, int frames) {
+  torch::NoGradGuard no_grad;
+  model->eval();
+  const at::Tensor frame = torch::rand({1, 1, size, size});
+  auto once = [&] {
+    const at::Tensor latent = model->autoencoder()->Encode(frame);
+    return model->Recur(latent.view({1, 1, -1}));
+  };
+  for (int i = 0; i < 5; ++i) once();
+  const auto start = Clock::now();
+  for (int i = 0; i < frames; ++i) once();
+  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  model->train();
+  return frames / seconds;
+}
 
 int Run() {
   using namespace carnet;
@@ -52,6 +112,8 @@ int Run() {
     std::fprintf(stderr, "train_step: --recurrent must be gru or lstm, got '%s'\n", recurrent.c_str());
     return 1;
   }
+  if (absl::GetFlag(FLAGS_keep_freed_memory)) KeepFreedTensorMemory();
+  if (!absl::GetFlag(FLAGS_fast_layers)) models::SetFastLayers(false);
   SetTorchThreads(absl::GetFlag(FLAGS_threads));
   SeedTorch(absl::GetFlag(FLAGS_seed));
   models::CarnetOptions options;
@@ -63,42 +125,60 @@ int Run() {
   loss_options.ms_ssim.levels = std::min(5, losses::MaxLevelsFor(size, size));
   const at::Tensor frames = torch::rand({batch, kFrames, 1, size, size});
   const int64_t latent = model->latent_dim();
+  const std::string trace = absl::GetFlag(FLAGS_trace);
 
   // The steps of CarnetImpl::forward, one by one so that each is timed.
-  std::map<std::string, double> parts;
-  double total = 0, last_loss = 0;
-  for (int step = 0; step < warmup + steps; ++step) {
-    const bool timed = step >= warmup;
-    auto lap = [&](const char* part, Clock::time_point since) {
-      if (timed) parts[part] += Seconds(since);
+  std::map<std::string, Span> parts;
+  Span whole;
+  double last_loss = 0;
+  // With --trace, one more untimed step runs under the profiler.
+  for (int step = 0; step < warmup + steps + (trace.empty() ? 0 : 1); ++step) {
+    const bool timed = step >= warmup && step < warmup + steps;
+    std::unique_ptr<torch::autograd::profiler::RecordProfile> profile;
+    if (step == warmup + steps) {
+      profile = std::make_unique<torch::autograd::profiler::RecordProfile>(trace);
+    }
+    auto lap = [&](const char* part, const Instant& from, const Instant& to) {
+      if (timed) parts[part].Add(from, to);
     };
-    const auto step_start = Clock::now();
-    auto t = Clock::now();
+    const Instant step_start = Instant::Now();
     adam.zero_grad();
     models::CarnetOutput out;
     out.latents = model->autoencoder()->Encode(frames.flatten(0, 1)).view({batch, kFrames, latent});
-    lap("encoder_s", t);
-    t = Clock::now();
+    const Instant encoded = Instant::Now();
     out.pred_latents = model->Recur(out.latents.narrow(1, 0, kFrames - 1));
-    lap("recurrent_s", t);
-    t = Clock::now();
-    out.recon_images = model->autoencoder()->Decode(out.latents.flatten(0, 1));
-    out.pred_images = model->autoencoder()->Decode(out.pred_latents.flatten(0, 1)).view(
-        {batch, kFrames - 1, 1, size, size});
-    lap("decoder_s", t);
-    t = Clock::now();
+    const Instant recurred = Instant::Now();
+    const at::Tensor recon_in = out.latents.flatten(0, 1), pred_in = out.pred_latents.flatten(0, 1);
+    out.recon_images = model->autoencoder()->Decode(recon_in);
+    out.pred_images = model->autoencoder()->Decode(pred_in).view({batch, kFrames - 1, 1, size, size});
+    const Instant decoded = Instant::Now();
     const models::CarnetLosses losses = models::CarnetLoss(out, frames, {}, loss_options);
-    lap("loss_s", t);
-    t = Clock::now();
+    const Instant lossed = Instant::Now();
+    GradMark images_grad, decoder_in_grad, latents_grad;
+    images_grad.Watch(out.recon_images);
+    images_grad.Watch(out.pred_images);
+    decoder_in_grad.Watch(recon_in);
+    decoder_in_grad.Watch(pred_in);
+    latents_grad.Watch(out.latents);
     losses.total.backward();
-    lap("backward_s", t);
-    t = Clock::now();
+    const Instant backed = Instant::Now();
     adam.step();
-    lap("optimizer_s", t);
-    if (timed) total += Seconds(step_start);
+    const Instant stepped = Instant::Now();
+    lap("encoder_forward", step_start, encoded);
+    lap("recurrent_forward", encoded, recurred);
+    lap("decoder_forward", recurred, decoded);
+    lap("loss_forward", decoded, lossed);
+    lap("loss_backward", lossed, images_grad.at);
+    lap("decoder_backward", images_grad.at, decoder_in_grad.at);
+    lap("recurrent_backward", decoder_in_grad.at, latents_grad.at);
+    lap("encoder_backward", latents_grad.at, backed);
+    lap("optimizer", backed, stepped);
+    if (timed) whole.Add(step_start, stepped);
     last_loss = losses.total.item<double>();
   }
-  const double step_s = total / steps;
+  const double step_s = whole.wall_s / steps;
+  const int inference_frames = absl::GetFlag(FLAGS_inference_frames);
+  const char* wait_policy = std::getenv("OMP_WAIT_POLICY");
   nlohmann::json line = {
       {"benchmark", "train_step"},
       {"arch", arch_name},
@@ -108,15 +188,35 @@ int Run() {
       {"frames_per_window", kFrames},
       {"threads", TorchThreads()},
       {"steps", steps},
+      {"fast_layers",
+       {{"channels_last", models::FastLayerEnabled(models::FastLayer::kChannelsLast)},
+        {"conv_transpose", models::FastLayerEnabled(models::FastLayer::kConvTranspose)},
+        {"batch_norm", models::FastLayerEnabled(models::FastLayer::kBatchNorm)}}},
+      {"keep_freed_memory", absl::GetFlag(FLAGS_keep_freed_memory)},
+      {"omp_wait_policy", wait_policy != nullptr ? wait_policy : "(unset)"},
       {"step_s", step_s},
+      {"step_cpu_s", whole.cpu_s / steps},
       {"frames_per_s", batch * kFrames / step_s},
       {"ms_ssim_levels", loss_options.ms_ssim.levels},
       {"last_loss", last_loss},
       {"torch", TorchVersion()},
   };
-  nlohmann::json breakdown;
-  for (const auto& [part, seconds] : parts) breakdown[part] = seconds / steps;
-  line["parts_per_step"] = breakdown;
+  // Per step: each part forward and backward, and each part's total.
+  nlohmann::json wall, cpu;
+  for (const auto& [name, span] : parts) {
+    const std::string part = name.substr(0, name.find('_'));
+    wall[name + "_s"] = span.wall_s / steps;
+    cpu[name + "_s"] = span.cpu_s / steps;
+    wall[part + "_s"] = wall.value(part + "_s", 0.0) + span.wall_s / steps;
+    cpu[part + "_s"] = cpu.value(part + "_s", 0.0) + span.cpu_s / steps;
+  }
+  line["parts_per_step_wall"] = wall;
+  line["parts_per_step_cpu"] = cpu;
+  line["loss_is"] = "MS-SSIM + smooth-L1 (SPEC 1.3 reference form)";
+  if (inference_frames > 0) {
+    line["inference_frames_per_s"] = InferenceFramesPerSecond(model, size, inference_frames);
+    line["inference_is"] = "encoder + one GRU step on one frame, batch 1, eval mode, no grad";
+  }
   std::printf("%s\n", line.dump().c_str());
   return 0;
 }
@@ -124,6 +224,7 @@ int Run() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  carnet::ReexecWithPassiveOmpWait(argv);
   absl::ParseCommandLine(argc, argv);
   return Run();
 }

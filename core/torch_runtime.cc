@@ -5,6 +5,14 @@
 #include <torch/torch.h>
 #include <torch/version.h>
 
+#include <malloc.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
 #include <mutex>
 
 namespace carnet {
@@ -21,6 +29,19 @@ void SetTorchThreads(int threads) {
     }
   });
   at::set_num_threads(threads < 1 ? 1 : threads);
+}
+
+void KeepFreedTensorMemory() {
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+}
+
+void ReexecWithPassiveOmpWait(char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") != nullptr) return;
+  setenv("OMP_WAIT_POLICY", "PASSIVE", /*overwrite=*/1);
+  execv("/proc/self/exe", argv);
+  std::fprintf(stderr, "ReexecWithPassiveOmpWait: exec /proc/self/exe failed (%s); OpenMP threads keep spinning\n",
+               std::strerror(errno));
 }
 
 int TorchThreads() { return at::get_num_threads(); }

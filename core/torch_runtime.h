@@ -18,6 +18,21 @@ void SeedTorch(uint64_t seed);
 void SetTorchThreads(int threads);
 int TorchThreads();
 
+// Keeps freed tensor memory in the process (glibc mallopt: no mmap below
+// 32 MiB, no trimming) so that the next step's tensors do not page-fault
+// fresh pages in; on this VM those faults were a large part of a training
+// step. Call once at startup, before the big allocations.
+void KeepFreedTensorMemory();
+
+// OpenMP's idle threads spin by default, burning the time that the other
+// torch thread, the data loader or a neighbour's compiler needs on a shared
+// 2-core machine (a training step here took 3x the CPU time with spinning).
+// libgomp reads OMP_WAIT_POLICY once, before main, so this re-executes the
+// program (same arguments) with OMP_WAIT_POLICY=PASSIVE unless the variable
+// is already set; a failed exec is reported and the program goes on. Call
+// first thing in main.
+void ReexecWithPassiveOmpWait(char** argv);
+
 // "libtorch 1.13.1, mujoco 2.2.2, opencv 4.6.0" style versions of the
 // linked libraries, for run records.
 std::string TorchVersion();

@@ -59,6 +59,32 @@ carnet_cc_test(
     ],
 )
 
+# Faster CPU forms of the autoencoder's layers (same function, oneDNN paths).
+carnet_cc_library(
+    name = "fast_layers",
+    srcs = ["fast_layers.cc"],
+    hdrs = ["fast_layers.h"],
+    # Vectorised batch-norm loops; no FMA contraction, so that the ReLU mask
+    # recomputed in backward is the forward's, bit for bit.
+    copts = [
+        "-O3",
+        "-ffp-contract=off",
+    ],
+    deps = ["@libtorch"],
+)
+
+carnet_cc_test(
+    name = "fast_layers_test",
+    srcs = ["fast_layers_test.cc"],
+    deps = [
+        ":architecture",
+        ":autoencoder",
+        ":fast_layers",
+        "//core:torch_runtime",
+        "@libtorch",
+    ],
+)
+
 # The convolutional autoencoder built from an Architecture.
 carnet_cc_library(
     name = "autoencoder",
@@ -67,6 +93,7 @@ carnet_cc_library(
     deps = [
         ":architecture",
         ":attention",
+        ":fast_layers",
         "@libtorch",
     ],
 )
