@@ -21,9 +21,12 @@ using torch::autograd::variable_list;
 constexpr const char* kLayerNames[] = {"channels_last", "conv_transpose", "batch_norm"};
 constexpr int kAllLayers = (1 << 3) - 1;
 // On unless CARNET_FAST_LAYERS says otherwise: only the layers that keep the
-// golden train-mode fixtures within their 1e-5 tolerance. Channels-last
-// convolutions (oneDNN sums in another order) drift to 3e-4 through the
-// train-mode batch norms of a batch of 2; the fused batch norm to 1.1e-5.
+// golden train-mode fixtures (batch 2) within their 1e-5 tolerance. Through
+// 13 train-mode batch norms of 2 images any change of float summation order
+// grows ~1000x: channels-last convolutions (oneDNN sums in another order)
+// reach 3e-4 on the latents, the fused batch norm 1e-5 to 1.6e-4 (it equals
+// LibTorch's per layer to 1e-5 relative, fast_layers_test), the transposed
+// convolutions stay within tolerance.
 constexpr int kDefaultLayers = 1 << static_cast<int>(FastLayer::kConvTranspose);
 
 // Bit i: FastLayer i is on.
@@ -92,69 +95,99 @@ class ConvTranspose2dFunction : public torch::autograd::Function<ConvTranspose2d
 };
 
 
-// ---- Batch norm (+ ReLU) on channels-last data seen as a flat array ----
-// Element i of the (N*H*W, C) array belongs to channel i % C. Work is cut
-// into pieces of whole periods; a period is a multiple of C and of 16, so
-// per-channel constants tiled over one period line up with every period and
-// the inner loops over a period vectorise. Pieces do not depend on the
-// thread count, and sums are reduced piece by piece in order.
+// ---- Batch norm (+ ReLU) over the data as a flat array ----
+// The work is cut into runs of contiguous elements and the runs into
+// pieces; neither depends on the thread count, and sums are reduced piece
+// by piece in order. Every position q of a run maps to one channel, so
+// per-channel constants tiled over the positions line up with every run and
+// the inner loops vectorise:
+//  - channels-last: element i is channel i % C; runs are periods (a multiple
+//    of C and of 16), position q is channel q % C;
+//  - contiguous (NCHW): runs are pieces of one (n, c) plane, at most R long;
+//    a run of channel c uses positions c*R .. c*R+R-1.
 struct FlatLayout {
-  int64_t channels, total, period, piece;
-  FlatLayout(int64_t c, int64_t n) : channels(c), total(n) {
-    const int64_t lcm = c / std::gcd(c, int64_t{16}) * 16;
-    period = lcm * std::max<int64_t>(1, 1024 / lcm);
-    piece = period * std::max<int64_t>(1, 65536 / period);
+  bool channels_last;
+  int64_t channels, total, plane, run, positions, piece;
+  FlatLayout(bool cl, int64_t c, int64_t n, int64_t plane_size)
+      : channels_last(cl), channels(c), total(n), plane(plane_size) {
+    if (channels_last) {
+      const int64_t lcm = c / std::gcd(c, int64_t{16}) * 16;
+      run = lcm * std::max<int64_t>(1, 1024 / lcm);
+      positions = run;
+      piece = run * std::max<int64_t>(1, 65536 / run);
+    } else {
+      run = std::min<int64_t>(plane, 1024);
+      positions = c * run;
+      piece = plane * std::max<int64_t>(1, 65536 / plane);  // whole planes
+    }
   }
   int64_t pieces() const { return (total + piece - 1) / piece; }
+  int64_t ChannelOf(int64_t q) const { return channels_last ? q % channels : q / run; }
 
   template <typename T>
   std::vector<T> Tile(const std::vector<double>& per_channel) const {
-    std::vector<T> tiled(period);
-    for (int64_t j = 0; j < period; ++j) tiled[j] = static_cast<T>(per_channel[j % channels]);
+    std::vector<T> tiled(positions);
+    for (int64_t q = 0; q < positions; ++q) tiled[q] = static_cast<T>(per_channel[ChannelOf(q)]);
     return tiled;
   }
+  template <typename T>
+  std::vector<T> Tile(const std::vector<float>& per_channel) const {
+    return Tile<T>(std::vector<double>(per_channel.begin(), per_channel.end()));
+  }
 
-  // body(piece, offset, count) for every run of at most one period; runs
-  // start at multiples of the period.
+  // body(piece, offset, count, first_position) for every run.
   template <typename F>
   void ForEachRun(const F& body) const {
     at::parallel_for(0, pieces(), 1, [&](int64_t begin, int64_t end) {
       for (int64_t p = begin; p < end; ++p) {
         const int64_t stop = std::min(total, (p + 1) * piece);
-        for (int64_t o = p * piece; o < stop; o += period) body(p, o, std::min(period, stop - o));
+        if (channels_last) {
+          for (int64_t o = p * piece; o < stop; o += run) body(p, o, std::min(run, stop - o), int64_t{0});
+        } else {
+          for (int64_t start = p * piece; start < stop; start += plane) {
+            const int64_t first = (start / plane) % channels * run;
+            for (int64_t o = start; o < start + plane; o += run) body(p, o, std::min(run, start + plane - o), first);
+          }
+        }
       }
     });
   }
 
-  // Per-channel totals of `stats` sums that `add(piece_sums, offset, count)`
-  // accumulates per position in the period (piece_sums: stats x period).
+  // Per-channel totals of `stats` sums that add(piece_sums, offset, count,
+  // first_position) accumulates per position (piece_sums: stats x positions).
   template <typename F>
   std::vector<std::vector<double>> ChannelSums(int stats, const F& add) const {
-    std::vector<double> partial(pieces() * stats * period, 0.0);
-    ForEachRun([&](int64_t p, int64_t offset, int64_t count) { add(&partial[p * stats * period], offset, count); });
+    std::vector<double> partial(pieces() * stats * positions, 0.0);
+    ForEachRun([&](int64_t p, int64_t offset, int64_t count, int64_t first) {
+      add(&partial[p * stats * positions], offset, count, first);
+    });
     std::vector<std::vector<double>> sums(stats, std::vector<double>(channels, 0.0));
     for (int s = 0; s < stats; ++s) {
-      std::vector<double> by_position(period, 0.0);
+      std::vector<double> by_position(positions, 0.0);
       for (int64_t p = 0; p < pieces(); ++p) {
-        const double* part = &partial[(p * stats + s) * period];
-        for (int64_t j = 0; j < period; ++j) by_position[j] += part[j];
+        const double* part = &partial[(p * stats + s) * positions];
+        for (int64_t q = 0; q < positions; ++q) by_position[q] += part[q];
       }
-      for (int64_t j = 0; j < period; ++j) sums[s][j % channels] += by_position[j];
+      for (int64_t q = 0; q < positions; ++q) sums[s][ChannelOf(q)] += by_position[q];
     }
     return sums;
   }
 };
 
-// The loops over one run (at most a period) of the flat array; index j is
-// also the index into the per-channel tiles. Separate restrict pointers and
+// The loops over one run of the flat array; index j is also the index into
+// the per-channel tiles (from the run's first position). Separate restrict pointers and
 // no branches, so that they vectorise. z = x * scale + shift, then the ReLU:
 // the same float operations forward and backward, so the ReLU mask is
 // recomputed exactly.
-void AddMoments(const float* __restrict x, int64_t n, double* __restrict sum, double* __restrict sum_sq) {
+void AddValues(const float* __restrict x, int64_t n, double* __restrict sum) {
+  for (int64_t j = 0; j < n; ++j) sum[j] += x[j];
+}
+
+void AddSquaredDeviations(const float* __restrict x, int64_t n, const float* __restrict mean,
+                          double* __restrict sum) {
   for (int64_t j = 0; j < n; ++j) {
-    const double v = x[j];
-    sum[j] += v;
-    sum_sq[j] += v * v;
+    const float d = x[j] - mean[j];
+    sum[j] += d * d;
   }
 }
 
@@ -202,6 +235,12 @@ void InputGradient(const float* __restrict x, const float* __restrict dy, int64_
   }
 }
 
+// x is channels-last or contiguous (BatchNorm2dReLU checks).
+FlatLayout LayoutOf(const at::Tensor& x) {
+  const bool cl = !x.is_contiguous() && x.is_contiguous(at::MemoryFormat::ChannelsLast);
+  return FlatLayout(cl, x.size(1), x.numel(), x.size(2) * x.size(3));
+}
+
 class BatchNormReLUFunction : public torch::autograd::Function<BatchNormReLUFunction> {
  public:
   // x channels-last contiguous float; running statistics updated in place
@@ -210,50 +249,73 @@ class BatchNormReLUFunction : public torch::autograd::Function<BatchNormReLUFunc
                             const at::Tensor& bias, const at::Tensor& running_mean, const at::Tensor& running_var,
                             bool training, double factor, double eps, bool relu) {
     const int64_t c = x.size(1);
-    const FlatLayout layout(c, x.numel());
+    const FlatLayout layout = LayoutOf(x);
     const int64_t count = x.numel() / c;
     const float* xp = x.data_ptr<float>();
-    std::vector<double> mean(c), var(c);
+    // mean and invstd per channel, in double, and as floats the way
+    // LibTorch's kernel rounds them (its output is x * alpha + beta with
+    // alpha = invstd * weight, beta = bias - mean * alpha, in float).
+    std::vector<double> mean(c), invstd(c);
+    std::vector<float> mean_f(c), invstd_f(c);
+    const at::Tensor w = weight.contiguous(), b = bias.contiguous();
     if (training) {
-      const auto sums = layout.ChannelSums(2, [&](double* acc, int64_t offset, int64_t n) {
-        AddMoments(xp + offset, n, acc, acc + layout.period);
+      // LibTorch's two passes: the mean (summed in double, rounded to
+      // float), then the float squares of x - mean summed in double.
+      const auto sums = layout.ChannelSums(1, [&](double* acc, int64_t offset, int64_t n, int64_t first) {
+        AddValues(xp + offset, n, acc + first);
       });
       for (int64_t k = 0; k < c; ++k) {
         mean[k] = sums[0][k] / count;
-        var[k] = std::max(0.0, sums[1][k] / count - mean[k] * mean[k]);
+        mean_f[k] = static_cast<float>(mean[k]);
+      }
+      const std::vector<float> mean_tiles = layout.Tile<float>(mean_f);
+      const auto squares = layout.ChannelSums(1, [&](double* acc, int64_t offset, int64_t n, int64_t first) {
+        AddSquaredDeviations(xp + offset, n, mean_tiles.data() + first, acc + first);
+      });
+      std::vector<double> var(c);
+      for (int64_t k = 0; k < c; ++k) {
+        const float var_sum = static_cast<float>(squares[0][k]);
+        const float biased = var_sum / static_cast<float>(count);
+        invstd[k] = 1.0 / std::sqrt(static_cast<double>(biased) + eps);
+        invstd_f[k] = static_cast<float>(invstd[k]);
+        mean[k] = mean_f[k];  // backward works from the statistics used
+        var[k] = count > 1 ? var_sum / static_cast<float>(count - 1) : biased;
       }
       torch::NoGradGuard no_grad;
       const at::Tensor batch_mean = torch::tensor(mean, torch::kDouble).to(running_mean.dtype());
-      const double unbias = count > 1 ? static_cast<double>(count) / (count - 1) : 1.0;
-      const at::Tensor batch_var = torch::tensor(var, torch::kDouble).mul_(unbias).to(running_var.dtype());
+      const at::Tensor batch_var = torch::tensor(var, torch::kDouble).to(running_var.dtype());
       running_mean.mul_(1 - factor).add_(batch_mean, factor);
       running_var.mul_(1 - factor).add_(batch_var, factor);
     } else {
-      const at::Tensor rm = running_mean.to(torch::kDouble).contiguous(), rv = running_var.to(torch::kDouble).contiguous();
-      mean.assign(rm.data_ptr<double>(), rm.data_ptr<double>() + c);
-      var.assign(rv.data_ptr<double>(), rv.data_ptr<double>() + c);
+      const at::Tensor rm = running_mean.to(torch::kFloat).contiguous();
+      const at::Tensor rv = running_var.to(torch::kFloat).contiguous();
+      for (int64_t k = 0; k < c; ++k) {
+        mean_f[k] = rm.data_ptr<float>()[k];
+        invstd_f[k] = 1.0f / std::sqrt(rv.data_ptr<float>()[k] + static_cast<float>(eps));
+        mean[k] = mean_f[k];
+        invstd[k] = invstd_f[k];
+      }
     }
-    const at::Tensor gamma = weight.to(torch::kDouble).contiguous(), beta = bias.to(torch::kDouble).contiguous();
-    // Per channel: mean, invstd, scale, shift (the last two as floats).
+    // Per channel: mean, invstd, alpha, beta.
     at::Tensor constants = torch::empty({4, c}, torch::kDouble);
     double* k = constants.data_ptr<double>();
+    std::vector<float> alpha(c), beta(c);
     for (int64_t i = 0; i < c; ++i) {
-      const double invstd = 1.0 / std::sqrt(var[i] + eps);
-      const double g = gamma.data_ptr<double>()[i], b = beta.data_ptr<double>()[i];
+      alpha[i] = invstd_f[i] * w.data_ptr<float>()[i];
+      beta[i] = b.data_ptr<float>()[i] - mean_f[i] * alpha[i];
       k[i] = mean[i];
-      k[c + i] = invstd;
-      k[2 * c + i] = static_cast<float>(g * invstd);
-      k[3 * c + i] = static_cast<float>(b - mean[i] * g * invstd);
+      k[c + i] = invstd[i];
+      k[2 * c + i] = alpha[i];
+      k[3 * c + i] = beta[i];
     }
-    const std::vector<float> scale = layout.Tile<float>(std::vector<double>(k + 2 * c, k + 3 * c));
-    const std::vector<float> shift = layout.Tile<float>(std::vector<double>(k + 3 * c, k + 4 * c));
+    const std::vector<float> scale = layout.Tile<float>(alpha), shift = layout.Tile<float>(beta);
     at::Tensor y = at::empty_like(x);
     float* yp = y.data_ptr<float>();
-    layout.ForEachRun([&](int64_t, int64_t offset, int64_t n) {
+    layout.ForEachRun([&](int64_t, int64_t offset, int64_t n, int64_t first) {
       if (relu) {
-        Normalize<true>(xp + offset, n, scale.data(), shift.data(), yp + offset);
+        Normalize<true>(xp + offset, n, scale.data() + first, shift.data() + first, yp + offset);
       } else {
-        Normalize<false>(xp + offset, n, scale.data(), shift.data(), yp + offset);
+        Normalize<false>(xp + offset, n, scale.data() + first, shift.data() + first, yp + offset);
       }
     });
     ctx->save_for_backward({x, weight});
@@ -269,9 +331,10 @@ class BatchNormReLUFunction : public torch::autograd::Function<BatchNormReLUFunc
     const bool training = ctx->saved_data["training"].toBool(), relu = ctx->saved_data["relu"].toBool();
     const at::Tensor constants = ctx->saved_data["constants"].toTensor();
     const at::Tensor gamma = saved[1].to(torch::kDouble).contiguous();
-    const at::Tensor dy = grads[0].contiguous(at::MemoryFormat::ChannelsLast);
+    const FlatLayout layout = LayoutOf(x);
+    const at::Tensor dy =
+        grads[0].contiguous(layout.channels_last ? at::MemoryFormat::ChannelsLast : at::MemoryFormat::Contiguous);
     const int64_t c = x.size(1), count = x.numel() / c;
-    const FlatLayout layout(c, x.numel());
     const double* k = constants.data_ptr<double>();
     auto row = [&](int r) { return std::vector<double>(k + r * c, k + (r + 1) * c); };
     const std::vector<double> mean = row(0), invstd = row(1);
@@ -281,11 +344,14 @@ class BatchNormReLUFunction : public torch::autograd::Function<BatchNormReLUFunc
     const float* dyp = dy.data_ptr<float>();
     const Tiles tiles{scale.data(), shift.data(), mean_f.data()};
     // Sums of dz (dy through the ReLU) and dz * (x - mean) per channel.
-    const auto sums = layout.ChannelSums(2, [&](double* acc, int64_t offset, int64_t n) {
+    const auto sums = layout.ChannelSums(2, [&](double* acc, int64_t offset, int64_t n, int64_t first) {
+      const Tiles run_tiles{tiles.scale + first, tiles.shift + first, tiles.mean + first};
+      double* s1 = acc + first;
+      double* s2 = acc + layout.positions + first;
       if (relu) {
-        AddGradientSums<true>(xp + offset, dyp + offset, n, tiles, acc, acc + layout.period);
+        AddGradientSums<true>(xp + offset, dyp + offset, n, run_tiles, s1, s2);
       } else {
-        AddGradientSums<false>(xp + offset, dyp + offset, n, tiles, acc, acc + layout.period);
+        AddGradientSums<false>(xp + offset, dyp + offset, n, run_tiles, s1, s2);
       }
     });
     // dx = k1 dz + k2 (x - mean) + k3 (training: the batch statistics'
@@ -309,12 +375,13 @@ class BatchNormReLUFunction : public torch::autograd::Function<BatchNormReLUFunc
       dx = at::empty_like(x);
       float* dxp = dx.data_ptr<float>();
       const std::vector<float> t1 = layout.Tile<float>(k1), t2 = layout.Tile<float>(k2), t3 = layout.Tile<float>(k3);
-      const float* k_tiles[3] = {t1.data(), t2.data(), t3.data()};
-      layout.ForEachRun([&](int64_t, int64_t offset, int64_t n) {
+      layout.ForEachRun([&](int64_t, int64_t offset, int64_t n, int64_t first) {
+        const Tiles run_tiles{tiles.scale + first, tiles.shift + first, tiles.mean + first};
+        const float* k_tiles[3] = {t1.data() + first, t2.data() + first, t3.data() + first};
         if (relu) {
-          InputGradient<true>(xp + offset, dyp + offset, n, tiles, k_tiles, dxp + offset);
+          InputGradient<true>(xp + offset, dyp + offset, n, run_tiles, k_tiles, dxp + offset);
         } else {
-          InputGradient<false>(xp + offset, dyp + offset, n, tiles, k_tiles, dxp + offset);
+          InputGradient<false>(xp + offset, dyp + offset, n, run_tiles, k_tiles, dxp + offset);
         }
       });
     }
@@ -352,7 +419,7 @@ at::Tensor BatchNorm2dReLU(torch::nn::BatchNorm2dImpl& bn, const at::Tensor& x, 
   const auto& o = bn.options;
   const bool covered = FastLayerEnabled(FastLayer::kBatchNorm) && o.affine() && o.track_running_stats() && x.dim() == 4 &&
                        x.is_cpu() && x.scalar_type() == at::kFloat && x.size(1) == o.num_features() &&
-                       x.is_contiguous(at::MemoryFormat::ChannelsLast) && x.numel() > 0;
+                       (x.is_contiguous() || x.is_contiguous(at::MemoryFormat::ChannelsLast)) && x.numel() > 0;
   if (!covered) {
     const at::Tensor y = bn.forward(x);
     return relu ? torch::relu(y) : y;

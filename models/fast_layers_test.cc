@@ -102,9 +102,7 @@ TEST(FastConvTranspose2d, SameParametersAndInitialisationAsTorchs) {
 // (channels, batch, side, training, relu)
 class BatchNormShapes : public ::testing::TestWithParam<std::tuple<int, int, int, bool, bool>> {};
 
-TEST_P(BatchNormShapes, MatchesTorchModulesValuesGradientsAndRunningStatistics) {
-  const int channels = std::get<0>(GetParam()), batch = std::get<1>(GetParam()), side = std::get<2>(GetParam());
-  const bool training = std::get<3>(GetParam()), relu = std::get<4>(GetParam());
+void CheckBatchNorm(int channels, int batch, int side, bool training, bool relu, bool channels_last) {
   FastLayersScope fast_layers(true);
   SetTorchThreads(2);
   SeedTorch(7);
@@ -127,7 +125,7 @@ TEST_P(BatchNormShapes, MatchesTorchModulesValuesGradientsAndRunningStatistics) 
   const at::Tensor x = (torch::randn({batch, channels, side, side}) * 0.7 + 1.5);
   const at::Tensor probe = torch::randn({batch, channels, side, side});
   auto run = [&](torch::nn::BatchNorm2d& bn, bool use_fast) {
-    at::Tensor input = ToChannelsLast(x).requires_grad_(true);
+    at::Tensor input = (channels_last ? ToChannelsLast(x) : x.clone()).requires_grad_(true);
     at::Tensor y;
     if (use_fast) {
       y = BatchNorm2dReLU(*bn, input, relu);
@@ -161,6 +159,14 @@ TEST_P(BatchNormShapes, MatchesTorchModulesValuesGradientsAndRunningStatistics) 
   EXPECT_TRUE(torch::equal(dx2, dx1));
   EXPECT_TRUE(torch::equal(dw2, dw1_value));
   EXPECT_TRUE(torch::equal(db2, db1_value));
+}
+
+TEST_P(BatchNormShapes, MatchesTorchModulesValuesGradientsAndRunningStatistics) {
+  for (const bool channels_last : {false, true}) {
+    SCOPED_TRACE(channels_last ? "channels-last" : "contiguous");
+    CheckBatchNorm(std::get<0>(GetParam()), std::get<1>(GetParam()), std::get<2>(GetParam()),
+                   std::get<3>(GetParam()), std::get<4>(GetParam()), channels_last);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Thin, BatchNormShapes,
