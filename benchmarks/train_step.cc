@@ -8,9 +8,10 @@
 // steadier on a shared machine). The backward pass is split by gradient
 // hooks at the parts' boundaries (autograd runs the parts in reverse order
 // of creation: loss, the two decodes, GRU, encoder).
-// --nofast_layers --nokeep_freed_memory with OMP_WAIT_POLICY=ACTIVE in the
-// environment times the code as it was before the fast paths (the binary
-// otherwise re-executes itself with OMP_WAIT_POLICY=PASSIVE).
+// --nokeep_freed_memory with OMP_WAIT_POLICY=ACTIVE in the environment
+// times the code as it was before (the binary otherwise re-executes itself
+// with OMP_WAIT_POLICY=PASSIVE); CARNET_FAST_LAYERS=channels_last,
+// conv_transpose,batch_norm adds the opt-in layers of models/fast_layers.h.
 #include <time.h>
 #include <torch/csrc/autograd/profiler_legacy.h>
 #include <torch/torch.h>
@@ -42,7 +43,7 @@ ABSL_FLAG(int, size, 256, "image side (256 or 64)");
 ABSL_FLAG(int, latent, 128, "latent size (architecture ae_<size>_<latent>)");
 ABSL_FLAG(std::string, recurrent, "gru", "gru or lstm");
 ABSL_FLAG(uint64_t, seed, 1, "seed of the weights and the random frames");
-ABSL_FLAG(bool, fast_layers, true, "false: none of models/fast_layers.h (else the default set, or CARNET_FAST_LAYERS)");
+ABSL_FLAG(bool, fast_layers, true, "false: none of models/fast_layers.h even if CARNET_FAST_LAYERS names some");
 ABSL_FLAG(bool, keep_freed_memory, true, "KeepFreedTensorMemory (core/torch_runtime.h) at startup");
 ABSL_FLAG(int, inference_frames, 200, "timed single-frame encoder + GRU calls (0: skip)");
 ABSL_FLAG(std::string, trace, "", "write a chrome://tracing profile of one more (untimed) step here");

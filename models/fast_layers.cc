@@ -20,14 +20,16 @@ using torch::autograd::variable_list;
 
 constexpr const char* kLayerNames[] = {"channels_last", "conv_transpose", "batch_norm"};
 constexpr int kAllLayers = (1 << 3) - 1;
-// On unless CARNET_FAST_LAYERS says otherwise: only the layers that keep the
-// golden train-mode fixtures (batch 2) within their 1e-5 tolerance. Through
-// 13 train-mode batch norms of 2 images any change of float summation order
-// grows ~1000x: channels-last convolutions (oneDNN sums in another order)
-// reach 3e-4 on the latents, the fused batch norm 1e-5 to 1.6e-4 (it equals
-// LibTorch's per layer to 1e-5 relative, fast_layers_test), the transposed
-// convolutions stay within tolerance.
-constexpr int kDefaultLayers = 1 << static_cast<int>(FastLayer::kConvTranspose);
+// Off unless CARNET_FAST_LAYERS turns them on: together they make the
+// training step 3x faster, but the golden train-mode fixtures (batch 2) do
+// not stay within their 1e-5 tolerance. Through 13 train-mode batch norms of
+// 2 images any change of float summation order grows ~1000x: channels-last
+// convolutions (oneDNN sums in another order) reach 3e-4 on the latents, the
+// fused batch norm 1e-5 to 1.6e-4 (it equals LibTorch's per layer to 1e-5
+// relative, fast_layers_test). The transposed convolutions alone stay within
+// tolerance but are only fast in channels-last layout (in NCHW oneDNN's
+// backward-data pass is slower than LibTorch's own path).
+constexpr int kDefaultLayers = 0;
 
 // Bit i: FastLayer i is on.
 int DefaultMask() {

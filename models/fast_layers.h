@@ -13,10 +13,10 @@
 //    as a flat array: LibTorch's kernels are slow on 1 to 8 channels. Sums
 //    are taken in double over blocks that do not depend on the thread count,
 //    so results are bitwise the same for any thread count.
-// Each is switched in code, or for any binary with CARNET_FAST_LAYERS=none
-// or a comma-separated subset of channels_last,conv_transpose,batch_norm
-// (unset: the default set, see fast_layers.cc: the ones that keep the golden
-// fixtures within tolerance). //benchmarks:train_step times any set.
+// Each is switched in code, or for any binary with CARNET_FAST_LAYERS, a
+// comma-separated subset of channels_last,conv_transpose,batch_norm. Unset,
+// all are off: see fast_layers.cc for why (golden train-mode drift).
+// //benchmarks:train_step times any set.
 #ifndef CARNET_MODELS_FAST_LAYERS_H_
 #define CARNET_MODELS_FAST_LAYERS_H_
 
