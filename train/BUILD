@@ -135,6 +135,7 @@ carnet_cc_library(
     hdrs = ["stage_data.h"],
     deps = [
         ":stage",
+        "//core:atomic_file",
         "//core:seeding",
         "//core:status_macros",
         "//data:action_classes",
@@ -246,6 +247,7 @@ carnet_cc_binary(
     srcs = ["run_main.cc"],
     deps = [
         ":builtin_stages",
+        "//core:torch_runtime",
         ":engine",
         "@absl",
     ],

@@ -75,11 +75,11 @@ class AePretrainStage : public Stage {
     out.count = images.size(0);
     return out;
   }
-  absl::Status WriteSamples(const std::string& dir) override {
+  absl::Status WriteArtifacts(const std::string& run_dir) override {
     ASSIGN_OR_RETURN(std::unique_ptr<data::Loader> loader, data_->OrderedLoader(Split::kTest, kSampleImages));
     ASSIGN_OR_RETURN(data::Batch batch, loader->Next());
     const at::Tensor images = batch.frames.flatten(0, 1).to(device_);
-    return WriteStrip(dir + "/reconstructions/ae.png", {images, model_->forward(images)});
+    return WriteStrip(run_dir + "/samples/reconstructions/ae.png", {images, model_->forward(images)});
   }
 
  private:
@@ -124,7 +124,7 @@ class CarnetJointStage : public Stage {
     }
     return result;
   }
-  absl::Status WriteSamples(const std::string& dir) override {
+  absl::Status WriteArtifacts(const std::string& run_dir) override {
     ASSIGN_OR_RETURN(std::unique_ptr<data::Loader> loader, data_->OrderedLoader(Split::kTest, 1));
     ASSIGN_OR_RETURN(data::Batch batch, loader->Next());
     const at::Tensor frames = batch.frames.to(device_);  // (1, T, 1, H, W)
@@ -133,10 +133,10 @@ class CarnetJointStage : public Stage {
     // Row 1: frames 1..T-1; row 2: their reconstructions; row 3: the predictions from the frames before.
     const at::Tensor next = frames[0].index({Slice(1, torch::indexing::None)});
     const at::Tensor recon = out.recon_images.index({Slice(1, torch::indexing::None)});
-    RETURN_IF_ERROR(WriteStrip(dir + "/predictions/joint.png", {next, recon, out.pred_images[0]}));
+    RETURN_IF_ERROR(WriteStrip(run_dir + "/samples/predictions/joint.png", {next, recon, out.pred_images[0]}));
     if (spec_.carnet.num_sensors > 0 || spec_.carnet.num_actions > 0) return absl::OkStatus();  // no dream without them
     ASSIGN_OR_RETURN(world_models::Dream dream, world_models::DreamCarnet(*model_, frames[0], {}));
-    return WriteStrip(dir + "/dreams/joint.png", {frames[0], dream.frames});
+    return WriteStrip(run_dir + "/samples/dreams/joint.png", {frames[0], dream.frames});
   }
 
  private:
@@ -173,6 +173,9 @@ class ImitationStage : public Stage {
   bool selects_by_accuracy() const override { return true; }
   absl::StatusOr<int64_t> BeginPass(Split split, int epoch) override { return classifier_.BeginPass(split, epoch); }
   absl::StatusOr<BatchOutput> NextBatch() override { return classifier_.NextBatch(); }
+  absl::Status WriteArtifacts(const std::string& run_dir) override {
+    return classifier_.data().WriteSplitSummary(run_dir + "/splits.json");
+  }
 
  private:
   ModelSpec spec_;

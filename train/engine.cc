@@ -432,7 +432,7 @@ absl::Status StageTrainer::Run() {
   {
     model_->eval();
     torch::NoGradGuard no_grad;
-    RETURN_IF_ERROR(stage_.WriteSamples(dir_.File("samples")));
+    RETURN_IF_ERROR(stage_.WriteArtifacts(dir_.path()));
   }
   Json result{{"name", spec_.name},
               {"kind", spec_.kind},

@@ -114,6 +114,14 @@ TEST(RealStages, CarnetPipelineTrainsFreezesAndWritesSamples) {
   for (const char* png : {"reconstructions/ae.png", "predictions/joint.png", "dreams/joint.png"}) {
     EXPECT_TRUE(ReadFile(outcome->run_dir + "/samples/" + png).ok()) << png;
   }
+  // The class counts of the imitation windows, per split, for the histogram.
+  const Json splits = Json::parse(ReadFile(outcome->run_dir + "/splits.json").value());
+  int64_t windows = 0;
+  for (const char* split : {"train", "val", "test"}) {
+    ASSERT_EQ(splits.at(split).at("window_action_classes").size(), 9u) << split;
+    for (const Json& c : splits.at(split).at("window_action_classes")) windows += c.get<int64_t>();
+  }
+  EXPECT_EQ(windows, 6 * (40 - 16));  // 6 logs of 40 steps, windows spanning 16 steps
 }
 
 TEST(RealStages, WorldModelsPipelineFreezesEachEarlierStage) {

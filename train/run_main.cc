@@ -9,6 +9,7 @@
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
+#include "core/torch_runtime.h"
 #include "train/builtin_stages.h"
 #include "train/engine.h"
 
@@ -18,6 +19,11 @@ ABSL_FLAG(std::string, kill_at, "",
           "fault injection for tests: SIGKILL this process at the named point (see train/engine.h)");
 
 int main(int argc, char** argv) {
+  // Idle OpenMP threads sleep instead of spinning (the loader's threads need
+  // the cores), and freed tensor memory is reused instead of page-faulted
+  // in again every step: together about 2x on a training step here.
+  carnet::ReexecWithPassiveOmpWait(argv);
+  carnet::KeepFreedTensorMemory();
   absl::ParseCommandLine(argc, argv);
   const std::string spec_path = absl::GetFlag(FLAGS_spec);
   if (spec_path.empty()) {

@@ -72,11 +72,12 @@ class Stage {
   virtual absl::StatusOr<BatchOutput> NextBatch() = 0;
 
   // Called once the stage has finished, with its best weights loaded, the
-  // model in eval mode and a no-grad guard: writes what people would rather
-  // look at than read (reconstruction or prediction strips as PNG) under
-  // `samples_dir` (<run>/samples), e.g. samples_dir + "/reconstructions/ae.png".
-  virtual absl::Status WriteSamples(const std::string& samples_dir) {
-    (void)samples_dir;
+  // model in eval mode and a no-grad guard: writes into the run directory
+  // what people would rather look at than read, e.g. reconstruction strips
+  // (run_dir + "/samples/reconstructions/ae.png") or the class counts of the
+  // splits (run_dir + "/splits.json").
+  virtual absl::Status WriteArtifacts(const std::string& run_dir) {
+    (void)run_dir;
     return absl::OkStatus();
   }
 };

@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "core/atomic_file.h"
 #include "core/seeding.h"
 #include "core/status_macros.h"
 #include "data/splits.h"
@@ -149,6 +150,16 @@ absl::StatusOr<std::unique_ptr<data::Loader>> StageData::OrderedLoader(Split spl
   o.shuffle = false;
   o.drop_last = false;
   return data::Loader::Create(*dataset_, samples(split), o);
+}
+
+absl::Status StageData::WriteSplitSummary(const std::string& path) const {
+  std::vector<data::SplitSummary> summaries;
+  for (Split split : {Split::kTrain, Split::kValidation, Split::kTest}) {
+    ASSIGN_OR_RETURN(data::SplitSummary s, data::SummarizeSplit(*dataset_, split == Split::kValidation ? "val" : SplitName(split),
+                                                                LogsOf(splits_, split), options_.window, options_.classes));
+    summaries.push_back(std::move(s));
+  }
+  return WriteFileAtomically(path, data::SplitSummariesToJson(summaries) + "\n");
 }
 
 at::Tensor ModelSensors(const at::Tensor& raw_sensors) {

@@ -61,6 +61,11 @@ class StageData {
   const std::vector<data::Window>& samples(Split split) const { return samples_[static_cast<int>(split)]; }
   absl::StatusOr<std::unique_ptr<data::Loader>> OrderedLoader(Split split, int batch_size) const;
 
+  // {"train": {"logs", "steps", "windows", "window_action_classes"}, "val":
+  // ..., "test": ...} of the dataset's splits (data/splits.h) as JSON at
+  // `path`, written atomically: the class histograms of a run.
+  absl::Status WriteSplitSummary(const std::string& path) const;
+
   const data::Dataset& dataset() const { return *dataset_; }
   const data::LogSplits& splits() const { return splits_; }
   const StageDataOptions& options() const { return options_; }

@@ -83,13 +83,13 @@ class VaeStage : public WorldModelStageBase {
     out.terms["kl"] = l.kl.item<double>();
     return out;
   }
-  absl::Status WriteSamples(const std::string& dir) override {
+  absl::Status WriteArtifacts(const std::string& run_dir) override {
     ASSIGN_OR_RETURN(std::unique_ptr<data::Loader> loader, data_->OrderedLoader(Split::kTest, kSampleImages));
     ASSIGN_OR_RETURN(data::Batch batch, loader->Next());
     const at::Tensor images = batch.frames.flatten(0, 1).to(device_);
     at::Generator sample_generator = at::detail::createCPUGenerator(1);
     const world_models::VaeOutput out = model_->vae()->Forward(images, sample_generator);  // eval: z = mu
-    return WriteStrip(dir + "/reconstructions/vae.png", {images, out.reconstruction});
+    return WriteStrip(run_dir + "/samples/reconstructions/vae.png", {images, out.reconstruction});
   }
 
  private:
@@ -113,7 +113,7 @@ class MdnRnnStage : public WorldModelStageBase {
     out.count = frames.size(0);
     return out;
   }
-  absl::Status WriteSamples(const std::string& dir) override {
+  absl::Status WriteArtifacts(const std::string& run_dir) override {
     ASSIGN_OR_RETURN(std::unique_ptr<data::Loader> loader, data_->OrderedLoader(Split::kTest, 1));
     ASSIGN_OR_RETURN(data::Batch batch, loader->Next());
     const at::Tensor window = batch.frames[0].to(device_);
@@ -123,7 +123,7 @@ class MdnRnnStage : public WorldModelStageBase {
     if (spec_.world_model.conditioning != 0 && options.action < 0) return absl::OkStatus();  // sensors: no dream
     at::Generator dream_generator = at::detail::createCPUGenerator(1);
     ASSIGN_OR_RETURN(world_models::Dream dream, world_models::DreamWorldModel(*model_, window, options, dream_generator));
-    return WriteStrip(dir + "/dreams/mdnrnn.png", {window, dream.frames});
+    return WriteStrip(run_dir + "/samples/dreams/mdnrnn.png", {window, dream.frames});
   }
 
  private:
@@ -149,6 +149,9 @@ class ControllerStage : public WorldModelStageBase {
   bool selects_by_accuracy() const override { return true; }
   absl::StatusOr<int64_t> BeginPass(Split split, int epoch) override { return classifier_.BeginPass(split, epoch); }
   absl::StatusOr<BatchOutput> NextBatch() override { return classifier_.NextBatch(); }
+  absl::Status WriteArtifacts(const std::string& run_dir) override {
+    return classifier_.data().WriteSplitSummary(run_dir + "/splits.json");
+  }
 
  private:
   FrozenFeatureClassifier classifier_;
