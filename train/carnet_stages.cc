@@ -185,30 +185,16 @@ class ImitationStage : public Stage {
 
 // ---- registration -----------------------------------------------------------
 
-Json StageOptions(bool single_frames, bool classifier) {
-  Json o{{"dataset", ""}};
-  if (single_frames) o["cameras"] = Json{{"$array_of", "string"}, {"default", Json::array()}};
-  if (classifier) o["cache_features"] = true;
-  return o;
-}
-
 }  // namespace
 
 absl::Status RegisterCarnetStages(StageRegistry& registry) {
-  // SPEC 3's table: batch, lr, weight decay, epochs, patience lr/es.
-  StageKind ae{"ae_pretrain",
-               MakeStageDefaults(Json{{"batch_size", 64}, {"epochs", 200}, {"patience_lr", 10}, {"patience_es", 20},
-                                      {"optimizer", {{"lr", 1e-4}, {"weight_decay", 1e-4}}}},
-                                 StageOptions(true, false)),
+  StageKind ae{"ae_pretrain", MakeStageDefaults(PretrainSchedule(), RealStageOptions(SampleView::kSingleFrames, false)),
                [](const StageContext& ctx) -> absl::StatusOr<std::unique_ptr<Stage>> {
                  ASSIGN_OR_RETURN(ModelSpec spec, ParseModelSpec(ctx.run->model));
                  ASSIGN_OR_RETURN(auto data, OpenStageData(ctx, SampleView::kSingleFrames, spec.image_size()));
                  return std::unique_ptr<Stage>(new AePretrainStage(std::move(spec), std::move(data), ctx.device));
                }};
-  StageKind joint{"carnet_joint",
-                  MakeStageDefaults(Json{{"batch_size", 32}, {"epochs", 100}, {"patience_lr", 5}, {"patience_es", 12},
-                                         {"optimizer", {{"lr", 1e-4}, {"weight_decay", 1e-4}}}},
-                                    StageOptions(false, false)),
+  StageKind joint{"carnet_joint", MakeStageDefaults(RecurrentSchedule(), RealStageOptions(SampleView::kWindows, false)),
                   [](const StageContext& ctx) -> absl::StatusOr<std::unique_ptr<Stage>> {
                     ASSIGN_OR_RETURN(ModelSpec spec, ParseModelSpec(ctx.run->model));
                     ASSIGN_OR_RETURN(auto data, OpenStageData(ctx, SampleView::kWindows, spec.image_size()));
@@ -216,9 +202,7 @@ absl::Status RegisterCarnetStages(StageRegistry& registry) {
                   }};
   StageKind imitation{
       "imitation",
-      MakeStageDefaults(Json{{"batch_size", 64}, {"epochs", 250}, {"patience_lr", 8}, {"patience_es", 20},
-                             {"optimizer", {{"lr", 1e-3}, {"weight_decay", 1e-6}}}},
-                        StageOptions(false, true)),
+      MakeStageDefaults(ControllerSchedule(), RealStageOptions(SampleView::kWindows, true)),
       [](const StageContext& ctx) -> absl::StatusOr<std::unique_ptr<Stage>> {
         ASSIGN_OR_RETURN(ModelSpec spec, ParseModelSpec(ctx.run->model));
         ASSIGN_OR_RETURN(auto data, OpenStageData(ctx, SampleView::kWindows, spec.image_size()));

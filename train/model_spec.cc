@@ -110,6 +110,31 @@ StageDataOptions MakeStageDataOptions(const StageContext& ctx, const DataSpec& d
   return d;
 }
 
+const Json& PretrainSchedule() {
+  static const Json* s = new Json{{"batch_size", 64}, {"epochs", 200}, {"patience_lr", 10}, {"patience_es", 20},
+                                  {"optimizer", {{"lr", 1e-4}, {"weight_decay", 1e-4}}}};
+  return *s;
+}
+
+const Json& RecurrentSchedule() {
+  static const Json* s = new Json{{"batch_size", 32}, {"epochs", 100}, {"patience_lr", 5}, {"patience_es", 12},
+                                  {"optimizer", {{"lr", 1e-4}, {"weight_decay", 1e-4}}}};
+  return *s;
+}
+
+const Json& ControllerSchedule() {
+  static const Json* s = new Json{{"batch_size", 64}, {"epochs", 250}, {"patience_lr", 8}, {"patience_es", 20},
+                                  {"optimizer", {{"lr", 1e-3}, {"weight_decay", 1e-6}}}};
+  return *s;
+}
+
+Json RealStageOptions(SampleView view, bool classifier) {
+  Json o{{"dataset", ""}};
+  if (view == SampleView::kSingleFrames) o["cameras"] = Json{{"$array_of", "string"}, {"default", Json::array()}};
+  if (classifier) o["cache_features"] = true;
+  return o;
+}
+
 absl::StatusOr<std::unique_ptr<StageData>> OpenStageData(const StageContext& ctx, SampleView view, int image_size) {
   auto data = ParseDataSpec(ctx.run->data);
   if (!data.ok()) return absl::InvalidArgumentError(absl::StrCat(StageWhere(ctx), ": ", data.status().message()));

@@ -61,6 +61,19 @@ std::string StageWhere(const StageContext& ctx);
 // "data/split" stream and the stage's shuffle stream.
 StageDataOptions MakeStageDataOptions(const StageContext& ctx, const DataSpec& data, SampleView view, int image_size);
 
+// SPEC 3's schedules (batch, lr, weight decay, epochs, patience lr/es) as
+// stage defaults, shared by CARNet's stages and their World Models
+// counterparts so that the comparison differs in the model only:
+// pre-training (AE, VAE), the recurrent stage (joint, MDN-RNN) and the
+// imitation controller.
+const Json& PretrainSchedule();
+const Json& RecurrentSchedule();
+const Json& ControllerSchedule();
+
+// The options of a real stage kind: "dataset" (every kind), "cameras"
+// (single-frame views), "cache_features" (controllers).
+Json RealStageOptions(SampleView view, bool classifier);
+
 // Opens a stage's data (errors name the stage and the dataset).
 absl::StatusOr<std::unique_ptr<StageData>> OpenStageData(const StageContext& ctx, SampleView view, int image_size);
 

@@ -171,21 +171,12 @@ StageFactory WindowedFactory(SampleView view) {
 }  // namespace
 
 absl::Status RegisterWorldModelStages(StageRegistry& registry) {
-  // The same schedules as CARNet's corresponding stages (SPEC 3), so the
-  // comparison differs in the model only.
-  const Json pretrain{{"batch_size", 64}, {"epochs", 200}, {"patience_lr", 10}, {"patience_es", 20},
-                      {"optimizer", {{"lr", 1e-4}, {"weight_decay", 1e-4}}}};
-  const Json recurrent{{"batch_size", 32}, {"epochs", 100}, {"patience_lr", 5}, {"patience_es", 12},
-                       {"optimizer", {{"lr", 1e-4}, {"weight_decay", 1e-4}}}};
-  const Json controller{{"batch_size", 64}, {"epochs", 250}, {"patience_lr", 8}, {"patience_es", 20},
-                        {"optimizer", {{"lr", 1e-3}, {"weight_decay", 1e-6}}}};
   StageKind vae{"wm_vae",
-                MakeStageDefaults(pretrain, Json{{"dataset", ""},
-                                                 {"cameras", {{"$array_of", "string"}, {"default", Json::array()}}}}),
+                MakeStageDefaults(PretrainSchedule(), RealStageOptions(SampleView::kSingleFrames, false)),
                 WindowedFactory<VaeStage>(SampleView::kSingleFrames)};
-  StageKind mdn_rnn{"wm_mdnrnn", MakeStageDefaults(recurrent, Json{{"dataset", ""}}),
+  StageKind mdn_rnn{"wm_mdnrnn", MakeStageDefaults(RecurrentSchedule(), RealStageOptions(SampleView::kWindows, false)),
                     WindowedFactory<MdnRnnStage>(SampleView::kWindows)};
-  StageKind control{"wm_controller", MakeStageDefaults(controller, Json{{"dataset", ""}, {"cache_features", true}}),
+  StageKind control{"wm_controller", MakeStageDefaults(ControllerSchedule(), RealStageOptions(SampleView::kWindows, true)),
                     [](const StageContext& ctx) -> absl::StatusOr<std::unique_ptr<Stage>> {
                       ASSIGN_OR_RETURN(ModelSpec spec, ParseModelSpec(ctx.run->model));
                       ASSIGN_OR_RETURN(auto data, OpenStageData(ctx, SampleView::kWindows, spec.image_size()));
