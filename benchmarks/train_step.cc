@@ -8,10 +8,12 @@
 // steadier on a shared machine). The backward pass is split by gradient
 // hooks at the parts' boundaries (autograd runs the parts in reverse order
 // of creation: loss, the two decodes, GRU, encoder).
-// --nokeep_freed_memory with OMP_WAIT_POLICY=ACTIVE in the environment
-// times the code as it was before (the binary otherwise re-executes itself
-// with OMP_WAIT_POLICY=PASSIVE); CARNET_FAST_LAYERS=channels_last,
-// conv_transpose,batch_norm adds the opt-in layers of models/fast_layers.h.
+// The step runs as //train:run runs it: all of models/fast_layers.h on (a
+// run spec's default); --nofast_layers gives LibTorch's own layers, and
+// CARNET_FAST_LAYERS=<subset of channels_last,conv_transpose,batch_norm>
+// times a subset. --nokeep_freed_memory with OMP_WAIT_POLICY=ACTIVE in the
+// environment times the code as it was before the runtime settings (the
+// binary otherwise re-executes itself with OMP_WAIT_POLICY=PASSIVE).
 #include <time.h>
 #include <torch/csrc/autograd/profiler_legacy.h>
 #include <torch/torch.h>
@@ -41,9 +43,14 @@ ABSL_FLAG(int, warmup, 1, "untimed steps first");
 ABSL_FLAG(int, threads, 2, "intra-op torch threads");
 ABSL_FLAG(int, size, 256, "image side (256 or 64)");
 ABSL_FLAG(int, latent, 128, "latent size (architecture ae_<size>_<latent>)");
+ABSL_FLAG(std::string, arch, "",
+          "a builtin architecture by name (e.g. attention_ae_64_128) instead of ae_<size>_<latent>; "
+          "the image side is then the architecture's");
 ABSL_FLAG(std::string, recurrent, "gru", "gru or lstm");
 ABSL_FLAG(uint64_t, seed, 1, "seed of the weights and the random frames");
-ABSL_FLAG(bool, fast_layers, true, "false: none of models/fast_layers.h even if CARNET_FAST_LAYERS names some");
+ABSL_FLAG(bool, fast_layers, true,
+          "models/fast_layers.h: true = all on (as //train:run), or the subset CARNET_FAST_LAYERS names if set; "
+          "false = none");
 ABSL_FLAG(bool, keep_freed_memory, true, "KeepFreedTensorMemory (core/torch_runtime.h) at startup");
 ABSL_FLAG(int, inference_frames, 200, "timed single-frame encoder + GRU calls (0: skip)");
 ABSL_FLAG(std::string, trace, "", "write a chrome://tracing profile of one more (untimed) step here");
@@ -100,21 +107,28 @@ double InferenceFramesPerSecond(carnet::models::Carnet& model, int size, int fra
 
 int Run() {
   using namespace carnet;
-  const int batch = absl::GetFlag(FLAGS_batch), size = absl::GetFlag(FLAGS_size);
+  const int batch = absl::GetFlag(FLAGS_batch);
   const int steps = absl::GetFlag(FLAGS_steps), warmup = absl::GetFlag(FLAGS_warmup);
-  const std::string arch_name = absl::StrCat("ae_", size, "_", absl::GetFlag(FLAGS_latent));
+  const std::string arch_name = absl::GetFlag(FLAGS_arch).empty()
+                                    ? absl::StrCat("ae_", absl::GetFlag(FLAGS_size), "_", absl::GetFlag(FLAGS_latent))
+                                    : absl::GetFlag(FLAGS_arch);
   auto arch = models::BuiltinArchitecture(arch_name);
   if (!arch.ok()) {
     std::fprintf(stderr, "train_step: %s\n", std::string(arch.status().message()).c_str());
     return 1;
   }
+  const int size = arch->input_size;  // --size, or the named architecture's
   const std::string recurrent = absl::GetFlag(FLAGS_recurrent);
   if (recurrent != "gru" && recurrent != "lstm") {
     std::fprintf(stderr, "train_step: --recurrent must be gru or lstm, got '%s'\n", recurrent.c_str());
     return 1;
   }
   if (absl::GetFlag(FLAGS_keep_freed_memory)) KeepFreedTensorMemory();
-  if (!absl::GetFlag(FLAGS_fast_layers)) models::SetFastLayers(false);
+  if (!absl::GetFlag(FLAGS_fast_layers)) {
+    models::SetFastLayers(false);
+  } else if (std::getenv("CARNET_FAST_LAYERS") == nullptr) {
+    models::SetFastLayers(true);
+  }
   SetTorchThreads(absl::GetFlag(FLAGS_threads));
   SeedTorch(absl::GetFlag(FLAGS_seed));
   models::CarnetOptions options;

@@ -208,3 +208,17 @@ carnet_cc_test(
         "@libtorch",
     ],
 )
+
+carnet_cc_test(
+    name = "fast_layers_golden_test",
+    srcs = ["fast_layers_golden_test.cc"],
+    data = ["@shared//:golden"],
+    deps = [
+        ":autoencoder",
+        ":fast_layers",
+        ":golden_testing",
+        ":state_dict",
+        "//core:torch_runtime",
+        "@libtorch",
+    ],
+)

@@ -2,6 +2,8 @@
 
 #include <torch/torch.h>
 
+#include <vector>
+
 namespace carnet::models {
 
 LocalSelfAttention2dImpl::LocalSelfAttention2dImpl(int64_t in_channels, int64_t out_channels,
@@ -30,18 +32,41 @@ void LocalSelfAttention2dImpl::reset_parameters() {
 at::Tensor LocalSelfAttention2dImpl::forward(const at::Tensor& x) {
   const int64_t batch = x.size(0), height = x.size(2), width = x.size(3);
   const int64_t k = kernel_size_;
-  const at::Tensor padded = torch::constant_pad_nd(x, {padding_, padding_, padding_, padding_});
-  const at::Tensor q = query_conv_(x);
-  // (N, C, H, W, k, k) windows of the padded keys and values.
-  at::Tensor keys = key_conv_(padded).unfold(2, k, 1).unfold(3, k, 1);
-  at::Tensor values = value_conv_(padded).unfold(2, k, 1).unfold(3, k, 1);
-  std::vector<at::Tensor> halves = keys.split(out_channels_ / 2, 1);
-  keys = torch::cat({halves[0] + rel_h_, halves[1] + rel_w_}, 1);
-  keys = keys.contiguous().view({batch, 1, out_channels_, height, width, -1});
-  values = values.contiguous().view({batch, 1, out_channels_, height, width, -1});
-  const at::Tensor logits = q.view({batch, 1, out_channels_, height, width, 1}) * keys;
-  const at::Tensor weights = torch::softmax(logits, -1);
-  return torch::einsum("bnchwk,bnchwk -> bnchw", {weights, values}).view({batch, -1, height, width});
+  // The 1x1 projections as one matrix product over channels (oneDNN's
+  // convolution is very slow with 1 or 2 channels), on the zero-padded map:
+  // a 1x1 convolution without bias keeps the padding zero, so the queries
+  // are its centre crop.
+  const at::Tensor padded = torch::constant_pad_nd(x.contiguous(), {padding_, padding_, padding_, padding_});
+  const int64_t padded_h = padded.size(2), padded_w = padded.size(3);
+  const at::Tensor weights =
+      torch::cat({query_conv_->weight, key_conv_->weight, value_conv_->weight}, 0).flatten(1);  // (3C, in)
+  const at::Tensor qkv =
+      at::matmul(weights, padded.flatten(2)).view({batch, 3 * out_channels_, padded_h, padded_w});
+  std::vector<at::Tensor> parts = qkv.split(out_channels_, 1);
+  const at::Tensor q = parts[0].narrow(2, padding_, height).narrow(3, padding_, width);
+  // Per window offset (dy, dx): logits q * (k shifted + rel), rel_h varying
+  // with dy on the first half of the channels, rel_w with dx on the second.
+  // The softmax over the k x k offsets is written out over the k*k maps
+  // (shifted by their detached maximum, which leaves it unchanged).
+  std::vector<at::Tensor> logits, values;
+  for (int64_t dy = 0; dy < k; ++dy) {
+    for (int64_t dx = 0; dx < k; ++dx) {
+      const at::Tensor rel = torch::cat({rel_h_.select(3, dy).flatten(), rel_w_.select(4, dx).flatten()})
+                                 .view({1, out_channels_, 1, 1});
+      const at::Tensor key = parts[1].narrow(2, dy, height).narrow(3, dx, width);
+      logits.push_back(q * (key + rel));
+      values.push_back(parts[2].narrow(2, dy, height).narrow(3, dx, width));
+    }
+  }
+  at::Tensor max_logit = logits[0].detach();
+  for (size_t i = 1; i < logits.size(); ++i) max_logit = torch::maximum(max_logit, logits[i].detach());
+  at::Tensor numerator, denominator;
+  for (size_t i = 0; i < logits.size(); ++i) {
+    const at::Tensor e = torch::exp(logits[i] - max_logit);
+    numerator = i == 0 ? e * values[i] : numerator + e * values[i];
+    denominator = i == 0 ? e : denominator + e;
+  }
+  return numerator / denominator;
 }
 
 }  // namespace carnet::models

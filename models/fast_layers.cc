@@ -20,15 +20,15 @@ using torch::autograd::variable_list;
 
 constexpr const char* kLayerNames[] = {"channels_last", "conv_transpose", "batch_norm"};
 constexpr int kAllLayers = (1 << 3) - 1;
-// Off unless CARNET_FAST_LAYERS turns them on: together they make the
-// training step 3x faster, but the golden train-mode fixtures (batch 2) do
-// not stay within their 1e-5 tolerance. Through 13 train-mode batch norms of
-// 2 images any change of float summation order grows ~1000x: channels-last
-// convolutions (oneDNN sums in another order) reach 3e-4 on the latents, the
-// fused batch norm 1e-5 to 1.6e-4 (it equals LibTorch's per layer to 1e-5
-// relative, fast_layers_test). The transposed convolutions alone stay within
-// tolerance but are only fast in channels-last layout (in NCHW oneDNN's
-// backward-data pass is slower than LibTorch's own path).
+// The library's default is off, so that models compute with LibTorch's own
+// kernels (the golden tests compare those at 1e-5); //train:run turns them
+// all on (a run spec's "fast_layers", default true) and so does
+// //benchmarks:train_step. Through the 13 train-mode batch norms of the
+// golden fixtures (2 images) any change of float summation order grows
+// ~1000x, so the fast path differs from the fixtures' train-mode latents by
+// up to 1.3e-4, but the fixtures themselves lie 3e-5 to 1e-4 from the
+// float64 value of the same function and the fast path is as close to it
+// (fast_layers_golden_test); in eval mode it is within 1e-5.
 constexpr int kDefaultLayers = 0;
 
 // Bit i: FastLayer i is on.

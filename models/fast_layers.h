@@ -15,7 +15,10 @@
 //    so results are bitwise the same for any thread count.
 // Each is switched in code, or for any binary with CARNET_FAST_LAYERS, a
 // comma-separated subset of channels_last,conv_transpose,batch_norm. Unset,
-// all are off: see fast_layers.cc for why (golden train-mode drift).
+// all are off in the library; //train:run sets them from the run spec's
+// "fast_layers" (default on). fast_layers_golden_test holds them to the
+// golden fixtures (eval mode within tolerance; train mode as close to the
+// float64 value as the reference itself).
 // //benchmarks:train_step times any set.
 #ifndef CARNET_MODELS_FAST_LAYERS_H_
 #define CARNET_MODELS_FAST_LAYERS_H_

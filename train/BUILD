@@ -83,6 +83,7 @@ carnet_cc_library(
         "//core:seeding",
         "//core:status_macros",
         "//core:torch_runtime",
+        "//models:fast_layers",
         "@absl",
         "@libtorch",
     ],

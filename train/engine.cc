@@ -17,6 +17,7 @@
 #include "core/seeding.h"
 #include "core/status_macros.h"
 #include "core/torch_runtime.h"
+#include "models/fast_layers.h"
 #include "train/run_dir.h"
 
 namespace carnet::train {
@@ -534,6 +535,7 @@ absl::StatusOr<RunOutcome> RunTraining(const RunSpec& spec, const StageRegistry&
   // Everything checkable is checked before the run directory exists.
   ASSIGN_OR_RETURN(const c10::Device device, ResolveDevice(spec));
   SetTorchThreads(spec.threads);
+  models::SetFastLayers(spec.fast_layers);  // before the stages build their modules
   SeedTree seeds(spec.seed);
   std::vector<std::unique_ptr<Stage>> stages;
   for (const StageSpec& s : spec.stages) {
@@ -571,7 +573,7 @@ absl::StatusOr<RunOutcome> RunTraining(const RunSpec& spec, const StageRegistry&
     Json record{{"run", spec.RunName()}, {"spec_hash", spec.Hash()}, {"seed", spec.seed},
                 {"sub_seeds", seeds.derived()}, {"git_commit", git.commit}, {"git_dirty", git.dirty},
                 {"git_known", git.known}, {"versions", LibraryVersions()}, {"threads", spec.threads},
-                {"torch_threads", TorchThreads()}, {"host", HostName()}, {"device", spec.device}};
+                {"fast_layers", spec.fast_layers}, {"torch_threads", TorchThreads()}, {"host", HostName()}, {"device", spec.device}};
     RETURN_IF_ERROR(WriteFileAtomically(dir->File("run.json"), record.dump(2) + "\n"));
   }
 

@@ -121,6 +121,7 @@ const Json& RunDefaults() {
     "name": "run",
     "seed": 0,
     "threads": 1,
+    "fast_layers": true,
     "device": "cpu",
     "model": {
       "architecture": "ae_256_128",
@@ -229,6 +230,7 @@ absl::StatusOr<RunSpec> ParseRunSpec(const Json& document, const StageDefaultsLo
                           where + " seed", "must be a non-negative integer"));
   spec.seed = AsUint(resolved.at("seed"));
   spec.threads = resolved.at("threads").get<int>();
+  spec.fast_layers = resolved.at("fast_layers").get<bool>();
   spec.device = resolved.at("device").get<std::string>();
   spec.model = resolved.at("model");
   spec.data = resolved.at("data");

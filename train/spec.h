@@ -46,6 +46,9 @@ struct RunSpec {
   std::string name;  // human part of the run name; the hash makes it unique
   uint64_t seed = 0;
   int threads = 1;
+  // models/fast_layers.h on or off for the whole run: the same function,
+  // 3x+ faster on CPU, float32-rounding apart (models/fast_layers_golden_test).
+  bool fast_layers = true;
   std::string device = "cpu";  // "cpu" or "cuda"
   Json model;  // resolved "model" section (variant, architecture, ...)
   Json data;   // resolved "data" section (dataset path or recipe, windows, ...)
