@@ -13,6 +13,8 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_replace.h"
+#include "absl/strings/str_split.h"
+#include "absl/strings/string_view.h"
 #include "core/atomic_file.h"
 #include "core/status_macros.h"
 #include "reports/stats.h"
@@ -202,6 +204,33 @@ absl::Status PlotBars(const BarChart& chart, const std::string& png, const Gnupl
   return RunGnuplot(p, script, data, options);
 }
 
+namespace {
+
+constexpr double kLabelScale = 0.45;
+constexpr int kLineHeight = 16;
+
+// `label` cut at spaces into lines at most `width` pixels wide (a longer
+// word keeps a line of its own), so long variant names stay readable.
+std::vector<std::string> WrapLabel(const std::string& label, int width) {
+  std::vector<std::string> lines;
+  std::string line;
+  for (absl::string_view word : absl::StrSplit(label, ' ', absl::SkipEmpty())) {
+    const std::string candidate = line.empty() ? std::string(word) : absl::StrCat(line, " ", word);
+    int baseline = 0;
+    if (!line.empty() &&
+        cv::getTextSize(candidate, cv::FONT_HERSHEY_SIMPLEX, kLabelScale, 1, &baseline).width > width) {
+      lines.push_back(line);
+      line = std::string(word);
+    } else {
+      line = candidate;
+    }
+  }
+  if (!line.empty()) lines.push_back(line);
+  return lines;
+}
+
+}  // namespace
+
 absl::StatusOr<cv::Mat> ComposeStrip(const std::vector<StripRow>& rows, int tile) {
   constexpr int kLabelWidth = 150, kGap = 4;
   size_t columns = 0;
@@ -223,8 +252,12 @@ absl::StatusOr<cv::Mat> ComposeStrip(const std::vector<StripRow>& rows, int tile
   cv::Mat canvas(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
   for (size_t r = 0; r < rows.size(); ++r) {
     const int y = kGap + static_cast<int>(r) * (tile + kGap);
-    cv::putText(canvas, rows[r].label, cv::Point(6, y + tile / 2 + 5), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    const std::vector<std::string> lines = WrapLabel(rows[r].label, kLabelWidth - 10);
+    const int first_baseline = y + tile / 2 + 5 - (static_cast<int>(lines.size()) - 1) * kLineHeight / 2;
+    for (size_t l = 0; l < lines.size(); ++l) {
+      cv::putText(canvas, lines[l], cv::Point(6, first_baseline + static_cast<int>(l) * kLineHeight),
+                  cv::FONT_HERSHEY_SIMPLEX, kLabelScale, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    }
     for (size_t c = 0; c < rows[r].images.size(); ++c) {
       const cv::Mat& m = rows[r].images[c];
       cv::Mat scaled;

@@ -3,6 +3,7 @@
 #include <cstdlib>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "core/atomic_file.h"
 #include "gtest/gtest.h"
@@ -140,6 +141,19 @@ TEST(FiguresTest, StripPlacesTilesInRowsWithLabels) {
   EXPECT_EQ(row->images[0].cols, strip->cols);
   EXPECT_FALSE(LoadStripRow("x", {OutDir() + "/missing.png"}).ok());
   EXPECT_FALSE(ComposeStrip({}, 64).ok());
+}
+
+TEST(FiguresTest, LongStripLabelsWrapInsideTheLabelColumn) {
+  cv::Mat gray(32, 32, CV_8UC1, cv::Scalar(128));
+  auto strip = ComposeStrip({{"CARNet (latent size = 128) + Conv. self-attention", {gray}}}, 96);
+  ASSERT_TRUE(strip.ok()) << strip.status();
+  EXPECT_EQ(strip->cols, 150 + 100);  // the label column does not grow
+  // Ink on more than one text line: dark pixels above and below the middle.
+  cv::Mat label_column;
+  cv::cvtColor((*strip)(cv::Rect(0, 0, 150, strip->rows)), label_column, cv::COLOR_BGR2GRAY);
+  const int middle = 4 + 96 / 2;
+  EXPECT_GT(cv::countNonZero(label_column(cv::Rect(0, 4, 150, middle - 8)) < 128), 0);
+  EXPECT_GT(cv::countNonZero(label_column(cv::Rect(0, middle + 8, 150, 96 / 2 - 8)) < 128), 0);
 }
 
 }  // namespace
