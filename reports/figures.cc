@@ -152,7 +152,7 @@ absl::Status PlotCurves(const CurvePlot& plot, const std::string& png, const Gnu
   }
   if (last_epoch <= 20) absl::StrAppend(&script, "set xtics 1\n");  // whole epochs, not 1.5
   absl::StrAppend(&script, "set xlabel ", GpString(plot.x_label), "\nset ylabel ", GpString(plot.y_label),
-                  "\nset key outside right top\n", plot.log_y ? "set logscale y\n" : "", "plot \\\n");
+                  "\nset key outside bottom center vertical\n", plot.log_y ? "set logscale y\n" : "", "plot \\\n");
   const std::string dat = GpString(p.stem + ".dat");
   for (size_t i = 0; i < plot.series.size(); ++i) {
     const std::string color = kColors[i % std::size(kColors)];

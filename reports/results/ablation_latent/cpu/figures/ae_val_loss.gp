@@ -5,7 +5,7 @@ set grid
 set xtics 1
 set xlabel "epoch"
 set ylabel "validation loss"
-set key outside right top
+set key outside bottom center vertical
 plot \
   "ae_val_loss.dat" index 0 using 1:3:4 with filledcurves lc rgb '#0072B2' fs transparent solid 0.2 noborder notitle, \
   "ae_val_loss.dat" index 0 using 1:2 with linespoints lc rgb '#0072B2' lw 2 pt 7 ps 0.6 title "CARNet (latent size = 64) (n=5)", \

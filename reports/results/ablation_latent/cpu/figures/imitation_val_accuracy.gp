@@ -4,7 +4,7 @@ set title "Imitation: validation accuracy"
 set grid
 set xlabel "epoch"
 set ylabel "validation accuracy %"
-set key outside right top
+set key outside bottom center vertical
 plot \
   "imitation_val_accuracy.dat" index 0 using 1:3:4 with filledcurves lc rgb '#0072B2' fs transparent solid 0.2 noborder notitle, \
   "imitation_val_accuracy.dat" index 0 using 1:2 with linespoints lc rgb '#0072B2' lw 2 pt 7 ps 0.6 title "CARNet (latent size = 64) (n=5)", \
