@@ -229,6 +229,25 @@ carnet_cc_binary(
     ],
 )
 
+# The evaluation protocol driven by the autopilot and a random policy: the
+# reference points for the DQN's reward.
+carnet_cc_binary(
+    name = "reference_policies",
+    srcs = ["reference_policies_main.cc"],
+    data = ["//envs:specs"],
+    deps = [
+        ":dqn_training",
+        ":evaluation",
+        "//core:atomic_file",
+        "//core:status_macros",
+        "//data:action_classes",
+        "//envs:driving_env",
+        "//envs:vehicle",
+        "@absl",
+        "@nlohmann_json",
+    ],
+)
+
 carnet_cc_test(
     name = "evaluation_test",
     srcs = ["evaluation_test.cc"],

@@ -26,6 +26,21 @@ envs::RewardTerms Zero() {
   return t;
 }
 
+double RouteCompletion(const envs::DrivingEnv& env, const std::string& done_reason) {
+  return done_reason == "goal" || env.route_length() <= 0
+             ? 1.0
+             : std::clamp(env.route_progress() / env.route_length(), 0.0, 1.0);
+}
+
+void Summarize(EvalSummary* summary) {
+  const double n = static_cast<double>(summary->episodes.size());
+  for (const EpisodeStats& s : summary->episodes) {
+    AddTerms(s.reward, 1.0 / n, &summary->mean);
+    summary->mean_length += s.length / n;
+    summary->mean_route_completion += s.route_completion / n;
+  }
+}
+
 }  // namespace
 
 std::vector<std::string> RewardTermNames() {
@@ -65,17 +80,36 @@ absl::StatusOr<EvalSummary> Evaluate(envs::DrivingEnv& env, ObservationPipeline&
       }
       RETURN_IF_ERROR(pipeline.Push(static_cast<int>(action), step.observation));
     }
-    stats.route_completion = stats.done_reason == "goal" || env.route_length() <= 0
-                                 ? 1.0
-                                 : std::clamp(env.route_progress() / env.route_length(), 0.0, 1.0);
+    stats.route_completion = RouteCompletion(env, stats.done_reason);
     summary.episodes.push_back(stats);
   }
-  const double n = static_cast<double>(seeds.size());
-  for (const EpisodeStats& s : summary.episodes) {
-    AddTerms(s.reward, 1.0 / n, &summary.mean);
-    summary.mean_length += s.length / n;
-    summary.mean_route_completion += s.route_completion / n;
+  Summarize(&summary);
+  return summary;
+}
+
+absl::StatusOr<EvalSummary> EvaluateControls(envs::DrivingEnv& env, const ControlPolicy& policy,
+                                             const std::vector<uint64_t>& seeds) {
+  if (seeds.empty()) return absl::InvalidArgumentError("evaluation: no evaluation seeds");
+  EvalSummary summary;
+  summary.mean = Zero();
+  for (const uint64_t seed : seeds) {
+    EpisodeStats stats;
+    stats.seed = seed;
+    stats.reward = Zero();
+    RETURN_IF_ERROR(env.Reset(seed).status());
+    while (true) {
+      ASSIGN_OR_RETURN(envs::StepResult step, env.Step(policy(env)));
+      AddTerms(step.info.reward, 1.0, &stats.reward);
+      ++stats.length;
+      if (step.done) {
+        stats.done_reason = step.info.done_reason;
+        break;
+      }
+    }
+    stats.route_completion = RouteCompletion(env, stats.done_reason);
+    summary.episodes.push_back(stats);
   }
+  Summarize(&summary);
   return summary;
 }
 

@@ -47,6 +47,15 @@ absl::StatusOr<EvalSummary> Evaluate(envs::DrivingEnv& env, ObservationPipeline&
                                      const std::vector<uint64_t>& seeds, int64_t agent_step,
                                      std::vector<std::vector<uint8_t>>* frames = nullptr);
 
+// The controls for the env's current state, for drivers that need no
+// backbone (the autopilot, a random policy): reference points for the
+// agent's numbers on the same seeds.
+using ControlPolicy = std::function<envs::Controls(const envs::DrivingEnv& env)>;
+
+// The same protocol as Evaluate with such a driver.
+absl::StatusOr<EvalSummary> EvaluateControls(envs::DrivingEnv& env, const ControlPolicy& policy,
+                                             const std::vector<uint64_t>& seeds);
+
 // Term names in a fixed order (collision, speed, fast, out, steer, lateral,
 // constant, total) and their values: for JSON, CSV and tables.
 std::vector<std::string> RewardTermNames();

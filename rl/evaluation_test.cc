@@ -102,5 +102,43 @@ TEST(EvaluationTest, EpisodeSumsAndMeansMatchSteppingByHand) {
   EXPECT_FALSE(Evaluate(**env, **pipeline, policy, {}, 0).ok());  // no seeds: an error
 }
 
+// A backbone-free driver goes through the same accounting: the autopilot's
+// episodes against stepping it by hand, and it drives better than a fixed
+// full-throttle-left action does.
+TEST(EvaluationTest, ControlPolicyEpisodesMatchSteppingByHand) {
+  envs::EnvConfig config;
+  config.width = config.height = 64;
+  config.max_steps = 60;
+  config.render = false;
+  auto env = envs::DrivingEnv::Create(config);
+  ASSERT_TRUE(env.ok()) << env.status();
+  const ControlPolicy autopilot = [](const envs::DrivingEnv& e) { return e.AutopilotControls(); };
+  auto summary = EvaluateControls(**env, autopilot, {5, 6});
+  ASSERT_TRUE(summary.ok()) << summary.status();
+  ASSERT_EQ(summary->episodes.size(), 2u);
+  double mean_total = 0;
+  for (const EpisodeStats& e : summary->episodes) {
+    ASSERT_TRUE((*env)->Reset(e.seed).ok());
+    double total = 0;
+    int64_t length = 0;
+    while (true) {
+      auto step = (*env)->Step((*env)->AutopilotControls());
+      ASSERT_TRUE(step.ok());
+      total += step->info.reward.total;
+      ++length;
+      if (step->done) break;
+    }
+    EXPECT_EQ(e.length, length);
+    EXPECT_DOUBLE_EQ(e.reward.total, total);
+    mean_total += total / 2;
+  }
+  EXPECT_DOUBLE_EQ(summary->mean.total, mean_total);
+  const ControlPolicy fixed = [](const envs::DrivingEnv&) { return envs::ActionToControls(6); };
+  auto worse = EvaluateControls(**env, fixed, {5, 6});
+  ASSERT_TRUE(worse.ok());
+  EXPECT_GT(summary->mean.total, worse->mean.total);
+  EXPECT_FALSE(EvaluateControls(**env, autopilot, {}).ok());
+}
+
 }  // namespace
 }  // namespace carnet::rl
