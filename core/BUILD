@@ -30,6 +30,19 @@ carnet_cc_test(
     deps = [":atomic_file"],
 )
 
+# Relative command-line paths under `bazel run`.
+carnet_cc_library(
+    name = "user_path",
+    srcs = ["user_path.cc"],
+    hdrs = ["user_path.h"],
+)
+
+carnet_cc_test(
+    name = "user_path_test",
+    srcs = ["user_path_test.cc"],
+    deps = [":user_path"],
+)
+
 carnet_cc_library(
     name = "seeding",
     srcs = ["seeding.cc"],

@@ -189,6 +189,7 @@ carnet_cc_binary(
     name = "record",
     srcs = ["record.cc"],
     deps = [
+        "//core:user_path",
         ":recorder",
         "@absl",
     ],
@@ -198,6 +199,7 @@ carnet_cc_binary(
     name = "snapshot",
     srcs = ["snapshot.cc"],
     deps = [
+        "//core:user_path",
         ":driving_env",
         "//core:atomic_file",
         "//core:status_macros",

@@ -9,6 +9,7 @@
 #include "absl/flags/parse.h"
 #include "absl/strings/str_split.h"
 #include "envs/recorder.h"
+#include "core/user_path.h"
 
 ABSL_FLAG(std::string, town, "town01", "town spec (envs/towns/<name>.json or a path)");
 ABSL_FLAG(std::string, appearance, "default", "appearance spec (envs/appearances/<name>.json or a path)");
@@ -35,12 +36,7 @@ int main(int argc, char** argv) {
   options.env.segmentation = absl::GetFlag(FLAGS_segmentation);
   options.env.max_steps = absl::GetFlag(FLAGS_max_episode_steps);
   options.steps = absl::GetFlag(FLAGS_steps);
-  options.out = absl::GetFlag(FLAGS_out);
-  // `bazel run` starts in the runfiles tree: relative paths mean the caller's directory.
-  if (const char* cwd = std::getenv("BUILD_WORKING_DIRECTORY"); cwd != nullptr && !options.out.empty() &&
-      options.out[0] != '/') {
-    options.out = std::string(cwd) + "/" + options.out;
-  }
+  options.out = carnet::FromCallerDirectory(absl::GetFlag(FLAGS_out));
   options.seed = absl::GetFlag(FLAGS_seed);
   options.overwrite = absl::GetFlag(FLAGS_overwrite);
   const auto summary = carnet::envs::RecordDataset(options);

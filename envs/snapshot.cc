@@ -18,6 +18,7 @@
 #include "core/atomic_file.h"
 #include "core/status_macros.h"
 #include "envs/driving_env.h"
+#include "core/user_path.h"
 
 ABSL_FLAG(std::string, town, "town01", "town spec");
 ABSL_FLAG(std::string, appearances, "default,shifted", "comma-separated appearance specs");
@@ -36,11 +37,7 @@ absl::Status WritePng(const std::string& path, const cv::Mat& bgr) {
 }
 
 absl::Status Snapshot() {
-  std::string out = absl::GetFlag(FLAGS_out);
-  // `bazel run` starts in the runfiles tree: relative paths mean the caller's directory.
-  if (const char* cwd = std::getenv("BUILD_WORKING_DIRECTORY"); cwd != nullptr && !out.empty() && out[0] != '/') {
-    out = std::string(cwd) + "/" + out;
-  }
+  const std::string out = carnet::FromCallerDirectory(absl::GetFlag(FLAGS_out));
   if (out.empty()) return absl::InvalidArgumentError("--out: an output directory is required");
   RETURN_IF_ERROR(MakeDirs(out));
   const std::string town = absl::GetFlag(FLAGS_town);

@@ -164,6 +164,7 @@ carnet_cc_binary(
     srcs = ["render_main.cc"],
     data = ["@shared//:spec"],
     deps = [
+        "//core:user_path",
         ":published",
         ":render_lib",
         "@absl",

@@ -10,6 +10,7 @@
 #include "absl/flags/parse.h"
 #include "reports/published.h"
 #include "reports/render.h"
+#include "core/user_path.h"
 
 ABSL_FLAG(std::string, out, "", "experiment output directory (holds experiment.json)");
 ABSL_FLAG(std::string, published, carnet::reports::kDefaultPublishedPath, "the paper's numbers (published.json)");
@@ -21,8 +22,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: render --out=DIR (an experiment output directory)\n");
     return 2;
   }
-  const char* workspace = std::getenv("BUILD_WORKSPACE_DIRECTORY");
-  if (out[0] != '/' && workspace != nullptr) out = std::string(workspace) + "/" + out;
+  out = carnet::FromWorkspace(out);
   auto published = carnet::reports::LoadPublished(absl::GetFlag(FLAGS_published));
   if (!published.ok()) {
     std::fprintf(stderr, "error: %s (pass --published=PATH)\n", published.status().ToString().c_str());

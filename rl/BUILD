@@ -216,6 +216,7 @@ carnet_cc_binary(
     srcs = ["train_dqn_main.cc"],
     data = ["//envs:specs"],
     deps = [
+        "//core:user_path",
         ":dqn_training",
         ":driving_backbone",
         "//core:atomic_file",
@@ -236,6 +237,7 @@ carnet_cc_binary(
     srcs = ["reference_policies_main.cc"],
     data = ["//envs:specs"],
     deps = [
+        "//core:user_path",
         ":dqn_training",
         ":evaluation",
         "//core:atomic_file",

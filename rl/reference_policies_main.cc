@@ -25,6 +25,7 @@
 #include "nlohmann/json.hpp"
 #include "rl/dqn_training.h"
 #include "rl/evaluation.h"
+#include "core/user_path.h"
 
 ABSL_FLAG(std::string, config, "", "DQN config (JSON, rl/dqn_training.h), e.g. a run's dqn_config.json; empty: the paper's");
 ABSL_FLAG(std::string, out, "", "JSON file for the results (optional)");
@@ -34,15 +35,9 @@ namespace {
 
 using Json = nlohmann::json;
 
-std::string UserPath(const std::string& path) {
-  const char* cwd = std::getenv("BUILD_WORKING_DIRECTORY");
-  if (cwd == nullptr || path.empty() || path[0] == '/') return path;
-  return absl::StrCat(cwd, "/", path);
-}
-
 absl::Status Run() {
   using namespace carnet;
-  const std::string config_path = UserPath(absl::GetFlag(FLAGS_config));
+  const std::string config_path = carnet::FromCallerDirectory(absl::GetFlag(FLAGS_config));
   Json document = Json::object();
   if (!config_path.empty()) {
     ASSIGN_OR_RETURN(const std::string text, ReadFile(config_path));
@@ -79,7 +74,7 @@ absl::Status Run() {
   }
   results["config"] = config_path;
   results["random_seed"] = absl::GetFlag(FLAGS_seed);
-  const std::string out = UserPath(absl::GetFlag(FLAGS_out));
+  const std::string out = carnet::FromCallerDirectory(absl::GetFlag(FLAGS_out));
   if (!out.empty()) RETURN_IF_ERROR(WriteFileAtomically(out, results.dump(2) + "\n"));
   return absl::OkStatus();
 }

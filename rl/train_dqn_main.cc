@@ -24,6 +24,7 @@
 #include "rl/dqn_training.h"
 #include "rl/driving_backbone.h"
 #include "train/engine.h"
+#include "core/user_path.h"
 
 ABSL_FLAG(std::string, config, "", "DQN config (JSON, see rl/dqn_training.h); empty: the paper's defaults");
 ABSL_FLAG(std::string, out, "", "output directory of this DQN run");
@@ -38,13 +39,6 @@ ABSL_FLAG(int64_t, stop_after_step, 0, "for tests: exit as if killed after this 
 namespace {
 
 using carnet::rl::Json;
-
-// Resolves a relative path against the directory `bazel run` was started in.
-std::string UserPath(const std::string& path) {
-  const char* cwd = std::getenv("BUILD_WORKING_DIRECTORY");
-  if (cwd == nullptr || path.empty() || path[0] == '/') return path;
-  return absl::StrCat(cwd, "/", path);
-}
 
 absl::StatusOr<Json> ReadJson(const std::string& path) {
   ASSIGN_OR_RETURN(const std::string text, carnet::ReadFile(path));
@@ -68,7 +62,7 @@ absl::StatusOr<carnet::rl::BackboneKind> KindOfStage(const Json& spec, const std
 
 absl::Status Run() {
   Json document = Json::object();
-  const std::string config_path = UserPath(absl::GetFlag(FLAGS_config));
+  const std::string config_path = carnet::FromCallerDirectory(absl::GetFlag(FLAGS_config));
   if (!config_path.empty()) {
     ASSIGN_OR_RETURN(document, ReadJson(config_path));
   }
@@ -79,7 +73,7 @@ absl::Status Run() {
   }
   ASSIGN_OR_RETURN(carnet::rl::DqnTrainingConfig config,
                    carnet::rl::ParseDqnTrainingConfig(document, config_path.empty() ? "defaults" : config_path));
-  const std::string out = UserPath(absl::GetFlag(FLAGS_out));
+  const std::string out = carnet::FromCallerDirectory(absl::GetFlag(FLAGS_out));
   if (out.empty()) return absl::InvalidArgumentError("--out: required");
 
   std::string backbone_name = absl::GetFlag(FLAGS_backbone);
@@ -87,8 +81,8 @@ absl::Status Run() {
   carnet::TensorDict weights;
   carnet::rl::BackboneOptions backbone_options;
   Json source;
-  const std::string run_dir = UserPath(absl::GetFlag(FLAGS_run_dir));
-  const std::string weights_path = UserPath(absl::GetFlag(FLAGS_weights));
+  const std::string run_dir = carnet::FromCallerDirectory(absl::GetFlag(FLAGS_run_dir));
+  const std::string weights_path = carnet::FromCallerDirectory(absl::GetFlag(FLAGS_weights));
   if (run_dir.empty() == weights_path.empty()) return absl::InvalidArgumentError("give one of --run_dir, --weights");
   if (!run_dir.empty()) {
     const std::string spec_path = run_dir + "/spec.json";

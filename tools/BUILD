@@ -38,6 +38,7 @@ carnet_cc_binary(
     srcs = ["check_parity.cc"],
     data = ["@shared//:golden"],
     deps = [
+        "//core:user_path",
         ":parity",
         "//core:torch_runtime",
         "@absl",

@@ -10,6 +10,7 @@
 #include "absl/flags/parse.h"
 #include "core/torch_runtime.h"
 #include "tools/parity.h"
+#include "core/user_path.h"
 
 ABSL_FLAG(std::string, golden_dir, "",
           "directory of fixture .pt files; relative paths are taken from where `bazel run` was called "
@@ -18,13 +19,8 @@ ABSL_FLAG(int, threads, 2, "intra-op torch threads");
 
 int main(int argc, char** argv) {
   absl::ParseCommandLine(argc, argv);
-  std::string dir = absl::GetFlag(FLAGS_golden_dir);
-  if (dir.empty()) {
-    dir = "external/shared/golden";
-  } else if (dir[0] != '/') {
-    // `bazel run` starts us in the runfiles tree.
-    if (const char* cwd = std::getenv("BUILD_WORKING_DIRECTORY")) dir = std::string(cwd) + "/" + dir;
-  }
+  std::string dir = carnet::FromCallerDirectory(absl::GetFlag(FLAGS_golden_dir));
+  if (dir.empty()) dir = "external/shared/golden";
   carnet::SetTorchThreads(absl::GetFlag(FLAGS_threads));
   auto checks = carnet::tools::CheckFixtureDir(dir);
   if (!checks.ok()) {

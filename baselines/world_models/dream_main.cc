@@ -29,6 +29,7 @@
 #include "models/architecture.h"
 #include "models/state_dict.h"
 #include "reports/figures.h"
+#include "core/user_path.h"
 
 ABSL_FLAG(std::string, architecture, "ae_256_128", "built-in architecture name or architecture file");
 ABSL_FLAG(std::string, frames, "", "comma-separated image files: the start window, oldest first");
@@ -46,18 +47,11 @@ ABSL_FLAG(std::string, out, "dream.png", "output PNG strip");
 namespace carnet::world_models {
 namespace {
 
-// `bazel run` starts in the runfiles tree: relative paths mean the workspace.
-std::string Resolve(const std::string& path) {
-  const char* workspace = std::getenv("BUILD_WORKSPACE_DIRECTORY");
-  if (path.empty() || path[0] == '/' || workspace == nullptr) return path;
-  return absl::StrCat(workspace, "/", path);
-}
-
 absl::StatusOr<at::Tensor> ReadWindow(const std::string& list, int size) {
   std::vector<at::Tensor> frames;
   for (absl::string_view piece : absl::StrSplit(list, ',', absl::SkipEmpty())) {
     const std::string path(piece);
-    cv::Mat image = cv::imread(Resolve(path), cv::IMREAD_GRAYSCALE);
+    cv::Mat image = cv::imread(carnet::FromWorkspace(path), cv::IMREAD_GRAYSCALE);
     if (image.empty()) return absl::NotFoundError(absl::StrCat("--frames: cannot read image ", path));
     cv::Mat resized;
     cv::resize(image, resized, cv::Size(size, size), 0, 0, cv::INTER_NEAREST);
@@ -80,7 +74,7 @@ absl::Status Run() {
     WorldModelOptions wm_options;
     wm_options.conditioning = absl::GetFlag(FLAGS_wm_conditioning);
     WorldModel wm(arch, wm_options);
-    RETURN_IF_ERROR(models::LoadCheckpoint(*wm, Resolve(path)));
+    RETURN_IF_ERROR(models::LoadCheckpoint(*wm, carnet::FromWorkspace(path)));
     SeedTree seeds(absl::GetFlag(FLAGS_seed));
     at::Generator generator = at::detail::createCPUGenerator(seeds.Seed("dream"));
     ASSIGN_OR_RETURN(const Dream dream, DreamWorldModel(*wm, window, options, generator));
@@ -95,12 +89,12 @@ absl::Status Run() {
     carnet_options.recurrent = rnn == "gru" ? models::RecurrentKind::kGru : models::RecurrentKind::kLstm;
     carnet_options.num_actions = absl::GetFlag(FLAGS_carnet_actions);
     models::Carnet carnet(arch, carnet_options);
-    RETURN_IF_ERROR(models::LoadCheckpoint(*carnet, Resolve(path)));
+    RETURN_IF_ERROR(models::LoadCheckpoint(*carnet, carnet::FromWorkspace(path)));
     ASSIGN_OR_RETURN(const Dream dream, DreamCarnet(*carnet, window, options));
     rows.push_back({"CARNet", ToGrayImages(dream.frames)});
   }
   if (rows.size() == 1) return absl::InvalidArgumentError("give --wm_checkpoint and/or --carnet_checkpoint");
-  const std::string out = Resolve(absl::GetFlag(FLAGS_out));
+  const std::string out = carnet::FromWorkspace(absl::GetFlag(FLAGS_out));
   RETURN_IF_ERROR(reports::WriteStrip(rows, out));
   std::printf("wrote %s: window of %lld frames, %zu dream rows of %d frames\n", out.c_str(),
               static_cast<long long>(window.size(0)), rows.size() - 1, options.steps);
