@@ -189,27 +189,11 @@ class ImitationStage : public Stage {
 
 absl::Status RegisterCarnetStages(StageRegistry& registry) {
   StageKind ae{"ae_pretrain", MakeStageDefaults(PretrainSchedule(), RealStageOptions(SampleView::kSingleFrames, false)),
-               [](const StageContext& ctx) -> absl::StatusOr<std::unique_ptr<Stage>> {
-                 ASSIGN_OR_RETURN(ModelSpec spec, ParseModelSpec(ctx.run->model));
-                 ASSIGN_OR_RETURN(auto data, OpenStageData(ctx, SampleView::kSingleFrames, spec.image_size()));
-                 return std::unique_ptr<Stage>(new AePretrainStage(std::move(spec), std::move(data), ctx.device));
-               }};
+               RealStageFactory<AePretrainStage>(SampleView::kSingleFrames)};
   StageKind joint{"carnet_joint", MakeStageDefaults(RecurrentSchedule(), RealStageOptions(SampleView::kWindows, false)),
-                  [](const StageContext& ctx) -> absl::StatusOr<std::unique_ptr<Stage>> {
-                    ASSIGN_OR_RETURN(ModelSpec spec, ParseModelSpec(ctx.run->model));
-                    ASSIGN_OR_RETURN(auto data, OpenStageData(ctx, SampleView::kWindows, spec.image_size()));
-                    return std::unique_ptr<Stage>(new CarnetJointStage(std::move(spec), std::move(data), ctx.device));
-                  }};
-  StageKind imitation{
-      "imitation",
-      MakeStageDefaults(ControllerSchedule(), RealStageOptions(SampleView::kWindows, true)),
-      [](const StageContext& ctx) -> absl::StatusOr<std::unique_ptr<Stage>> {
-        ASSIGN_OR_RETURN(ModelSpec spec, ParseModelSpec(ctx.run->model));
-        ASSIGN_OR_RETURN(auto data, OpenStageData(ctx, SampleView::kWindows, spec.image_size()));
-        const bool cache = ctx.stage->options.at("cache_features").get<bool>();
-        return std::unique_ptr<Stage>(
-            new ImitationStage(std::move(spec), std::move(data), cache, ctx.shuffle_seed, ctx.device));
-      }};
+                  RealStageFactory<CarnetJointStage>(SampleView::kWindows)};
+  StageKind imitation{"imitation", MakeStageDefaults(ControllerSchedule(), RealStageOptions(SampleView::kWindows, true)),
+                      RealStageFactory<ImitationStage, /*kClassifier=*/true>(SampleView::kWindows)};
   for (StageKind* kind : {&ae, &joint, &imitation}) RETURN_IF_ERROR(registry.Add(std::move(*kind)));
   return absl::OkStatus();
 }

@@ -5,11 +5,13 @@
 #ifndef CARNET_TRAIN_MODEL_SPEC_H_
 #define CARNET_TRAIN_MODEL_SPEC_H_
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
 #include "baselines/world_models/world_model.h"
+#include "core/status_macros.h"
 #include "data/action_classes.h"
 #include "data/windows.h"
 #include "models/architecture.h"
@@ -76,6 +78,24 @@ Json RealStageOptions(SampleView view, bool classifier);
 
 // Opens a stage's data (errors name the stage and the dataset).
 absl::StatusOr<std::unique_ptr<StageData>> OpenStageData(const StageContext& ctx, SampleView view, int image_size);
+
+// The factory of a real stage kind: the run's model spec and the stage's
+// data in `view`, then StageT(spec, data, device). A classifier kind
+// (RealStageOptions(view, true)) also gets options.cache_features and the
+// shuffle seed: StageT(spec, data, cache_features, shuffle_seed, device).
+template <typename StageT, bool kClassifier = false>
+StageFactory RealStageFactory(SampleView view) {
+  return [view](const StageContext& ctx) -> absl::StatusOr<std::unique_ptr<Stage>> {
+    ASSIGN_OR_RETURN(ModelSpec spec, ParseModelSpec(ctx.run->model));
+    ASSIGN_OR_RETURN(auto data, OpenStageData(ctx, view, spec.image_size()));
+    if constexpr (kClassifier) {
+      const bool cache = ctx.stage->options.at("cache_features").get<bool>();
+      return std::unique_ptr<Stage>(new StageT(std::move(spec), std::move(data), cache, ctx.shuffle_seed, ctx.device));
+    } else {
+      return std::unique_ptr<Stage>(new StageT(std::move(spec), std::move(data), ctx.device));
+    }
+  };
+}
 
 }  // namespace carnet::train
 

@@ -159,31 +159,16 @@ class ControllerStage : public WorldModelStageBase {
 
 // ---- registration -----------------------------------------------------------
 
-template <typename StageT>
-StageFactory WindowedFactory(SampleView view) {
-  return [view](const StageContext& ctx) -> absl::StatusOr<std::unique_ptr<Stage>> {
-    ASSIGN_OR_RETURN(ModelSpec spec, ParseModelSpec(ctx.run->model));
-    ASSIGN_OR_RETURN(auto data, OpenStageData(ctx, view, spec.image_size()));
-    return std::unique_ptr<Stage>(new StageT(std::move(spec), std::move(data), ctx.device));
-  };
-}
-
 }  // namespace
 
 absl::Status RegisterWorldModelStages(StageRegistry& registry) {
   StageKind vae{"wm_vae",
                 MakeStageDefaults(PretrainSchedule(), RealStageOptions(SampleView::kSingleFrames, false)),
-                WindowedFactory<VaeStage>(SampleView::kSingleFrames)};
+                RealStageFactory<VaeStage>(SampleView::kSingleFrames)};
   StageKind mdn_rnn{"wm_mdnrnn", MakeStageDefaults(RecurrentSchedule(), RealStageOptions(SampleView::kWindows, false)),
-                    WindowedFactory<MdnRnnStage>(SampleView::kWindows)};
+                    RealStageFactory<MdnRnnStage>(SampleView::kWindows)};
   StageKind control{"wm_controller", MakeStageDefaults(ControllerSchedule(), RealStageOptions(SampleView::kWindows, true)),
-                    [](const StageContext& ctx) -> absl::StatusOr<std::unique_ptr<Stage>> {
-                      ASSIGN_OR_RETURN(ModelSpec spec, ParseModelSpec(ctx.run->model));
-                      ASSIGN_OR_RETURN(auto data, OpenStageData(ctx, SampleView::kWindows, spec.image_size()));
-                      const bool cache = ctx.stage->options.at("cache_features").get<bool>();
-                      return std::unique_ptr<Stage>(
-                          new ControllerStage(std::move(spec), std::move(data), cache, ctx.shuffle_seed, ctx.device));
-                    }};
+                    RealStageFactory<ControllerStage, /*kClassifier=*/true>(SampleView::kWindows)};
   for (StageKind* kind : {&vae, &mdn_rnn, &control}) RETURN_IF_ERROR(registry.Add(std::move(*kind)));
   return absl::OkStatus();
 }
