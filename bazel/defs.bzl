@@ -18,16 +18,25 @@ def carnet_cc_library(name, copts = [], **kwargs):
 def carnet_cc_binary(name, copts = [], **kwargs):
     native.cc_binary(name = name, copts = CARNET_COPTS + copts, **kwargs)
 
-def carnet_cc_test(name, deps = [], copts = [], size = "small", **kwargs):
+def carnet_cc_test(name, deps = [], copts = [], size = "small", data = [], tags = [], **kwargs):
     """A GoogleTest test (gtest_main linked in).
 
     Tests that need a CUDA device must be named *_cuda_test and tagged
     "cuda"; CI filters them out with --test_tag_filters=-cuda.
+
+    Tests whose float32 results depend on the CPU's instruction set (those
+    reading the golden fixtures get it automatically; tests comparing two
+    float32 formulations add it by hand) are tagged "isa": ci/isa_caps runs
+    them again as machines with lower instruction sets would.
     """
+    if "@shared//:golden" in data and "isa" not in tags:
+        tags = tags + ["isa"]
     native.cc_test(
         name = name,
         copts = CARNET_COPTS + copts,
         deps = deps + _TEST_DEPS,
         size = size,
+        data = data,
+        tags = tags,
         **kwargs
     )

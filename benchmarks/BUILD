@@ -91,3 +91,13 @@ carnet_cc_binary(
         "@nlohmann_json",
     ],
 )
+
+# Ours beside the PyTorch reference step in one sitting (one JSON line).
+sh_binary(
+    name = "train_step_vs_reference",
+    srcs = ["train_step_vs_reference.sh"],
+    data = [
+        ":train_step",
+        "@shared//:bench",
+    ],
+)

@@ -43,6 +43,40 @@ carnet_cc_test(
     deps = [":user_path"],
 )
 
+# Range checks for command-line flags (out of range is an error).
+carnet_cc_library(
+    name = "flag_checks",
+    srcs = ["flag_checks.cc"],
+    hdrs = ["flag_checks.h"],
+    deps = ["@absl"],
+)
+
+carnet_cc_test(
+    name = "flag_checks_test",
+    srcs = ["flag_checks_test.cc"],
+    deps = [":flag_checks"],
+)
+
+# The tolerances against the reference fixtures (one table for tests and tools).
+carnet_cc_library(
+    name = "golden_tolerance",
+    hdrs = ["golden_tolerance.h"],
+)
+
+# The instruction-set cap of the project's own kernel variants.
+carnet_cc_library(
+    name = "cpu_isa",
+    srcs = ["cpu_isa.cc"],
+    hdrs = ["cpu_isa.h"],
+    deps = ["@absl"],
+)
+
+carnet_cc_test(
+    name = "cpu_isa_test",
+    srcs = ["cpu_isa_test.cc"],
+    deps = [":cpu_isa"],
+)
+
 carnet_cc_library(
     name = "seeding",
     srcs = ["seeding.cc"],
@@ -65,7 +99,10 @@ carnet_cc_library(
 carnet_cc_test(
     name = "progress_test",
     srcs = ["progress_test.cc"],
-    deps = [":progress"],
+    deps = [
+        ":progress",
+        "@absl",
+    ],
 )
 
 carnet_cc_library(

@@ -1,5 +1,12 @@
 #include "core/progress.h"
 
+#include <string>
+#include <vector>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
 #include "gtest/gtest.h"
 
 namespace carnet {
@@ -13,10 +20,36 @@ TEST(Progress, LineShowsRateAndEta) {
   EXPECT_EQ(Progress::FormatLine("x", 0, 10, 0.0, "it", ""), "x 0/10 0.0 it/s, ETA ?");
 }
 
-TEST(Progress, UpdatesWithoutTerminalDoNotCrash) {
-  Progress p("loop", 3, "it", 0.0);
-  for (int i = 1; i <= 3; ++i) p.Update(i, "ok");
-  p.Finish();
+// Under bazel test stderr is a file, not a terminal: with a log interval of
+// 0 every update is one plain line, and Finish adds the closing "took" line
+// exactly once.
+TEST(Progress, WithoutTerminalPrintsOnePlainLinePerUpdateAndOneAtFinish) {
+  ::testing::internal::CaptureStderr();
+  {
+    Progress p("loop", 3, "it", 0.0);
+    for (int i = 1; i <= 3; ++i) p.Update(i, absl::StrCat("step ", i));
+    p.Finish("done");
+    p.Finish("twice");  // ignored
+  }
+  const std::vector<std::string> lines =
+      absl::StrSplit(::testing::internal::GetCapturedStderr(), '\n', absl::SkipEmpty());
+  ASSERT_EQ(lines.size(), 4u) << absl::StrJoin(lines, "\n");
+  EXPECT_TRUE(absl::StartsWith(lines[0], "loop 1/3 ")) << lines[0];
+  EXPECT_TRUE(absl::StrContains(lines[0], " it/s, ETA ")) << lines[0];
+  EXPECT_TRUE(absl::EndsWith(lines[1], " | step 2")) << lines[1];
+  EXPECT_TRUE(absl::StartsWith(lines[3], "loop 3/3 ")) << lines[3];
+  EXPECT_TRUE(absl::StrContains(lines[3], ", took 0:00:00 | done")) << lines[3];
+  for (const std::string& line : lines) EXPECT_EQ(line.find('\r'), std::string::npos) << "no redraws in a log";
+}
+
+TEST(Progress, LongIntervalPrintsOnlyTheClosingLine) {
+  ::testing::internal::CaptureStderr();
+  {
+    Progress p("quiet", 100, "batch", 3600.0);
+    for (int i = 1; i <= 100; ++i) p.Update(i);
+    p.Finish();
+  }
+  EXPECT_EQ(::testing::internal::GetCapturedStderr().substr(0, 12), "quiet 100/10");
 }
 
 }  // namespace

@@ -2,8 +2,10 @@
 
 #include <malloc.h>
 #include <torch/torch.h>
+#include <torch/version.h>
 
 #include <cstdlib>
+#include <string>
 
 #include "gtest/gtest.h"
 
@@ -32,7 +34,13 @@ TEST(TorchRuntime, KeepFreedTensorMemoryServesBigBlocksFromTheHeap) {
   std::free(block);
 }
 
-TEST(TorchRuntime, ReportsVersion) { EXPECT_EQ(TorchVersion().rfind("1.", 0) == 0 || TorchVersion().rfind("2.", 0) == 0, true); }
+// The version run records carry is the one the headers were built with, and
+// at least 1.13: the fast layers and the golden tolerances were checked there.
+TEST(TorchRuntime, ReportsTheBuiltVersionAtLeast113) {
+  EXPECT_EQ(TorchVersion(), std::to_string(TORCH_VERSION_MAJOR) + "." + std::to_string(TORCH_VERSION_MINOR) + "." +
+                                std::to_string(TORCH_VERSION_PATCH));
+  EXPECT_GE(TORCH_VERSION_MAJOR * 100 + TORCH_VERSION_MINOR, 113) << TorchVersion();
+}
 
 }  // namespace
 }  // namespace carnet

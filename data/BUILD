@@ -142,6 +142,7 @@ carnet_cc_binary(
     name = "verify",
     srcs = ["verify_main.cc"],
     deps = [
+        "//core:flag_checks",
         ":dataset",
         ":splits",
         "//core:progress",
@@ -155,6 +156,7 @@ carnet_cc_binary(
     name = "make_synthetic",
     srcs = ["make_synthetic_main.cc"],
     deps = [
+        "//core:flag_checks",
         ":synthetic",
         "@absl",
     ],
@@ -294,6 +296,7 @@ carnet_cc_binary(
     name = "import_udacity",
     srcs = ["import_udacity_main.cc"],
     deps = [
+        "//core:flag_checks",
         ":dataset_writer",
         ":udacity_bag",
         ":udacity_csv",

@@ -11,6 +11,7 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/strings/str_split.h"
+#include "core/flag_checks.h"
 #include "data/udacity_bag.h"
 #include "data/udacity_csv.h"
 #include "nlohmann/json.hpp"
@@ -42,6 +43,8 @@ int Fail(const absl::Status& s) {
 
 int main(int argc, char** argv) {
   absl::ParseCommandLine(argc, argv);
+  carnet::ExitOnFlagErrors("import_udacity", {carnet::FlagNonEmpty("out", absl::GetFlag(FLAGS_out)), carnet::FlagNonEmpty("cameras", absl::GetFlag(FLAGS_cameras)),
+                                       carnet::FlagInRange("size", absl::GetFlag(FLAGS_size), 1, 4096)});
   using namespace carnet::data;
   const std::string bags = absl::GetFlag(FLAGS_bag), dirs = absl::GetFlag(FLAGS_csv_dir);
   const std::string out = absl::GetFlag(FLAGS_out);

@@ -6,6 +6,7 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/strings/str_split.h"
+#include "core/flag_checks.h"
 #include "data/synthetic.h"
 
 ABSL_FLAG(std::string, out, "", "output dataset directory");
@@ -20,12 +21,12 @@ ABSL_FLAG(bool, overwrite, false, "replace an existing dataset");
 
 int main(int argc, char** argv) {
   absl::ParseCommandLine(argc, argv);
+  carnet::ExitOnFlagErrors("make_synthetic", {carnet::FlagNonEmpty("out", absl::GetFlag(FLAGS_out)), carnet::FlagAtLeast("logs", absl::GetFlag(FLAGS_logs), 1),
+                                       carnet::FlagAtLeast("steps_per_log", absl::GetFlag(FLAGS_steps_per_log), 1),
+                                       carnet::FlagInRange("size", absl::GetFlag(FLAGS_size), 1, 4096),
+                                       carnet::FlagNonEmpty("cameras", absl::GetFlag(FLAGS_cameras))});
   carnet::data::SyntheticOptions o;
   const std::string out = absl::GetFlag(FLAGS_out);
-  if (out.empty()) {
-    std::fprintf(stderr, "make_synthetic: --out is required\n");
-    return 2;
-  }
   o.num_logs = absl::GetFlag(FLAGS_logs);
   o.steps_per_log = absl::GetFlag(FLAGS_steps_per_log);
   o.width = o.height = absl::GetFlag(FLAGS_size);

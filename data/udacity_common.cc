@@ -1,6 +1,7 @@
 #include "data/udacity_common.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 
 #include "absl/strings/str_cat.h"
@@ -39,6 +40,12 @@ absl::Status TimeSeries::Validate() const {
   }
   if (stamps_ns.size() != values.size()) {
     return absl::InternalError(absl::StrCat(topic, ": ", stamps_ns.size(), " stamps but ", values.size(), " values"));
+  }
+  for (size_t i = 0; i < values.size(); ++i) {
+    if (!std::isfinite(values[i])) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(topic, ": sample ", i, " (stamp ", stamps_ns[i], " ns) is ", values[i], ", not finite"));
+    }
   }
   for (size_t i = 1; i < stamps_ns.size(); ++i) {
     if (stamps_ns[i] < stamps_ns[i - 1]) {

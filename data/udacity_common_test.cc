@@ -44,6 +44,12 @@ TEST(UdacityCommonTest, NearestSampleAndValidation) {
             "/vehicle/brake_report: out-of-order stamps: sample 2 has stamp 20 ns, earlier than sample 1's 30 ns");
   TimeSeries empty{"/vehicle/throttle_report", {}, {}};
   EXPECT_EQ(empty.Validate().message(), "missing topic /vehicle/throttle_report: no samples");
+  // A non-finite value anywhere (here the last sample, nearest no frame of
+  // interest) is refused, whichever reader filled the series.
+  TimeSeries nan{"/vehicle/steering_report", {10, 20, 40}, {1, 2, std::nan("")}};
+  EXPECT_EQ(nan.Validate().message(), "/vehicle/steering_report: sample 2 (stamp 40 ns) is nan, not finite");
+  TimeSeries inf{"/vehicle/steering_report", {10, 20}, {HUGE_VAL, 2}};
+  EXPECT_EQ(inf.Validate().message(), "/vehicle/steering_report: sample 0 (stamp 10 ns) is inf, not finite");
 }
 
 TEST(UdacityCommonTest, ToGrayIsNearestResize) {

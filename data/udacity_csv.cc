@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <map>
 
@@ -77,6 +78,14 @@ struct Csv {
     if (!ok) {
       return absl::InvalidArgumentError(
           absl::StrCat(path, " line ", row + 2, " column ", header[column], ": \"", cell, "\" is not a number"));
+    }
+    // Every cell read is checked, not only those nearest a camera frame: a
+    // NaN anywhere in a stream means the recording is damaged.
+    if constexpr (std::is_floating_point_v<T>) {
+      if (!std::isfinite(v)) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(path, " line ", row + 2, " column ", header[column], ": \"", cell, "\" is not finite"));
+      }
     }
     return v;
   }

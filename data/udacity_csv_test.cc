@@ -168,6 +168,16 @@ TEST(UdacityCsvTest, ClearErrors) {
     WriteText(src + "/brake_report.csv", "%time,field.pedal_output\n1000,abc\n");
     EXPECT_THAT(std::string(import(src).message()), HasSubstr("line 2 column field.pedal_output: \"abc\" is not a number"));
   }
+  // Non-finite values are refused wherever they are, also in rows that are
+  // not the nearest sample of any camera frame (far past the last image).
+  for (const char* bad : {"nan", "NaN", "inf", "-inf"}) {
+    const std::string src = MakeRostopicTree(absl::StrCat("err_finite_", bad[0] == '-' ? "minf" : bad));
+    WriteText(src + "/throttle_report.csv",
+              absl::StrCat("%time,field.pedal_output\n1000,0.1\n2000,0.2\n99000000000,", bad, "\n"));
+    EXPECT_THAT(std::string(import(src).message()),
+                HasSubstr(absl::StrCat("throttle_report.csv line 4 column field.pedal_output: \"", bad,
+                                       "\" is not finite")));
+  }
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/strings/str_cat.h"
+#include "core/flag_checks.h"
 #include "core/progress.h"
 #include "core/seeding.h"
 #include "data/dataset.h"
@@ -69,6 +70,8 @@ absl::Status Verify(const std::string& dir) {
 
 int main(int argc, char** argv) {
   std::vector<char*> args = absl::ParseCommandLine(argc, argv);
+  carnet::ExitOnFlagErrors("verify", {carnet::FlagAtLeast("num_frames", absl::GetFlag(FLAGS_num_frames), 1),
+                               carnet::FlagAtLeast("delta", absl::GetFlag(FLAGS_delta), 1)});
   if (args.size() != 2) {
     std::fprintf(stderr, "usage: verify DIR [--run_seed=N --num_frames=5 --delta=4]\n");
     return 2;

@@ -136,6 +136,8 @@ carnet_cc_test(
     shard_count = 2,
     deps = [
         ":driving_env",
+        ":world",
+        "@mujoco",
         "@opencv",
     ],
 )
@@ -189,6 +191,7 @@ carnet_cc_binary(
     name = "record",
     srcs = ["record.cc"],
     deps = [
+        "//core:flag_checks",
         "//core:user_path",
         ":recorder",
         "@absl",
@@ -199,6 +202,7 @@ carnet_cc_binary(
     name = "snapshot",
     srcs = ["snapshot.cc"],
     deps = [
+        "//core:flag_checks",
         "//core:user_path",
         ":driving_env",
         "//core:atomic_file",

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <vector>
+
+#include <mujoco/mujoco.h>
 
 #include "gtest/gtest.h"
 
@@ -69,6 +72,24 @@ TEST(DrivingEnvTest, SameSeedGivesBitwiseSameEpisode) {
     ASSERT_EQ(ra->reward, rb->reward);
     ASSERT_EQ(ra->info.x, rb->info.x);
     ASSERT_EQ(ra->info.y, rb->info.y);
+    // The whole physical state, as MuJoCo's own determinism tests compare
+    // mjData: positions, velocities, actuation, mocap (traffic), time.
+    const mjModel* m = (*a)->world().model();
+    const mjData* da = (*a)->world().data();
+    const mjData* db = (*b)->world().data();
+    ASSERT_EQ(da->time, db->time) << "step " << i;
+    ASSERT_EQ(std::vector<mjtNum>(da->qpos, da->qpos + m->nq), std::vector<mjtNum>(db->qpos, db->qpos + m->nq))
+        << "step " << i;
+    ASSERT_EQ(std::vector<mjtNum>(da->qvel, da->qvel + m->nv), std::vector<mjtNum>(db->qvel, db->qvel + m->nv))
+        << "step " << i;
+    ASSERT_EQ(std::vector<mjtNum>(da->act, da->act + m->na), std::vector<mjtNum>(db->act, db->act + m->na));
+    ASSERT_EQ(std::vector<mjtNum>(da->ctrl, da->ctrl + m->nu), std::vector<mjtNum>(db->ctrl, db->ctrl + m->nu));
+    ASSERT_EQ(std::vector<mjtNum>(da->mocap_pos, da->mocap_pos + 3 * m->nmocap),
+              std::vector<mjtNum>(db->mocap_pos, db->mocap_pos + 3 * m->nmocap))
+        << "step " << i;
+    ASSERT_EQ(std::vector<mjtNum>(da->mocap_quat, da->mocap_quat + 4 * m->nmocap),
+              std::vector<mjtNum>(db->mocap_quat, db->mocap_quat + 4 * m->nmocap));
+    ASSERT_EQ(std::vector<mjtNum>(da->qacc, da->qacc + m->nv), std::vector<mjtNum>(db->qacc, db->qacc + m->nv));
   }
   // Another seed: another route.
   auto oc = (*b)->Reset(12);

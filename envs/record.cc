@@ -8,6 +8,7 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/strings/str_split.h"
+#include "core/flag_checks.h"
 #include "envs/recorder.h"
 #include "core/user_path.h"
 
@@ -26,6 +27,12 @@ ABSL_FLAG(bool, overwrite, false, "replace an existing dataset in --out");
 
 int main(int argc, char** argv) {
   absl::ParseCommandLine(argc, argv);
+  carnet::ExitOnFlagErrors("record", {carnet::FlagNonEmpty("out", absl::GetFlag(FLAGS_out)), carnet::FlagNonEmpty("town", absl::GetFlag(FLAGS_town)),
+                               carnet::FlagNonEmpty("appearance", absl::GetFlag(FLAGS_appearance)),
+                               carnet::FlagNonEmpty("cameras", absl::GetFlag(FLAGS_cameras)),
+                               carnet::FlagAtLeast("steps", absl::GetFlag(FLAGS_steps), 1),
+                               carnet::FlagInRange("size", absl::GetFlag(FLAGS_size), 16, 4096),
+                               carnet::FlagAtLeast("max_episode_steps", absl::GetFlag(FLAGS_max_episode_steps), 1)});
   carnet::envs::RecordOptions options;
   options.env.town = absl::GetFlag(FLAGS_town);
   options.env.appearance = absl::GetFlag(FLAGS_appearance);

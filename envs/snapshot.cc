@@ -16,6 +16,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "core/atomic_file.h"
+#include "core/flag_checks.h"
 #include "core/status_macros.h"
 #include "envs/driving_env.h"
 #include "core/user_path.h"
@@ -77,6 +78,9 @@ absl::Status Snapshot() {
 
 int main(int argc, char** argv) {
   absl::ParseCommandLine(argc, argv);
+  carnet::ExitOnFlagErrors("snapshot", {carnet::FlagNonEmpty("town", absl::GetFlag(FLAGS_town)), carnet::FlagNonEmpty("appearances", absl::GetFlag(FLAGS_appearances)),
+                                 carnet::FlagAtLeast("steps", absl::GetFlag(FLAGS_steps), 0),
+                                 carnet::FlagInRange("size", absl::GetFlag(FLAGS_size), 16, 4096)});
   const absl::Status s = carnet::envs::Snapshot();
   if (!s.ok()) {
     std::fprintf(stderr, "snapshot: %s\n", s.ToString().c_str());

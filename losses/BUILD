@@ -26,6 +26,7 @@ carnet_cc_test(
     data = ["@shared//:golden"],
     deps = [
         ":ms_ssim",
+        "//core:golden_tolerance",
         "//core:pt_file",
         "@libtorch",
     ],
@@ -37,6 +38,7 @@ carnet_cc_test(
     data = ["@shared//:golden"],
     deps = [
         ":ms_ssim",
+        "//core:golden_tolerance",
         "//core:pt_file",
         "@libtorch",
     ],
@@ -45,6 +47,7 @@ carnet_cc_test(
 carnet_cc_test(
     name = "ms_ssim_fast_test",
     srcs = ["ms_ssim_fast_test.cc"],
+    tags = ["isa"],  # fused kernel vs the torch-ops formulation in float32
     deps = [
         ":ms_ssim",
         ":ms_ssim_kernel",
@@ -53,7 +56,8 @@ carnet_cc_test(
 )
 
 # One plane's MS-SSIM and its gradient on the CPU, compiled for the baseline
-# instruction set and for AVX2 (picked at run time). No FMA contraction: every
+# instruction set and for AVX2 (picked at run time, capped by
+# CARNET_MAX_CPU_ISA: core/cpu_isa.h). No FMA contraction: every
 # variant then does the same IEEE operations per pixel, so results are
 # bitwise the same on every x86-64 CPU, and x == y gives exactly 1 (a fused
 # multiply-add on one side of the SSIM ratio only would break its symmetry).
@@ -71,4 +75,5 @@ carnet_cc_library(
         "-O3",
         "-ffp-contract=off",
     ],
+    deps = ["//core:cpu_isa"],
 )

@@ -1,13 +1,11 @@
 #include "losses/ms_ssim_kernel.h"
 
+#include "core/cpu_isa.h"
 #include "losses/ms_ssim_kernel_variants.h"
 
 namespace carnet::losses::kernel {
 
-Isa BestIsa() {
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  return avx2 ? Isa::kAvx2 : Isa::kGeneric;
-}
+Isa BestIsa() { return MaxCpuIsa() >= CpuIsa::kAvx2 ? Isa::kAvx2 : Isa::kGeneric; }
 
 size_t ScratchFloats(const KernelParams& params, int64_t h, int64_t w) {
   // Levels 1.. of both pyramids and of both gradients, plus one level sweep.

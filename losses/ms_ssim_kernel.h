@@ -30,7 +30,8 @@ struct KernelParams {
 
 enum class Isa { kGeneric, kAvx2 };
 
-// The best instruction set this CPU runs (AVX2 where available).
+// The best instruction set this CPU runs (AVX2 where available), within the
+// cap CARNET_MAX_CPU_ISA sets (core/cpu_isa.h).
 Isa BestIsa();
 
 // Floats of scratch PlaneScore needs for an h x w plane.

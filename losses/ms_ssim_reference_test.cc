@@ -1,10 +1,13 @@
 // The reference implementation reproduces the fixture's computation op for
-// op (pytorch_msssim's sequence of torch ops), so it meets the fixture's
-// tightest tolerances: 1e-5 on values, 1e-6 of the scale on the gradient.
+// op (pytorch_msssim's sequence of torch ops), so it meets the golden
+// README's tolerances for values (1e-5) and gradients (1e-5 of the scale;
+// the convolutions' summation order follows the CPU's instruction set,
+// which moves the gradient by up to 3.9e-6 of its scale between machines).
 #include <torch/torch.h>
 
 #include <cstdio>
 
+#include "core/golden_tolerance.h"
 #include "core/pt_file.h"
 #include "gtest/gtest.h"
 #include "losses/ms_ssim.h"
@@ -29,9 +32,9 @@ TEST(ReferenceMsSsim, MatchesGoldenFixture) {
   const double grad_err = MaxAbs(b.grad() - golden_grad) / MaxAbs(golden_grad);
   std::printf("reference vs golden: ms_ssim %.2e, ssim %.2e, gradient %.2e of its scale\n",
               value_err, ssim_err, grad_err);
-  EXPECT_LE(value_err, 1e-5);
-  EXPECT_LE(ssim_err, 1e-5);
-  EXPECT_LE(grad_err, 1e-6);
+  EXPECT_LE(value_err, kEvalValue.bound);
+  EXPECT_LE(ssim_err, kEvalValue.bound);
+  EXPECT_LE(grad_err, kGradient.bound);
 }
 
 }  // namespace

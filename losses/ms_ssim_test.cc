@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "core/golden_tolerance.h"
 #include "core/pt_file.h"
 #include "gtest/gtest.h"
 
@@ -55,9 +56,9 @@ TEST(MsSsim, MatchesGoldenFixture) {
   const double grad_err = MaxAbs(grad_b - golden_grad) / MaxAbs(golden_grad);
   std::printf("default vs golden: ms_ssim %.2e, ssim %.2e, gradient %.2e of its scale\n",
               value_err, ssim_err, grad_err);
-  EXPECT_LE(value_err, 1e-5);
-  EXPECT_LE(ssim_err, 1e-5);
-  EXPECT_LE(grad_err, 2e-5);
+  EXPECT_LE(value_err, kEvalValue.bound);
+  EXPECT_LE(ssim_err, kEvalValue.bound);
+  EXPECT_LE(grad_err, kFusedGradient.bound);
 }
 
 TEST(MsSsim, MaxLevelsFollowTheShortestSide) {

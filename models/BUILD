@@ -32,6 +32,7 @@ carnet_cc_library(
     testonly = True,
     hdrs = ["golden_testing.h"],
     deps = [
+        "//core:golden_tolerance",
         "//core:pt_file",
         "@gtest",
         "@libtorch",
@@ -76,6 +77,7 @@ carnet_cc_library(
 carnet_cc_test(
     name = "fast_layers_test",
     srcs = ["fast_layers_test.cc"],
+    tags = ["isa"],  # fast vs LibTorch layers in float32
     deps = [
         ":architecture",
         ":autoencoder",

@@ -54,8 +54,8 @@ TEST_P(GoldenAe, MatchesReferenceInEvalAndTrainMode) {
 
   ae->train();  // batch statistics
   const at::Tensor z_train = ae->Encode(input);
-  EXPECT_LT(MaxAbsDiff(z_train, golden.at("latent_train")), kLatentTolerance);
-  EXPECT_LT(MaxAbsDiff(ae->Decode(z_train), golden.at("recon_train")), kImageTolerance);
+  EXPECT_LT(MaxAbsDiff(z_train, golden.at("latent_train")), kTrainLatentTolerance);
+  EXPECT_LT(MaxAbsDiff(ae->Decode(z_train), golden.at("recon_train")), kTrainImageTolerance);
   EXPECT_GT(MaxAbsDiff(z_train, z), 1e-3);  // the two modes really differ
 }
 

@@ -7,6 +7,7 @@
 
 #include <string>
 
+#include "core/golden_tolerance.h"
 #include "core/pt_file.h"
 #include "gtest/gtest.h"
 
@@ -24,9 +25,11 @@ inline double MaxAbsDiff(const at::Tensor& a, const at::Tensor& b) {
   return (a.detach().to(torch::kFloat64) - b.detach().to(torch::kFloat64)).abs().max().item<double>();
 }
 
-// SPEC / golden README tolerances.
-inline constexpr double kLatentTolerance = 1e-5;
-inline constexpr double kImageTolerance = 1e-4;
+// The golden README's tolerances (core/golden_tolerance.h says why).
+inline constexpr double kLatentTolerance = kEvalValue.bound;
+inline constexpr double kImageTolerance = kEvalImage.bound;
+inline constexpr double kTrainLatentTolerance = kTrainLatent.bound;
+inline constexpr double kTrainImageTolerance = kTrainImage.bound;
 
 }  // namespace carnet::models
 

@@ -216,6 +216,7 @@ carnet_cc_binary(
     srcs = ["train_dqn_main.cc"],
     data = ["//envs:specs"],
     deps = [
+        "//core:flag_checks",
         "//core:user_path",
         ":dqn_training",
         ":driving_backbone",

@@ -16,6 +16,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "core/atomic_file.h"
+#include "core/flag_checks.h"
 #include "core/pt_file.h"
 #include "core/status_macros.h"
 #include "models/architecture.h"
@@ -74,7 +75,6 @@ absl::Status Run() {
   ASSIGN_OR_RETURN(carnet::rl::DqnTrainingConfig config,
                    carnet::rl::ParseDqnTrainingConfig(document, config_path.empty() ? "defaults" : config_path));
   const std::string out = carnet::FromCallerDirectory(absl::GetFlag(FLAGS_out));
-  if (out.empty()) return absl::InvalidArgumentError("--out: required");
 
   std::string backbone_name = absl::GetFlag(FLAGS_backbone);
   std::string architecture = absl::GetFlag(FLAGS_architecture);
@@ -139,6 +139,8 @@ absl::Status Run() {
 
 int main(int argc, char** argv) {
   absl::ParseCommandLine(argc, argv);
+  carnet::ExitOnFlagErrors("train_dqn", {carnet::FlagNonEmpty("out", absl::GetFlag(FLAGS_out)),
+                                  carnet::FlagAtLeast("stop_after_step", absl::GetFlag(FLAGS_stop_after_step), 0)});
   const absl::Status status = Run();
   if (!status.ok()) {
     std::fprintf(stderr, "train_dqn: %s\n", status.ToString().c_str());

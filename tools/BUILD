@@ -8,6 +8,7 @@ carnet_cc_library(
     srcs = ["parity.cc"],
     hdrs = ["parity.h"],
     deps = [
+        "//core:golden_tolerance",
         "//core:pt_file",
         "//core:status_macros",
         "//losses:ms_ssim",
@@ -29,6 +30,7 @@ carnet_cc_test(
         ":parity",
         "//core:atomic_file",
         "//core:pt_file",
+        "@absl",
         "@libtorch",
     ],
 )
@@ -38,6 +40,7 @@ carnet_cc_binary(
     srcs = ["check_parity.cc"],
     data = ["@shared//:golden"],
     deps = [
+        "//core:flag_checks",
         "//core:user_path",
         ":parity",
         "//core:torch_runtime",
@@ -75,5 +78,25 @@ carnet_cc_binary(
         "//baselines/world_models:param_rows",
         "//core:atomic_file",
         "@absl",
+    ],
+)
+
+# Every binary refuses out-of-range flags (core/flag_checks.h): exit 2, a
+# message naming flag and value, nothing written.
+sh_test(
+    name = "binary_flags_test",
+    size = "small",
+    srcs = ["binary_flags_test.sh"],
+    data = [
+        ":check_parity",
+        "//baselines/world_models:dream",
+        "//data:import_udacity",
+        "//data:make_synthetic",
+        "//data:verify",
+        "//envs:record",
+        "//envs:snapshot",
+        "//rl:train_dqn",
+        "//tools/stack_check",
+        "//train:run",
     ],
 )

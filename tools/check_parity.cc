@@ -8,6 +8,7 @@
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
+#include "core/flag_checks.h"
 #include "core/torch_runtime.h"
 #include "tools/parity.h"
 #include "core/user_path.h"
@@ -19,6 +20,7 @@ ABSL_FLAG(int, threads, 2, "intra-op torch threads");
 
 int main(int argc, char** argv) {
   absl::ParseCommandLine(argc, argv);
+  carnet::ExitOnFlagErrors("check_parity", {carnet::FlagAtLeast("threads", absl::GetFlag(FLAGS_threads), 1)});
   std::string dir = carnet::FromCallerDirectory(absl::GetFlag(FLAGS_golden_dir));
   if (dir.empty()) dir = "external/shared/golden";
   carnet::SetTorchThreads(absl::GetFlag(FLAGS_threads));

@@ -11,6 +11,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "core/golden_tolerance.h"
 #include "core/pt_file.h"
 #include "core/status_macros.h"
 #include "losses/ms_ssim.h"
@@ -36,11 +37,16 @@ class FileChecker {
  public:
   FileChecker(std::string file, const TensorDict& dict) : file_(std::move(file)), dict_(dict) {}
 
-  // `suffix` tells apart several checks of one output (e.g. two implementations).
-  void Compare(const std::string& key, const at::Tensor& actual, double tolerance, const std::string& suffix = "") {
+  // `suffix` tells apart several checks of one output (e.g. two
+  // implementations). A relative tolerance scales with the expected
+  // tensor's largest magnitude (gradients).
+  void Compare(const std::string& key, const at::Tensor& actual, const GoldenTolerance& tolerance,
+               const std::string& suffix = "") {
     auto it = dict_.find(key);
     if (it == dict_.end()) return;
-    ParityCheck c{file_, key + suffix, 0, tolerance, false, ""};
+    const double bound =
+        tolerance.relative ? tolerance.bound * std::max(it->second.abs().max().item<double>(), 1e-30) : tolerance.bound;
+    ParityCheck c{file_, key + suffix, 0, bound, false, "", tolerance.why};
     const at::Tensor expected = it->second.detach().to(torch::kFloat64);
     if (!actual.defined() || !actual.sizes().equals(expected.sizes())) {
       c.max_abs_error = INFINITY;
@@ -48,18 +54,9 @@ class FileChecker {
                             ") vs expected (", absl::StrJoin(expected.sizes(), ","), ")");
     } else {
       c.max_abs_error = (actual.detach().to(torch::kFloat64) - expected).abs().max().item<double>();
-      c.pass = std::isfinite(c.max_abs_error) && c.max_abs_error <= tolerance;
+      c.pass = std::isfinite(c.max_abs_error) && c.max_abs_error <= bound;
     }
     checks_.push_back(c);
-  }
-
-  // Relative to the expected tensor's largest magnitude (gradients).
-  void CompareRelative(const std::string& key, const at::Tensor& actual, double relative,
-                       const std::string& suffix = "") {
-    auto it = dict_.find(key);
-    if (it == dict_.end()) return;
-    const double scale = it->second.abs().max().item<double>();
-    Compare(key, actual, relative * std::max(scale, 1e-30), suffix);
   }
 
   void CompareCount(const std::string& key, int64_t actual) {
@@ -67,11 +64,11 @@ class FileChecker {
     if (it == dict_.end()) return;
     const int64_t expected = it->second.item<int64_t>();
     ParityCheck c{file_, key, static_cast<double>(std::llabs(actual - expected)), 0, actual == expected,
-                  absl::StrCat("ours ", actual, ", reference ", expected)};
+                  absl::StrCat("ours ", actual, ", reference ", expected), "a count: exact"};
     checks_.push_back(c);
   }
 
-  void Fail(const std::string& why) { checks_.push_back({file_, "(run)", INFINITY, 0, false, why}); }
+  void Fail(const std::string& why) { checks_.push_back({file_, "(run)", INFINITY, 0, false, why, ""}); }
 
   std::vector<ParityCheck> checks() && { return std::move(checks_); }
 
@@ -122,12 +119,12 @@ absl::Status CheckAutoencoder(FileChecker& check, const TensorDict& dict, const 
   torch::NoGradGuard no_grad;
   ae->eval();  // eval outputs first: train mode moves the running statistics
   const at::Tensor latent = ae->Encode(input);
-  check.Compare("latent", latent, kValueTolerance);
-  check.Compare("recon", ae->Decode(latent), kImageTolerance);
+  check.Compare("latent", latent, kEvalValue);
+  check.Compare("recon", ae->Decode(latent), kEvalImage);
   ae->train();
   const at::Tensor latent_train = ae->Encode(input);
-  check.Compare("latent_train", latent_train, kValueTolerance);
-  check.Compare("recon_train", ae->Decode(latent_train), kImageTolerance);
+  check.Compare("latent_train", latent_train, kTrainLatent);
+  check.Compare("recon_train", ae->Decode(latent_train), kTrainImage);
   return absl::OkStatus();
 }
 
@@ -142,17 +139,17 @@ absl::Status CheckCarnet(FileChecker& check, const TensorDict& dict, const std::
   torch::NoGradGuard no_grad;
   model->eval();
   const models::CarnetOutput out = model->forward(input);
-  check.Compare("latents", out.latents, kValueTolerance);
-  check.Compare("pred_latents", out.pred_latents, kValueTolerance);
-  check.Compare("recon_images", out.recon_images, kImageTolerance);
-  check.Compare("pred_images", out.pred_images, kImageTolerance);
+  check.Compare("latents", out.latents, kEvalValue);
+  check.Compare("pred_latents", out.pred_latents, kEvalValue);
+  check.Compare("recon_images", out.recon_images, kEvalImage);
+  check.Compare("pred_images", out.pred_images, kEvalImage);
   models::CarnetLossOptions loss_options;
   loss_options.ms_ssim = MsSsimFor(input);
   const models::CarnetLosses l = models::CarnetLoss(out, input, {}, loss_options);
-  check.Compare("loss_ae", l.ae, kValueTolerance);
-  check.Compare("loss_pred", l.pred, kValueTolerance);
-  check.Compare("loss_latent", l.latent, kValueTolerance);
-  check.Compare("loss_total", l.total, kValueTolerance);
+  check.Compare("loss_ae", l.ae, kEvalValue);
+  check.Compare("loss_pred", l.pred, kEvalValue);
+  check.Compare("loss_latent", l.latent, kEvalValue);
+  check.Compare("loss_total", l.total, kEvalValue);
   return absl::OkStatus();
 }
 
@@ -169,34 +166,33 @@ absl::Status CheckController(FileChecker& check, const TensorDict& dict, const s
   RETURN_IF_ERROR(LoadInto(*controller, params, file));
   torch::NoGradGuard no_grad;
   controller->eval();
-  check.Compare("logits", controller->forward(input), kValueTolerance);
+  check.Compare("logits", controller->forward(input), kEvalValue);
   return absl::OkStatus();
 }
 
 absl::Status CheckMsSsim(FileChecker& check, const TensorDict& dict, const std::string& file) {
   ASSIGN_OR_RETURN(at::Tensor a, GetTensor(dict, "a", file));
   ASSIGN_OR_RETURN(at::Tensor b, GetTensor(dict, "b", file));
-  // The README's outputs against the op-for-op reference implementation
-  // (held to 1e-6 of the gradient's scale), then the default (fast) one that
-  // training uses, whose float32 rounding differs: its gradient is held to
-  // 2e-5 of the scale (see losses/ms_ssim_test.cc).
+  // The README's outputs against the op-for-op reference implementation,
+  // then the default (fused) one that training uses, whose float32 rounding
+  // differs (see losses/ms_ssim_test.cc).
   struct Variant {
     losses::MsSsimImplementation implementation;
     std::string suffix;
-    double gradient_tolerance;
+    GoldenTolerance gradient_tolerance;
   };
-  for (const Variant& v : {Variant{losses::MsSsimImplementation::kReference, "", kGradientRelTolerance},
-                           Variant{losses::MsSsimImplementation::kAuto, " (default impl)", 2e-5}}) {
+  for (const Variant& v : {Variant{losses::MsSsimImplementation::kReference, "", kGradient},
+                           Variant{losses::MsSsimImplementation::kAuto, " (default impl)", kFusedGradient}}) {
     losses::MsSsimOptions options = MsSsimFor(a);
     options.implementation = v.implementation;
     {
       torch::NoGradGuard no_grad;
-      check.Compare("ms_ssim", losses::MsSsim(a, b, options), kValueTolerance, v.suffix);
-      check.Compare("ssim", losses::Ssim(a, b, options), kValueTolerance, v.suffix);
+      check.Compare("ms_ssim", losses::MsSsim(a, b, options), kEvalValue, v.suffix);
+      check.Compare("ssim", losses::Ssim(a, b, options), kEvalValue, v.suffix);
     }
     const at::Tensor b_var = b.detach().clone().set_requires_grad(true);
     losses::MsSsimLoss(a, b_var, options).backward();
-    check.CompareRelative("grad_b_of_loss", b_var.grad(), v.gradient_tolerance, v.suffix);
+    check.Compare("grad_b_of_loss", b_var.grad(), v.gradient_tolerance, v.suffix);
   }
   return absl::OkStatus();
 }
@@ -214,7 +210,7 @@ std::string FixtureKind(const std::string& file_name) {
 std::vector<ParityCheck> CheckFixtureFile(const std::string& path) {
   const std::string file = BaseName(path);
   absl::StatusOr<TensorDict> dict = LoadTensorDict(path);
-  if (!dict.ok()) return {{file, "(load)", INFINITY, 0, false, std::string(dict.status().message())}};
+  if (!dict.ok()) return {{file, "(load)", INFINITY, 0, false, std::string(dict.status().message()), ""}};
   FileChecker check(file, *dict);
   const std::string kind = FixtureKind(file);
   absl::Status status;
@@ -257,8 +253,9 @@ absl::StatusOr<std::vector<ParityCheck>> CheckFixtureDir(const std::string& dir)
 }
 
 std::string FormatCheck(const ParityCheck& c) {
-  std::string line = absl::StrFormat("%s %s: max_abs_err %.3g (tol %.3g) %s", c.file, c.output, c.max_abs_error,
-                                     c.tolerance, c.pass ? "PASS" : "FAIL");
+  std::string line = absl::StrFormat("%s %s: max_abs_err %.3g (tol %.3g%s) %s", c.file, c.output, c.max_abs_error,
+                                     c.tolerance, c.why.empty() ? "" : absl::StrCat(": ", c.why),
+                                     c.pass ? "PASS" : "FAIL");
   if (!c.note.empty()) absl::StrAppend(&line, " [", c.note, "]");
   return line;
 }

@@ -17,15 +17,11 @@ struct ParityCheck {
   std::string file;    // base name, e.g. "ae_256_128.pt"
   std::string output;  // e.g. "latent", "recon_train", "num_params", "grad_b_of_loss"
   double max_abs_error = 0;
-  double tolerance = 0;  // absolute (for gradients: 1e-6 x the expected's max |value|)
+  double tolerance = 0;  // absolute (relative ones scaled by the expected's max |value|)
   bool pass = false;
   std::string note;  // e.g. why a check could not run
+  std::string why;   // which tolerance, and why (core/golden_tolerance.h)
 };
-
-// Golden README tolerances.
-inline constexpr double kValueTolerance = 1e-5;      // latents, losses, logits, MS-SSIM values
-inline constexpr double kImageTolerance = 1e-4;      // decoded images
-inline constexpr double kGradientRelTolerance = 1e-6;
 
 // The fixture kind of a file name ("ae", "attention_ae", "carnet_gru",
 // "carnet_lstm", "imitation_controller", "ms_ssim"), or "" for unknown files.
@@ -38,7 +34,7 @@ std::vector<ParityCheck> CheckFixtureFile(const std::string& path);
 // Every known fixture in `dir` (sorted by name); NotFound if `dir` has none.
 absl::StatusOr<std::vector<ParityCheck>> CheckFixtureDir(const std::string& dir);
 
-// "ae_256_128.pt latent: max_abs_err 3.1e-08 (tol 1e-05) PASS".
+// "ae_256_128.pt latent: max_abs_err 3.1e-08 (tol 1e-05: eval-mode value: ...) PASS".
 std::string FormatCheck(const ParityCheck& check);
 
 }  // namespace carnet::tools

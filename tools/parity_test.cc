@@ -5,6 +5,7 @@
 
 #include <map>
 
+#include "absl/strings/match.h"
 #include "core/atomic_file.h"
 #include "core/pt_file.h"
 #include "gtest/gtest.h"
@@ -30,6 +31,10 @@ TEST(CheckFixtureDir, SharedGoldenAllPass) {
   std::map<std::string, int> per_file;
   for (const ParityCheck& c : *checks) {
     EXPECT_TRUE(c.pass) << FormatCheck(c);
+    EXPECT_FALSE(c.why.empty()) << FormatCheck(c);  // every check says which tolerance and why
+    if (absl::EndsWith(c.output, "_train")) {
+      EXPECT_NE(c.why.find("train-mode"), std::string::npos) << c.why;
+    }
     ++per_file[c.file];
   }
   // Eight files; every output the README lists is compared.

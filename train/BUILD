@@ -247,6 +247,7 @@ carnet_cc_binary(
     name = "run",
     srcs = ["run_main.cc"],
     deps = [
+        "//core:flag_checks",
         ":builtin_stages",
         "//core:torch_runtime",
         ":engine",

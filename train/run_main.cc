@@ -9,6 +9,7 @@
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
+#include "core/flag_checks.h"
 #include "core/torch_runtime.h"
 #include "train/builtin_stages.h"
 #include "train/engine.h"
@@ -25,11 +26,8 @@ int main(int argc, char** argv) {
   carnet::ReexecWithPassiveOmpWait(argv);
   carnet::KeepFreedTensorMemory();
   absl::ParseCommandLine(argc, argv);
+  carnet::ExitOnFlagErrors("run", {carnet::FlagNonEmpty("spec", absl::GetFlag(FLAGS_spec)), carnet::FlagNonEmpty("out", absl::GetFlag(FLAGS_out))});
   const std::string spec_path = absl::GetFlag(FLAGS_spec);
-  if (spec_path.empty()) {
-    std::fprintf(stderr, "usage: run --spec=FILE --out=DIR\n");
-    return 2;
-  }
   const auto& registry = carnet::train::BuiltinStages();
   const auto spec = carnet::train::LoadRunSpec(spec_path, registry.DefaultsLookup());
   if (!spec.ok()) {

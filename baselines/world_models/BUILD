@@ -133,6 +133,7 @@ carnet_cc_binary(
     name = "dream",
     srcs = ["dream_main.cc"],
     deps = [
+        "//core:flag_checks",
         "//core:user_path",
         ":dream_rollout",
         "//core:seeding",

@@ -24,6 +24,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "baselines/world_models/dream.h"
+#include "core/flag_checks.h"
 #include "core/seeding.h"
 #include "core/status_macros.h"
 #include "models/architecture.h"
@@ -106,6 +107,13 @@ absl::Status Run() {
 
 int main(int argc, char** argv) {
   absl::ParseCommandLine(argc, argv);
+  carnet::ExitOnFlagErrors("dream", {carnet::FlagNonEmpty("frames", absl::GetFlag(FLAGS_frames)), carnet::FlagNonEmpty("out", absl::GetFlag(FLAGS_out)),
+                              carnet::FlagAtLeast("steps", absl::GetFlag(FLAGS_steps), 1),
+                              carnet::FlagFiniteInRange("temperature", absl::GetFlag(FLAGS_temperature), 0.0, 100.0),
+                              carnet::FlagAtLeast("wm_conditioning", absl::GetFlag(FLAGS_wm_conditioning), 0),
+                              carnet::FlagAtLeast("carnet_actions", absl::GetFlag(FLAGS_carnet_actions), 0),
+                              carnet::FlagAtLeast("action", absl::GetFlag(FLAGS_action), -1),
+                              carnet::FlagOneOf("carnet_rnn", absl::GetFlag(FLAGS_carnet_rnn), {"gru", "lstm"})});
   const absl::Status status = carnet::world_models::Run();
   if (!status.ok()) {
     std::fprintf(stderr, "error: %s\n", status.ToString().c_str());

@@ -21,7 +21,9 @@ carnet_cc_library(
 carnet_cc_binary(
     name = "stack_check",
     srcs = ["stack_check_main.cc"],
+    visibility = ["//tools:__pkg__"],  # binary_flags_test
     deps = [
+        "//core:flag_checks",
         ":stack_check_lib",
         "@absl",
     ],

@@ -7,6 +7,7 @@
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
+#include "core/flag_checks.h"
 #include "core/torch_runtime.h"
 #include "tools/stack_check/stack_check.h"
 
@@ -15,6 +16,7 @@ ABSL_FLAG(int, size, 256, "image side in pixels");
 
 int main(int argc, char** argv) {
   absl::ParseCommandLine(argc, argv);
+  carnet::ExitOnFlagErrors("stack_check", {carnet::FlagInRange("size", absl::GetFlag(FLAGS_size), 16, 4096)});
   std::string out = absl::GetFlag(FLAGS_out);
   const char* workspace = std::getenv("BUILD_WORKSPACE_DIRECTORY");
   if (out.empty()) out = std::string(workspace ? workspace : ".") + "/reports/stack_check.png";

@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# The training step beside the PyTorch reference, in one sitting on one
+# machine: //benchmarks:train_step and ../shared/bench/ref_train_step.py with
+# the same batch, size and threads, alternating (ours, reference, ours, ...)
+# so that load drifts hit both. Prints one JSON line: both figures (the
+# median over --rounds), the ratio, the CPU and the load average.
+#
+#   bazel run -c opt //benchmarks:train_step_vs_reference -- --batch=8 --size=256 --threads=2 [--rounds=3]
+#
+# The reference needs Debian's PyTorch (`apt-get install python3-torch`) in
+# /usr/bin/python3 (a pyenv python3 earlier on PATH has no torch); without
+# it the line says so and carries ours alone.
+set -euo pipefail
+batch=8 size=256 threads=2 steps=4 rounds=3 extra=()
+for a in "$@"; do
+  case "$a" in
+    --batch=*) batch=${a#*=} ;; --size=*) size=${a#*=} ;; --threads=*) threads=${a#*=} ;;
+    --steps=*) steps=${a#*=} ;; --rounds=*) rounds=${a#*=} ;;
+    *) extra+=("$a") ;;
+  esac
+done
+for v in "$batch" "$size" "$threads" "$steps" "$rounds"; do
+  [[ "$v" =~ ^[1-9][0-9]*$ ]] || { echo "train_step_vs_reference: flags must be positive integers (got \"$v\")" >&2; exit 2; }
+done
+runfiles="${RUNFILES_DIR:-$0.runfiles}"
+ours_bin="$runfiles/carnet_bench/benchmarks/train_step"
+ref_py="$runfiles/shared/bench/ref_train_step.py"
+py=/usr/bin/python3
+has_ref=1
+"$py" -c "import torch" 2>/dev/null || has_ref=0
+ours=() refs=()
+for ((r = 0; r < rounds; ++r)); do
+  line=$(OMP_NUM_THREADS=$threads "$ours_bin" --batch="$batch" --size="$size" --threads="$threads" \
+           --steps="$steps" --inference_frames=0 "${extra[@]}" | tail -1)
+  ours+=("$line")
+  if [ "$has_ref" -eq 1 ]; then
+    refs+=("$(OMP_NUM_THREADS=$threads "$py" "$ref_py" --batch "$batch" --size "$size" --threads "$threads" \
+                --steps "$steps" | tail -1)")
+  fi
+done
+printf '%s\n' "${ours[@]}" > "${TMPDIR:-/tmp}/tsvr_ours.$$"
+printf '%s\n' "${refs[@]:-}" > "${TMPDIR:-/tmp}/tsvr_ref.$$"
+"$py" - "${TMPDIR:-/tmp}/tsvr_ours.$$" "${TMPDIR:-/tmp}/tsvr_ref.$$" "$has_ref" <<'PY'
+import json, os, statistics, sys
+ours = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
+refs = [json.loads(l) for l in open(sys.argv[2]) if l.strip()]
+cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "?")
+flags = open("/proc/cpuinfo").read()
+isa = "avx512" if " avx512f" in flags else "avx2" if " avx2" in flags else "other"
+out = {"bench": "train_step_vs_reference", "cpu": cpu, "cpu_isa": isa, "loadavg": os.getloadavg()[0],
+       "batch_windows": ours[0].get("batch_windows", ours[0].get("batch")), "size": ours[0].get("size"),
+       "threads": ours[0].get("threads"), "rounds": len(ours),
+       "ours_frames_per_s": round(statistics.median(o["frames_per_s"] for o in ours), 2),
+       "ours_runs": [round(o["frames_per_s"], 2) for o in ours]}
+if sys.argv[3] == "1" and refs:
+    out["reference_frames_per_s"] = round(statistics.median(r["frames_per_s"] for r in refs), 2)
+    out["reference_runs"] = [r["frames_per_s"] for r in refs]
+    out["reference_torch"] = refs[0]["torch"]
+    out["speedup"] = round(out["ours_frames_per_s"] / out["reference_frames_per_s"], 2)
+else:
+    out["reference"] = "not run: /usr/bin/python3 has no torch (apt-get install python3-torch)"
+print(json.dumps(out))
+PY
+rm -f "${TMPDIR:-/tmp}/tsvr_ours.$$" "${TMPDIR:-/tmp}/tsvr_ref.$$"
