@@ -284,6 +284,7 @@ carnet_cc_test(
     deps = [
         ":dataset",
         ":udacity_bag",
+        "//core:atomic_file",
         "@absl",
         "@opencv",
         "@rosbag",

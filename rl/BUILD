@@ -135,6 +135,7 @@ carnet_cc_test(
     deps = [
         ":driving_backbone",
         ":observation_pipeline",
+        "//baselines/world_models:freeze",
         "//baselines/world_models:world_model",
         "//core:torch_runtime",
         "//envs:driving_env",
@@ -202,8 +203,10 @@ carnet_cc_test(
         ":evaluation",
         "//core:atomic_file",
         "//core:pt_file",
+        "//core:torch_runtime",
         "//models:architecture",
         "//models:carnet",
+        "//models:controller",
         "//models:state_dict",
         "@libtorch",
         "@nlohmann_json",

@@ -96,6 +96,7 @@ carnet_cc_test(
     deps = [
         ":engine",
         ":run_child",
+        ":run_dir",
         ":toy_stage",
         "//core:atomic_file",
         "//core:pt_file",

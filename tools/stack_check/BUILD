@@ -23,6 +23,7 @@ carnet_cc_binary(
     srcs = ["stack_check_main.cc"],
     deps = [
         ":stack_check_lib",
+        "//core:torch_runtime",
         "@absl",
     ],
 )
