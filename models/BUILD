@@ -222,3 +222,25 @@ carnet_cc_test(
         "@libtorch",
     ],
 )
+
+# Trainable parameters per model variant, as rows of (name, factory).
+carnet_cc_library(
+    name = "param_table",
+    srcs = ["param_table.cc"],
+    hdrs = ["param_table.h"],
+    deps = [
+        ":architecture",
+        ":autoencoder",
+        ":carnet",
+        ":controller",
+        ":state_dict",
+        "@absl",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_test(
+    name = "param_table_test",
+    srcs = ["param_table_test.cc"],
+    deps = [":param_table"],
+)

@@ -45,35 +45,13 @@ carnet_cc_binary(
     ],
 )
 
-# Trainable parameters per model variant, as rows of (name, factory).
-carnet_cc_library(
-    name = "param_table",
-    srcs = ["param_table.cc"],
-    hdrs = ["param_table.h"],
-    deps = [
-        "//models:architecture",
-        "//models:autoencoder",
-        "//models:carnet",
-        "//models:controller",
-        "//models:state_dict",
-        "@absl",
-        "@libtorch",
-    ],
-)
-
-carnet_cc_test(
-    name = "param_table_test",
-    srcs = ["param_table_test.cc"],
-    deps = [":param_table"],
-)
-
 carnet_cc_binary(
     name = "param_count",
     srcs = ["param_count.cc"],
     deps = [
-        ":param_table",
         "//baselines/world_models:param_rows",
         "//core:atomic_file",
+        "//models:param_table",
         "@absl",
     ],
 )

@@ -4,7 +4,7 @@
 // params_claims.csv, the paper's claim "CARNet has about 2.5x fewer
 // parameters than World Models" checked against our counts.
 //   bazel run //tools:param_count [-- --out=DIR]
-// Rows come from lists of (name, factory) entries (tools/param_table.h);
+// Rows come from lists of (name, factory) entries (models/param_table.h);
 // another model family appends its own list here.
 #include <cmath>
 #include <cstdio>
@@ -16,7 +16,7 @@
 #include "absl/strings/str_format.h"
 #include "baselines/world_models/param_rows.h"
 #include "core/atomic_file.h"
-#include "tools/param_table.h"
+#include "models/param_table.h"
 
 ABSL_FLAG(std::string, out, "", "if set, write tables/params.{md,csv} and tables/params_claims.csv under this directory");
 
@@ -25,7 +25,7 @@ namespace {
 constexpr double kPaperRatio = 2.5;  // "about 2.5x fewer" (paper Sec. V)
 constexpr double kAbout = 0.2;       // "about": within 20 %
 
-absl::Status WriteTables(const std::string& out, const std::vector<carnet::tools::ParamCount>& counts,
+absl::Status WriteTables(const std::string& out, const std::vector<carnet::models::ParamCount>& counts,
                          const std::string& markdown) {
   using carnet::WriteFileAtomically;
   const auto c = carnet::world_models::CountCarnetAndWorldModels();
@@ -54,10 +54,10 @@ absl::Status WriteTables(const std::string& out, const std::vector<carnet::tools
 
 int main(int argc, char** argv) {
   absl::ParseCommandLine(argc, argv);
-  std::vector<carnet::tools::ParamRow> rows = carnet::tools::CarnetParamRows();
+  std::vector<carnet::models::ParamRow> rows = carnet::models::CarnetParamRows();
   for (auto& row : carnet::world_models::WorldModelsParamTableRows()) rows.push_back(std::move(row));
-  const std::vector<carnet::tools::ParamCount> counts = carnet::tools::CountRows(rows);
-  const std::string markdown = carnet::tools::MarkdownParamTable(counts);
+  const std::vector<carnet::models::ParamCount> counts = carnet::models::CountRows(rows);
+  const std::string markdown = carnet::models::MarkdownParamTable(counts);
   std::printf("%s", markdown.c_str());
   std::printf("\n%s", carnet::world_models::CarnetWorldModelsRatio().c_str());
   const std::string out = absl::GetFlag(FLAGS_out);

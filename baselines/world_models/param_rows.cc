@@ -20,7 +20,7 @@ models::Architecture Arch(const std::string& name) {
 }
 
 // One row for a part ("vae", "mdn_rnn", "controller") or the whole model ("").
-tools::ParamRow Row(const std::string& label, const std::string& arch, WorldModelOptions options,
+models::ParamRow Row(const std::string& label, const std::string& arch, WorldModelOptions options,
                     const std::string& part, int64_t spec) {
   const std::string input = absl::StrCat(Arch(arch).input_size, "x", Arch(arch).input_size);
   return {label, input, spec, [arch, options, part]() -> std::shared_ptr<torch::nn::Module> {
@@ -34,7 +34,7 @@ tools::ParamRow Row(const std::string& label, const std::string& arch, WorldMode
 
 }  // namespace
 
-std::vector<tools::ParamRow> WorldModelsParamTableRows() {
+std::vector<models::ParamRow> WorldModelsParamTableRows() {
   WorldModelOptions actions;
   actions.conditioning = 9;
   // SPEC states no WM counts; these follow from SPEC 1.5's layer sizes.

@@ -1,6 +1,6 @@
 // The World Models baseline's rows for the parameter table
-// (//tools:param_count), and the CARNet / World Models ratio the paper
-// states ("about 2.5x fewer parameters", Sec. V).
+// (models/param_table.h, printed by //tools:param_count), and the CARNet /
+// World Models ratio the paper states ("about 2.5x fewer parameters", Sec. V).
 #ifndef CARNET_BASELINES_WORLD_MODELS_PARAM_ROWS_H_
 #define CARNET_BASELINES_WORLD_MODELS_PARAM_ROWS_H_
 
@@ -8,13 +8,13 @@
 #include <string>
 #include <vector>
 
-#include "tools/param_table.h"
+#include "models/param_table.h"
 
 namespace carnet::world_models {
 
 // VAE, MDN-RNN (unconditioned and with the 9-action one-hot), controller and
 // the whole model, at latent 128 for 256x256 and for the 64x64 profile.
-std::vector<tools::ParamRow> WorldModelsParamTableRows();
+std::vector<models::ParamRow> WorldModelsParamTableRows();
 
 // Full imitation models (WM: VAE + MDN-RNN + controller; CARNet: AE + GRU +
 // controller head) and the world models alone, latent 128, 256x256.

@@ -1,10 +1,10 @@
-#include "tools/param_table.h"
+#include "models/param_table.h"
 
 #include <map>
 
 #include "gtest/gtest.h"
 
-namespace carnet::tools {
+namespace carnet::models {
 namespace {
 
 TEST(ParamTable, SpecCountsHold) {
@@ -42,4 +42,4 @@ TEST(ParamTable, Markdown) {
 }
 
 }  // namespace
-}  // namespace carnet::tools
+}  // namespace carnet::models

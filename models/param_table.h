@@ -1,8 +1,8 @@
 // The trainable-parameter table of every model variant: a list of rows, each
 // a name and a factory, so a new family adds its rows by appending entries
 // (e.g. the World Models baseline next to CARNet).
-#ifndef CARNET_TOOLS_PARAM_TABLE_H_
-#define CARNET_TOOLS_PARAM_TABLE_H_
+#ifndef CARNET_MODELS_PARAM_TABLE_H_
+#define CARNET_MODELS_PARAM_TABLE_H_
 
 #include <cstdint>
 #include <functional>
@@ -12,7 +12,7 @@
 
 #include <torch/nn/module.h>
 
-namespace carnet::tools {
+namespace carnet::models {
 
 struct ParamRow {
   std::string name;      // e.g. "CARNet GRU, latent 128"
@@ -38,6 +38,6 @@ std::vector<ParamCount> CountRows(const std::vector<ParamRow>& rows);
 // separators; the SPEC column shows "=" where ours equals SPEC's value.
 std::string MarkdownParamTable(const std::vector<ParamCount>& counts);
 
-}  // namespace carnet::tools
+}  // namespace carnet::models
 
-#endif  // CARNET_TOOLS_PARAM_TABLE_H_
+#endif  // CARNET_MODELS_PARAM_TABLE_H_
