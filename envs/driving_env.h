@@ -1,4 +1,4 @@
-// The Gym-like driving environment (contracts.md): a town with traffic and
+// The Gym-like driving environment (CONTRACTS.md): a town with traffic and
 // lights, the ego car under (throttle, steer, brake), cameras with
 // grayscale / RGB / segmentation, the canonical sensor vector, and the
 // paper's reward (SPEC 4) with its terms reported separately.
@@ -109,7 +109,7 @@ class DrivingEnv {
 
   const EnvConfig& config() const { return config_; }
   // "throttle","steer","brake","speed", IMU, desired controls, lane_offset,
-  // heading_error, waypoint_distance, traffic_light, lidar_0.. (contracts.md).
+  // heading_error, waypoint_distance, traffic_light, lidar_0.. (CONTRACTS.md).
   const std::vector<std::string>& sensor_names() const;
   // Route progress in metres and the route's length.
   double route_progress() const;

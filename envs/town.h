@@ -15,7 +15,7 @@
 
 namespace carnet::envs {
 
-// Semantic classes (contracts.md); geoms are named "<prefix>_..." by class.
+// Semantic classes (CONTRACTS.md); geoms are named "<prefix>_..." by class.
 enum SegClass : uint8_t {
   kClassOther = 0,
   kClassRoad = 1,

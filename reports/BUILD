@@ -44,17 +44,21 @@ carnet_cc_library(
     deps = [
         "//core:atomic_file",
         "//core:status_macros",
+        "//train:metrics_columns",
         "@absl",
         "@nlohmann_json",
     ],
 )
 
+# Also reads back what train/run_dir.cc writes (one metrics.csv contract).
 carnet_cc_test(
     name = "run_dir_test",
     srcs = ["run_dir_test.cc"],
     deps = [
         ":run_dir",
         "//core:atomic_file",
+        "//train:metrics_columns",
+        "//train:run_dir",
     ],
 )
 

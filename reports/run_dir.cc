@@ -11,13 +11,16 @@
 #include "absl/strings/strip.h"
 #include "core/atomic_file.h"
 #include "core/status_macros.h"
+#include "train/metrics_columns.h"
 
 namespace carnet::reports {
 namespace {
 
 using nlohmann::json;
 
-constexpr const char* kFixedColumns[] = {"stage", "epoch", "train_loss", "val_loss", "val_metric", "lr", "epoch_seconds"};
+using train::kMetricsColumns;
+// EpochRow has one field per fixed column: a new column needs a field here.
+static_assert(kMetricsColumns.size() == 7, "EpochRow has one field per fixed metrics.csv column");
 
 absl::StatusOr<double> ParseCell(absl::string_view cell, const std::string& what, int line, const std::string& column) {
   if (cell.empty() || cell == "nan" || cell == "NaN") return std::numeric_limits<double>::quiet_NaN();
@@ -42,9 +45,9 @@ absl::StatusOr<std::vector<EpochRow>> ParseMetricsCsv(const std::string& text, c
   std::vector<std::string> lines = absl::StrSplit(text, '\n', absl::SkipWhitespace());
   if (lines.empty()) return absl::DataLossError(absl::StrCat(what, ": empty (no header)"));
   std::vector<std::string> header = absl::StrSplit(absl::StripSuffix(lines[0], "\r"), ',');
-  for (size_t i = 0; i < std::size(kFixedColumns); ++i) {
-    if (i >= header.size() || header[i] != kFixedColumns[i]) {
-      return absl::DataLossError(absl::StrCat(what, ": header column ", i + 1, " should be '", kFixedColumns[i],
+  for (size_t i = 0; i < kMetricsColumns.size(); ++i) {
+    if (i >= header.size() || header[i] != kMetricsColumns[i]) {
+      return absl::DataLossError(absl::StrCat(what, ": header column ", i + 1, " should be '", kMetricsColumns[i],
                                               "', got '", i < header.size() ? header[i] : "", "'"));
     }
   }
@@ -64,7 +67,7 @@ absl::StatusOr<std::vector<EpochRow>> ParseMetricsCsv(const std::string& text, c
     double* fixed[] = {&row.train_loss, &row.val_loss, &row.val_metric, &row.lr, &row.epoch_seconds};
     for (size_t c = 2; c < cells.size(); ++c) {
       ASSIGN_OR_RETURN(double v, ParseCell(cells[c], what, line, header[c]));
-      if (c < std::size(kFixedColumns)) {
+      if (c < kMetricsColumns.size()) {
         *fixed[c - 2] = v;
       } else {
         row.extra[header[c]] = v;

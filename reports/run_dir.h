@@ -1,4 +1,4 @@
-// Reading a training run directory (contracts.md): result.json, metrics.csv
+// Reading a training run directory (CONTRACTS.md): result.json, metrics.csv
 // and spec.json, and pulling one number out of it for a table.
 #ifndef CARNET_REPORTS_RUN_DIR_H_
 #define CARNET_REPORTS_RUN_DIR_H_

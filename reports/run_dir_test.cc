@@ -2,9 +2,13 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <string>
+#include <vector>
 
 #include "core/atomic_file.h"
 #include "gtest/gtest.h"
+#include "train/metrics_columns.h"
+#include "train/run_dir.h"
 
 namespace carnet::reports {
 namespace {
@@ -54,6 +58,50 @@ TEST(RunDirTest, ReadsAFinishedRun) {
   EXPECT_DOUBLE_EQ(*RowValue(joint[2], "ms_ssim"), 0.7);
   EXPECT_DOUBLE_EQ(*RowValue(joint[2], "val_loss"), 0.35);
   EXPECT_FALSE(RowValue(joint[2], "nope").ok());
+}
+
+// The writer's side of the contract: what train/run_dir.cc writes for a
+// training run (extra columns, one missing) and a DQN run (null losses) reads
+// back here cell for cell.
+TEST(RunDirTest, ReadsWhatTheTrainingRunDirectoryWrites) {
+  using train::Json;
+  const std::vector<Json> rows = {
+      Json{{"stage", "joint"}, {"epoch", 1}, {"train_loss", 0.5}, {"val_loss", 0.25}, {"val_metric", 0.25},
+           {"lr", 1e-4}, {"epoch_seconds", 2.5}, {"val_ms_ssim", 0.75}},
+      Json{{"stage", "imitation"}, {"epoch", 2}, {"train_loss", 1.5}, {"val_loss", 1.0}, {"val_metric", 61.5},
+           {"lr", 1e-3}, {"epoch_seconds", 1.0}, {"val_accuracy", 61.5}},
+      Json{{"stage", "dqn"}, {"epoch", 2000}, {"train_loss", nullptr}, {"val_loss", nullptr}, {"val_metric", -12.5},
+           {"lr", 5e-3}, {"epoch_seconds", nullptr}, {"reward_total", -12.5}}};
+  const std::string dir = std::string(std::getenv("TEST_TMPDIR")) + "/written";
+  auto written = train::RunDirectory::Open(dir);
+  ASSERT_TRUE(written.ok()) << written.status();
+  ASSERT_TRUE((*written)->WriteMetrics(rows).ok());
+
+  auto read = ReadMetricsCsv(dir + "/metrics.csv");
+  ASSERT_TRUE(read.ok()) << read.status();
+  ASSERT_EQ(read->size(), rows.size());
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const EpochRow& row = (*read)[i];
+    EXPECT_EQ(row.stage, rows[i].at("stage").get<std::string>());
+    for (const char* column : train::kMetricsColumns) {
+      if (std::string(column) == "stage") continue;
+      const Json& cell = rows[i].at(column);
+      const double value = *RowValue(row, column);
+      if (cell.is_null()) {
+        EXPECT_TRUE(std::isnan(value)) << i << " " << column;
+      } else {
+        EXPECT_EQ(value, cell.get<double>()) << i << " " << column;
+      }
+    }
+    for (const char* extra : {"val_ms_ssim", "val_accuracy", "reward_total"}) {
+      const double value = row.extra.at(extra);  // every row has every column
+      if (rows[i].contains(extra)) {
+        EXPECT_EQ(value, rows[i].at(extra).get<double>()) << i << " " << extra;
+      } else {
+        EXPECT_TRUE(std::isnan(value)) << i << " " << extra;
+      }
+    }
+  }
 }
 
 TEST(RunDirTest, ExtractsMetricsByName) {

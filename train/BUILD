@@ -45,11 +45,18 @@ carnet_cc_library(
     ],
 )
 
+# The fixed columns of metrics.csv, for its writer and its reader (reports/).
+carnet_cc_library(
+    name = "metrics_columns",
+    hdrs = ["metrics_columns.h"],
+)
+
 carnet_cc_library(
     name = "run_dir",
     srcs = ["run_dir.cc"],
     hdrs = ["run_dir.h"],
     deps = [
+        ":metrics_columns",
         ":spec",
         "//core:atomic_file",
         "//core:status_macros",

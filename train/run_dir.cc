@@ -97,8 +97,7 @@ absl::Status RunDirectory::RemoveStaleTemporaries() const {
 }
 
 const std::vector<std::string>& MetricsColumns() {
-  static const auto* columns = new std::vector<std::string>{"stage",   "epoch", "train_loss",   "val_loss",
-                                                            "val_metric", "lr", "epoch_seconds"};
+  static const auto* columns = new std::vector<std::string>(kMetricsColumns.begin(), kMetricsColumns.end());
   return *columns;
 }
 

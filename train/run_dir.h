@@ -1,4 +1,4 @@
-// The run directory of one training run (layout agreed in the contracts):
+// The run directory of one training run (CONTRACTS.md has every field):
 //   spec.json      resolved spec (its hash names the directory)
 //   run.json       seed, derived sub-seeds, git commit + dirty flag,
 //                  library versions, threads, host, device
@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "train/metrics_columns.h"
 #include "train/spec.h"
 
 namespace carnet::train {
@@ -47,7 +48,7 @@ class RunDirectory {
   int lock_fd_;
 };
 
-// The fixed columns of metrics.csv, in order.
+// kMetricsColumns as strings.
 const std::vector<std::string>& MetricsColumns();
 // The CSV text of `rows`: the fixed columns, then the sorted union of the
 // other keys; a missing or null value is an empty cell.

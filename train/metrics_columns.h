@@ -1,0 +1,17 @@
+// The fixed columns of a run directory's metrics.csv (CONTRACTS.md), in
+// order: written by train/run_dir.cc (training and DQN runs), read by
+// reports/run_dir.cc, which checks that a header starts with them. Rows add
+// their own columns after these.
+#ifndef CARNET_TRAIN_METRICS_COLUMNS_H_
+#define CARNET_TRAIN_METRICS_COLUMNS_H_
+
+#include <array>
+
+namespace carnet::train {
+
+inline constexpr std::array<const char*, 7> kMetricsColumns = {
+    "stage", "epoch", "train_loss", "val_loss", "val_metric", "lr", "epoch_seconds"};
+
+}  // namespace carnet::train
+
+#endif  // CARNET_TRAIN_METRICS_COLUMNS_H_
