@@ -62,14 +62,16 @@ def query_rules():
 
 
 def header_owners(rules):
-    """Workspace path of each header -> the rules that list it (hdrs or srcs)."""
-    owners = collections.defaultdict(set)
+    """Workspace path of each header -> the rules that export it (hdrs), and
+    -> the rules that keep it private (srcs): only they may include it."""
+    public, private = collections.defaultdict(set), collections.defaultdict(set)
     for rule in rules.values():
-        for label in rule.files():
-            path = _path_of(label)
-            if path is not None and not path.endswith((".cc", ".cpp")):
-                owners[path].add(rule.label)
-    return owners
+        for attribute, owners in (("hdrs", public), ("srcs", private)):
+            for label in getattr(rule, attribute):
+                path = _path_of(label)
+                if path is not None and not path.endswith((".cc", ".cpp")):
+                    owners[path].add(rule.label)
+    return public, private
 
 
 def includes_of(rule):

@@ -45,7 +45,7 @@ def main():
     layers = read_layers()
     exceptions = read_exceptions()
     rules = build_graph.query_rules()
-    owners = build_graph.header_owners(rules)
+    owners, _ = build_graph.header_owners(rules)
     problems, used = [], set()
 
     for package in sorted({r.package for r in rules.values()} - set(layers)):

@@ -7,21 +7,22 @@ import build_graph
 
 def main():
     rules = build_graph.query_rules()
-    owners = build_graph.header_owners(rules)
+    public, private = build_graph.header_owners(rules)
     problems = []
     for rule in sorted(rules.values(), key=lambda r: r.label):
-        allowed = {rule.label, *rule.deps}
+        deps = set(rule.deps)
         for inc in build_graph.includes_of(rule):
-            providers = owners.get(inc.header)
-            if providers is None:
-                if build_graph.is_project_file(inc.header):
-                    problems.append(f"{inc.file}:{inc.line}: {rule.label} includes \"{inc.header}\", "
-                                    "which no target lists in its hdrs")
-                continue  # a third-party header
-            if providers & allowed:
-                continue
-            problems.append(f"{inc.file}:{inc.line}: {rule.label} includes \"{inc.header}\" "
-                            f"without depending on {' or '.join(sorted(providers))}")
+            exporters = public.get(inc.header, set())
+            if rule.label in exporters | private.get(inc.header, set()) or exporters & deps:
+                continue  # its own header, or one a direct dep exports
+            where = f"{inc.file}:{inc.line}: {rule.label} includes \"{inc.header}\""
+            if exporters:
+                problems.append(f"{where} without depending on {' or '.join(sorted(exporters))}")
+            elif inc.header in private:
+                problems.append(f"{where}, a private header (srcs) of {' and '.join(sorted(private[inc.header]))}")
+            elif build_graph.is_project_file(inc.header):
+                problems.append(f"{where}, which no target lists in its hdrs")
+            # else: a third-party header (absl, torch, gtest, ...)
     for p in problems:
         print(p)
     if problems:
