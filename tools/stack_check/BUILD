@@ -25,6 +25,7 @@ carnet_cc_binary(
     deps = [
         "//core:flag_checks",
         ":stack_check_lib",
+        "//core:torch_runtime",
         "@absl",
     ],
 )
