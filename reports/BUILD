@@ -8,6 +8,7 @@ carnet_cc_library(
     hdrs = ["stats.h"],
     deps = [
         "//core:seeding",
+        "//core:status_macros",
         "@absl",
     ],
 )
@@ -185,4 +186,21 @@ carnet_cc_test(
     name = "experiment_record_test",
     srcs = ["experiment_record_test.cc"],
     deps = [":experiment_record"],
+)
+
+carnet_cc_library(
+    name = "verdict",
+    srcs = ["verdict.cc"],
+    hdrs = ["verdict.h"],
+    deps = [
+        ":stats",
+        "//core:status_macros",
+        "@absl",
+    ],
+)
+
+carnet_cc_test(
+    name = "verdict_test",
+    srcs = ["verdict_test.cc"],
+    deps = [":verdict"],
 )

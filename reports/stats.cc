@@ -7,6 +7,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/seeding.h"
+#include "core/status_macros.h"
 
 namespace carnet::reports {
 namespace {
@@ -168,6 +169,70 @@ absl::StatusOr<WelchResult> WelchTTest(const std::vector<double>& a, const std::
   r.df = (va + vb) * (va + vb) / (va * va / (na - 1) + vb * vb / (nb - 1));
   r.p = RegularizedIncompleteBeta(r.df / 2, 0.5, r.df / (r.df + r.t * r.t));
   return r;
+}
+
+absl::StatusOr<TTestResult> PairedTTest(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size() || a.size() < 2) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("paired t-test needs two equal-length samples of >= 2 values, got ", a.size(), " and ", b.size()));
+  }
+  std::vector<double> d(a.size());
+  for (size_t i = 0; i < a.size(); ++i) d[i] = a[i] - b[i];
+  TTestResult r;
+  r.diff = Mean(d);
+  r.se = SampleStd(d) / std::sqrt(static_cast<double>(d.size()));
+  r.df = static_cast<double>(d.size()) - 1;
+  if (r.se == 0) {
+    if (r.diff == 0) return r;  // t = 0, p = 1
+    r.t = r.diff > 0 ? std::numeric_limits<double>::infinity() : -std::numeric_limits<double>::infinity();
+    r.p = 0;
+    return r;
+  }
+  r.t = r.diff / r.se;
+  r.p = RegularizedIncompleteBeta(r.df / 2, 0.5, r.df / (r.df + r.t * r.t));
+  return r;
+}
+
+absl::StatusOr<TTestResult> WelchAsTTest(const std::vector<double>& a, const std::vector<double>& b) {
+  ASSIGN_OR_RETURN(WelchResult w, WelchTTest(a, b));
+  TTestResult r;
+  r.diff = Mean(a) - Mean(b);
+  r.se = std::sqrt(std::pow(SampleStd(a), 2) / a.size() + std::pow(SampleStd(b), 2) / b.size());
+  r.t = w.t;
+  r.df = w.df;
+  r.p = w.p;
+  return r;
+}
+
+double StudentTQuantile(double q, double df) {
+  if (!(q > 0 && q < 1) || !(df > 0)) return kNaN;
+  if (q == 0.5) return 0;
+  // The quantile's magnitude grows with 1 / df at small df; 1e6 covers q down to 1e-12 at df = 0.5.
+  double lo = -1e6, hi = 1e6;
+  for (int i = 0; i < 200 && hi - lo > 1e-12 * std::max(1.0, std::fabs(lo)); ++i) {
+    const double mid = (lo + hi) / 2;
+    (StudentTCdf(mid, df) < q ? lo : hi) = mid;
+  }
+  return (lo + hi) / 2;
+}
+
+double ShiftedTCdf(double x, double se, double df) {
+  if (se == 0) return x > 0 ? 1 : (x < 0 ? 0 : 0.5);
+  return StudentTCdf(x / se, df);
+}
+
+std::vector<double> HolmAdjust(const std::vector<double>& p) {
+  const size_t k = p.size();
+  std::vector<size_t> order(k);
+  for (size_t i = 0; i < k; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) { return p[x] < p[y]; });
+  std::vector<double> adjusted(k);
+  double running = 0;
+  for (size_t rank = 0; rank < k; ++rank) {
+    running = std::max(running, std::min(1.0, p[order[rank]] * static_cast<double>(k - rank)));
+    adjusted[order[rank]] = running;
+  }
+  return adjusted;
 }
 
 }  // namespace carnet::reports

@@ -1,6 +1,7 @@
 // Summary statistics for repeated runs: mean, sample std, a percentile
-// bootstrap CI of the mean with a fixed seed (so tables are reproducible), and
-// Welch's unequal-variance t-test with an exact Student-t tail.
+// bootstrap CI of the mean with a fixed seed (so tables are reproducible),
+// Welch's unequal-variance t-test and the paired t-test with an exact
+// Student-t tail, Student-t quantiles and Holm's step-down adjustment.
 #ifndef CARNET_REPORTS_STATS_H_
 #define CARNET_REPORTS_STATS_H_
 
@@ -65,6 +66,36 @@ struct WelchResult {
 // groups have zero variance, t is +-inf with p = 0 if the means differ, and
 // t = 0 with p = 1 if they are equal (df is then n_a + n_b - 2).
 absl::StatusOr<WelchResult> WelchTTest(const std::vector<double>& a, const std::vector<double>& b);
+
+// The t statistic's parts of a difference of means: paired (mean of per-seed
+// differences, sd / sqrt(n), df = n - 1) or Welch (difference of means,
+// Welch standard error and Welch-Satterthwaite df).
+struct TTestResult {
+  double diff = 0;  // the estimated difference
+  double se = 0;    // its standard error (0 when every value/difference is equal)
+  double t = 0;     // diff / se (+-inf when se = 0 and diff != 0; 0 when both are 0)
+  double df = 0;
+  double p = 1;     // two-sided p-value
+};
+
+// Paired t-test of mean(a - b) == 0; a[i] and b[i] belong together (same
+// seed). Needs a.size() == b.size() >= 2.
+absl::StatusOr<TTestResult> PairedTTest(const std::vector<double>& a, const std::vector<double>& b);
+
+// Welch's test in the same shape (diff = mean(a) - mean(b)).
+absl::StatusOr<TTestResult> WelchAsTTest(const std::vector<double>& a, const std::vector<double>& b);
+
+// The q-quantile of Student's t with df > 0, q in (0, 1) (bisection on
+// StudentTCdf to 1e-12).
+double StudentTQuantile(double q, double df);
+
+// P(T <= x / se) for the t distribution with `df`, where se may be 0 (then
+// 1 for x > 0, 0 for x < 0, 1/2 for x = 0).
+double ShiftedTCdf(double x, double se, double df);
+
+// Holm's step-down adjustment of a family of p-values, in the input's order:
+// sort ascending, p_(i) * (k - i + 1) (1-based i), running maximum, capped at 1.
+std::vector<double> HolmAdjust(const std::vector<double>& p);
 
 }  // namespace carnet::reports
 

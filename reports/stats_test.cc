@@ -145,5 +145,81 @@ TEST(StatsTest, SummarizeCombinesEverything) {
   EXPECT_GT(s->ci.high, 3);
 }
 
+// Expected values below: reports/testdata/independent_stats.py, which shares
+// no code with stats.cc (t by Simpson integration of the density, bootstrap
+// by its own mt19937_64 and by exact enumeration); hand checks where short.
+const std::vector<double> kPairedA = {78.2, 75.9, 80.1, 77.4, 79.0};
+const std::vector<double> kPairedB = {71.5, 72.8, 70.9, 73.0, 71.2};
+
+TEST(StatsTest, PairedTTestMatchesIndependentValues) {
+  // d = {6.7, 3.1, 9.2, 4.4, 7.8}: mean 31.2 / 5 = 6.24; squared deviations
+  // sum to 24.652, sd = sqrt(24.652 / 4) = 2.48254, se = sd / sqrt(5) = 1.11023,
+  // t = 6.24 / 1.11023 = 5.62048 on 4 df; two-sided p = 0.0049266.
+  auto r = PairedTTest(kPairedA, kPairedB);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_NEAR(r->diff, 6.24, 1e-12);
+  EXPECT_NEAR(r->se, 1.1102252024, 1e-9);
+  EXPECT_NEAR(r->t, 5.6204813101, 1e-8);
+  EXPECT_EQ(r->df, 4);
+  EXPECT_NEAR(r->p, 0.0049265627, 1e-8);
+  EXPECT_FALSE(PairedTTest({1, 2}, {1, 2, 3}).ok());
+  EXPECT_FALSE(PairedTTest({1}, {2}).ok());
+  auto constant = PairedTTest({3, 4, 5}, {2, 3, 4});  // every difference is 1
+  ASSERT_TRUE(constant.ok());
+  EXPECT_EQ(constant->se, 0);
+  EXPECT_TRUE(std::isinf(constant->t) && constant->t > 0);
+  EXPECT_EQ(constant->p, 0);
+}
+
+TEST(StatsTest, WelchAsTTestCarriesTheStandardError) {
+  auto r = WelchAsTTest(kPairedA, kPairedB);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_NEAR(r->diff, 6.24, 1e-12);
+  EXPECT_NEAR(r->se, 0.8311437902, 1e-9);
+  EXPECT_NEAR(r->df, 6.5574786547, 1e-8);
+  EXPECT_NEAR(r->p, 0.000188473176, 1e-9);
+}
+
+TEST(StatsTest, StudentTQuantileInvertsTheTable) {
+  // The standard t table: t_{0.975,4} = 2.776445, t_{0.95,4} = 2.131847,
+  // t_{0.80,4} = 0.940965; t_{0.975,7.5} = 2.333040 (Simpson, independent_stats.py).
+  EXPECT_NEAR(StudentTQuantile(0.975, 4), 2.7764451052, 1e-8);
+  EXPECT_NEAR(StudentTQuantile(0.95, 4), 2.1318467863, 1e-8);
+  EXPECT_NEAR(StudentTQuantile(0.8, 4), 0.9409645772, 1e-8);
+  EXPECT_NEAR(StudentTQuantile(0.025, 4), -2.7764451052, 1e-8);
+  EXPECT_NEAR(StudentTQuantile(0.975, 7.5), 2.3330396269, 1e-7);
+  EXPECT_EQ(StudentTQuantile(0.5, 3), 0);
+  EXPECT_TRUE(std::isnan(StudentTQuantile(1, 3)));
+}
+
+TEST(StatsTest, BootstrapCiMatchesAnIndependentComputation) {
+  const std::vector<double> d = {6.7, 3.1, 9.2, 4.4, 7.8};
+  auto ci = BootstrapMeanCi(d, kBootstrapSeed);
+  ASSERT_TRUE(ci.ok()) << ci.status();
+  // The same recipe in Python from the published mt19937_64 definition:
+  // [4.32, 8.14].
+  EXPECT_NEAR(ci->low, 4.32, 1e-9);
+  EXPECT_NEAR(ci->high, 8.14, 1e-9);
+  // The exact bootstrap distribution (all 5^5 = 3125 resamples) has its 2.5%
+  // and 97.5% points at 4.30 and 8.14; 10,000 Monte Carlo resamples land
+  // within one grid step (0.02 here: a resample mean moves in steps of 0.1 / 5).
+  EXPECT_NEAR(ci->low, 4.30, 0.021);
+  EXPECT_NEAR(ci->high, 8.14, 0.021);
+}
+
+TEST(StatsTest, HolmMatchesAHandComputedExample) {
+  // p = {0.01, 0.04, 0.03, 0.005, 0.20}, k = 5. Ascending: 0.005 x 5 = 0.025,
+  // 0.01 x 4 = 0.04, 0.03 x 3 = 0.09, 0.04 x 2 = 0.08 -> running max 0.09,
+  // 0.20 x 1 = 0.20.
+  const std::vector<double> adjusted = HolmAdjust({0.01, 0.04, 0.03, 0.005, 0.20});
+  const std::vector<double> expected = {0.04, 0.09, 0.09, 0.025, 0.20};
+  ASSERT_EQ(adjusted.size(), expected.size());
+  for (size_t i = 0; i < expected.size(); ++i) EXPECT_NEAR(adjusted[i], expected[i], 1e-15) << i;
+  // Capped at 1; one p-value is its own adjustment.
+  EXPECT_EQ(HolmAdjust({0.6, 0.7}), (std::vector<double>{1.0, 1.0}));
+  EXPECT_EQ(HolmAdjust({0.03}), (std::vector<double>{0.03}));
+  EXPECT_TRUE(HolmAdjust({}).empty());
+}
+
 }  // namespace
 }  // namespace carnet::reports
