@@ -70,6 +70,7 @@ carnet_cc_library(
     deps = [
         ":published",
         ":stats",
+        ":verdict",
         "//core:atomic_file",
         "//core:status_macros",
         "@absl",

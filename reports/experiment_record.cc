@@ -41,7 +41,7 @@ absl::StatusOr<TableSpec> ParseTableSpec(const json& j, const std::string& where
   ASSIGN_OR_RETURN(auto claims, f.Array("claims"));
   for (const auto& [c, path] : claims) {
     JsonFields cf(*c, path);
-    RETURN_IF_ERROR(cf.Check({"claim", "part", "test", "a", "b"}));
+    RETURN_IF_ERROR(cf.Check({"claim", "part", "test", "a", "b", "margin", "margin_why"}));
     ClaimTest test;
     ASSIGN_OR_RETURN(test.claim, cf.String("claim"));
     ASSIGN_OR_RETURN(test.part, cf.String("part", ""));
@@ -51,6 +51,18 @@ absl::StatusOr<TableSpec> ParseTableSpec(const json& j, const std::string& where
     test.kind = *parsed;
     ASSIGN_OR_RETURN(test.a, cf.String("a"));
     ASSIGN_OR_RETURN(test.b, cf.String("b"));
+    // An equivalence claim needs its margin and the reason for it; the other
+    // kinds test against 0 and take none.
+    if (test.kind == ClaimKind::kNoGain) {
+      ASSIGN_OR_RETURN(test.margin, cf.Double("margin"));
+      if (!(test.margin > 0)) {
+        return absl::InvalidArgumentError(absl::StrCat(cf.Path("margin"), ": ", test.margin, " is not > 0"));
+      }
+      ASSIGN_OR_RETURN(test.margin_why, cf.String("margin_why"));
+    } else if (c->contains("margin") || c->contains("margin_why")) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(cf.Path("margin"), ": only no_gain claims (equivalence tests) take a margin"));
+    }
     t.layout.claims.push_back(test);
   }
   return t;

@@ -48,6 +48,12 @@ absl::StatusOr<uint64_t> JsonFields::Uint(const std::string& key) const {
   return object_.at(key).get<uint64_t>();
 }
 
+absl::StatusOr<double> JsonFields::Double(const std::string& key) const {
+  if (!object_.contains(key)) return absl::InvalidArgumentError(absl::StrCat(Path(key), ": missing"));
+  if (!object_.at(key).is_number()) return TypeError(key, "a number");
+  return object_.at(key).get<double>();
+}
+
 absl::StatusOr<bool> JsonFields::Bool(const std::string& key, bool fallback) const {
   if (!object_.contains(key)) return fallback;
   if (!object_.at(key).is_boolean()) return TypeError(key, "true or false");

@@ -24,6 +24,7 @@ class JsonFields {
   absl::StatusOr<std::string> String(const std::string& key, const std::string& fallback) const;
   absl::StatusOr<int64_t> Int(const std::string& key, int64_t fallback) const;
   absl::StatusOr<uint64_t> Uint(const std::string& key) const;  // required
+  absl::StatusOr<double> Double(const std::string& key) const;  // required; any JSON number
   absl::StatusOr<bool> Bool(const std::string& key, bool fallback) const;
   absl::StatusOr<std::vector<std::string>> Strings(const std::string& key) const;  // absent = empty
   // The array at `key` (absent = empty), each element with its path.

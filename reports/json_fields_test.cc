@@ -16,6 +16,8 @@ TEST(JsonFieldsTest, ReadsTypedFieldsWithDefaults) {
   EXPECT_EQ(*f.String("title", "fallback"), "fallback");
   EXPECT_EQ(*f.Int("n", 0), 3);
   EXPECT_EQ(*f.Int("m", 7), 7);
+  EXPECT_EQ(*f.Double("n"), 3.0);
+  EXPECT_EQ(f.Double("name").status().message(), "x.json: tables[0].name: expected a number, got \"t\"");
   EXPECT_EQ(*f.Uint("seed"), 18446744073709551615ull);
   EXPECT_TRUE(*f.Bool("on", false));
   EXPECT_EQ(*f.Strings("ids"), (std::vector<std::string>{"a", "b"}));
@@ -37,6 +39,8 @@ TEST(JsonFieldsTest, ErrorsNameTheKeyPath) {
   EXPECT_EQ(*f.Int("extra", 0), 1);
   EXPECT_FALSE(f.Bool("name", false).ok());
   EXPECT_FALSE(f.Uint("missing").ok());
+  EXPECT_EQ(*f.Double("extra"), 1.0);
+  EXPECT_EQ(f.Double("margin").status().message(), "x.json: tables[0].margin: missing");
   EXPECT_FALSE(JsonFields(json::array(), "y").Check({}).ok());
 }
 

@@ -56,6 +56,7 @@ absl::StatusOr<Published> ParsePublished(const std::string& json_text, const std
     }
     PublishedTable t;
     t.caption = table.value("caption", "");
+    t.paper_table = table.value("paper_table", "");
     t.metric = table.value("metric", "");
     for (size_t i = 0; i < table["rows"].size(); ++i) {
       const json& row = table["rows"][i];

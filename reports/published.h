@@ -23,6 +23,7 @@ struct PublishedRow {
 
 struct PublishedTable {
   std::string caption;
+  std::string paper_table;  // the paper's table number, e.g. "VIII" ("" = not given)
   std::string metric;
   std::vector<PublishedRow> rows;
   // The row named `model`, or nullptr.

@@ -20,6 +20,9 @@ TEST(PublishedTest, LoadsTheSharedSpecFromRunfiles) {
   auto udacity = published->Table("imitation_udacity");
   ASSERT_TRUE(udacity.ok());
   EXPECT_DOUBLE_EQ((*udacity)->Find("CARNet (latent size = 128), simulation to real")->mean, 57.02);
+  EXPECT_EQ((*carla)->paper_table, "VI");
+  EXPECT_EQ((*udacity)->paper_table, "VII");
+  EXPECT_EQ((*published->Table("rl_reward"))->paper_table, "VIII");  // Table V holds the DQN hyperparameters
   EXPECT_EQ(published->claims.size(), 9u);
   EXPECT_TRUE(published->HasClaim("convolutional self-attention gives no noticeable gain"));
   EXPECT_EQ(published->parameter_counts.at("carnet_gru_128"), 395847);

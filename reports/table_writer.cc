@@ -20,19 +20,6 @@ struct RowStats {
   const PublishedRow* paper = nullptr;
 };
 
-struct ClaimOutcome {
-  const ClaimTest* test;
-  const RowStats* a;
-  const RowStats* b;
-  double diff = 0;
-  Interval ci;
-  bool tested = false;  // Welch needs n >= 2 per side
-  WelchResult welch;
-  bool holds = false;
-  bool has_paper_diff = false;
-  double paper_diff = 0;
-};
-
 std::string Fixed(double v, int decimals) {
   if (std::isnan(v)) return "n/a";
   return absl::StrFormat("%.*f", decimals, v);
@@ -60,71 +47,54 @@ std::string LatexEscape(const std::string& s) {
                                  {"}", "\\}"}});
 }
 
-std::string KindName(ClaimTest::Kind kind) {
-  switch (kind) {
-    case ClaimTest::Kind::kGreater: return "greater";
-    case ClaimTest::Kind::kLess: return "less";
-    case ClaimTest::Kind::kNoGain: return "no_gain";
-  }
-  return "";
+std::string Bracket(const Interval& i, int d) { return absl::StrCat("[", Signed(i.low, d), ", ", Signed(i.high, d), "]"); }
+
+std::string WithUnit(const std::string& number, const std::string& unit) {
+  return unit.empty() ? number : absl::StrCat(number, " ", unit);
 }
 
-std::string Verdict(const ClaimOutcome& o) {
-  if (!o.tested) return "cannot be tested here";
-  return o.holds ? "holds here" : "does not hold here";
-}
-
-// "CARNet (latent size = 128) - World Models = +5.20 points [95% CI +4.60, +5.80], Welch t = ..."
-std::string Evidence(const ClaimOutcome& o, const TableInput& in) {
-  const int d = in.decimals;
-  std::string s = absl::StrCat(o.a->variant->model, " - ", o.b->variant->model, " = ", Signed(o.diff, d), " ",
-                               in.unit, " [95% CI ", Signed(o.ci.low, d), ", ", Signed(o.ci.high, d), "]");
-  if (o.tested) {
-    absl::StrAppend(&s, absl::StrFormat(", Welch t = %.2f, df = %.1f, ", o.welch.t, o.welch.df), PValue(o.welch.p));
-  } else {
-    absl::StrAppend(&s, absl::StrFormat(", n = %d and %d: the t-test needs at least 2 runs per model",
-                                        o.a->summary.n, o.b->summary.n));
-  }
-  if (o.has_paper_diff) absl::StrAppend(&s, "; paper: ", Signed(o.paper_diff, d), " ", in.unit);
-  return s;
-}
-
-absl::StatusOr<ClaimOutcome> EvaluateClaim(const ClaimTest& test, const std::map<std::string, const RowStats*>& rows,
-                                           const TableInput& in) {
-  ClaimOutcome o;
-  o.test = &test;
-  for (auto [id, slot] : {std::pair{&test.a, &o.a}, std::pair{&test.b, &o.b}}) {
-    auto it = rows.find(*id);
+absl::StatusOr<ClaimResult> EvaluateClaim(const ClaimTest& test, const std::map<std::string, const RowStats*>& rows,
+                                          const TableInput& in) {
+  const RowStats* sides[2] = {nullptr, nullptr};
+  for (int i = 0; i < 2; ++i) {
+    const std::string& id = i == 0 ? test.a : test.b;
+    auto it = rows.find(id);
     if (it == rows.end()) {
       return absl::InvalidArgumentError(
-          absl::StrCat("table '", in.name, "': claim '", test.claim, "' names variant '", *id, "', not in the table"));
+          absl::StrCat("table '", in.name, "': claim '", test.claim, "' names variant '", id, "', not in the table"));
     }
-    *slot = it->second;
+    sides[i] = it->second;
   }
-  o.diff = o.a->summary.mean - o.b->summary.mean;
-  ASSIGN_OR_RETURN(o.ci, BootstrapMeanDiffCi(o.a->values, o.b->values, in.bootstrap_seed));
-  o.tested = o.a->values.size() >= 2 && o.b->values.size() >= 2;
-  if (o.tested) {
-    ASSIGN_OR_RETURN(o.welch, WelchTTest(o.a->values, o.b->values));
-    const bool significant = o.welch.p < in.alpha;
-    switch (test.kind) {
-      case ClaimTest::Kind::kGreater: o.holds = significant && o.diff > 0; break;
-      case ClaimTest::Kind::kLess: o.holds = significant && o.diff < 0; break;
-      case ClaimTest::Kind::kNoGain: o.holds = !(significant && o.diff > 0); break;
-    }
+  if (test.kind == ClaimKind::kNoGain && !(test.margin > 0)) {
+    return absl::InvalidArgumentError(absl::StrCat("table '", in.name, "': no_gain claim '", test.claim,
+                                                   "' needs an equivalence margin > 0, got ", test.margin));
   }
-  if (o.a->paper != nullptr && o.b->paper != nullptr) {
-    o.has_paper_diff = true;
-    o.paper_diff = o.a->paper->mean - o.b->paper->mean;
+  ClaimResult r;
+  r.test = test;
+  r.table = in.name;
+  r.a_model = sides[0]->variant->model;
+  r.b_model = sides[1]->variant->model;
+  r.unit = in.unit;
+  r.decimals = in.decimals;
+  std::vector<SeededValue> a, b;
+  for (const RunValue& run : sides[0]->variant->runs) a.push_back({run.seed, run.value});
+  for (const RunValue& run : sides[1]->variant->runs) b.push_back({run.seed, run.value});
+  ASSIGN_OR_RETURN(r.comparison, CompareBySeed(a, b, in.bootstrap_seed, in.alpha));
+  r.verdict = in.not_assessed.empty() ? Decide(test.kind, test.margin, r.comparison) : Verdict::kNotAssessed;
+  r.label = VerdictLabel(r.verdict, WithUnit(Fixed(test.margin, in.decimals), in.unit), in.not_assessed);
+  r.p = ClaimP(test.kind, test.margin, r.comparison);
+  if (sides[0]->paper != nullptr && sides[1]->paper != nullptr) {
+    r.has_paper_diff = true;
+    r.paper_diff = sides[0]->paper->mean - sides[1]->paper->mean;
   }
-  return o;
+  return r;
 }
 
 std::string MeanStd(const Summary& s, int d, const std::string& pm) {
   return absl::StrCat(Fixed(s.mean, d), pm, Fixed(s.std, d));
 }
 
-std::string Markdown(const TableInput& in, const std::vector<RowStats>& rows, const std::vector<ClaimOutcome>& claims,
+std::string Markdown(const TableInput& in, const std::vector<RowStats>& rows, const std::vector<ClaimResult>& claims,
                      const PublishedTable* paper) {
   const int d = in.decimals;
   std::string md = absl::StrCat("## ", in.title, "\n\n");
@@ -133,7 +103,8 @@ std::string Markdown(const TableInput& in, const std::vector<RowStats>& rows, co
                   "). Ours: mean ± sample std over seeds, n runs, 95% bootstrap CI of the mean (percentile, ",
                   kBootstrapResamples, " resamples, seed ", in.bootstrap_seed, ").");
   if (paper != nullptr) {
-    absl::StrAppend(&md, " Paper: \"", paper->caption, "\" (published.json `", in.published_table, "`).");
+    absl::StrAppend(&md, " Paper", paper->paper_table.empty() ? "" : absl::StrCat(" Table ", paper->paper_table), ": \"",
+                    paper->caption, "\" (published.json `", in.published_table, "`).");
   }
   absl::StrAppend(&md, "\n\n| Model | Ours | n | 95% CI | Paper |\n|:--|--:|--:|:--|--:|\n");
   for (const RowStats& r : rows) {
@@ -143,11 +114,15 @@ std::string Markdown(const TableInput& in, const std::vector<RowStats>& rows, co
   }
   if (!claims.empty()) {
     absl::StrAppend(&md, "\n### Paper claims\n\n");
-    for (const ClaimOutcome& o : claims) {
-      const std::string what = o.test->part.empty()
-                                   ? o.test->claim
-                                   : absl::StrCat(o.test->part, " (part of the paper's claim \"", o.test->claim, "\")");
-      absl::StrAppend(&md, "- **", Verdict(o), "**: ", what, ". ", Evidence(o, in), ".\n");
+    if (!in.not_assessed.empty()) {
+      absl::StrAppend(&md, "Claims are not assessed at the ", in.not_assessed,
+                      ": its runs only check that the pipeline works end to end.\n\n");
+    }
+    for (const ClaimResult& r : claims) {
+      const std::string what = r.test.part.empty()
+                                   ? r.test.claim
+                                   : absl::StrCat(r.test.part, " (part of the paper's claim \"", r.test.claim, "\")");
+      absl::StrAppend(&md, "- **", r.label, "**: ", what, ". ", ClaimEvidence(r), ".\n");
     }
   }
   absl::StrAppend(&md, "\n### Sources\n\n| Model | Seed | Value | Run directory |\n|:--|--:|--:|:--|\n");
@@ -198,27 +173,60 @@ std::string Csv(const std::vector<RowStats>& rows) {
   return csv;
 }
 
-std::string ClaimsCsv(const std::vector<ClaimOutcome>& claims) {
+std::string ClaimsCsv(const std::vector<ClaimResult>& claims) {
   std::string csv =
-      "claim,part,test,a,b,n_a,n_b,diff,ci95_low,ci95_high,welch_t,welch_df,welch_p,paper_diff,verdict\n";
-  for (const ClaimOutcome& o : claims) {
-    absl::StrAppend(&csv, CsvField(o.test->claim), ",", CsvField(o.test->part), ",", KindName(o.test->kind), ",", CsvField(o.test->a), ",",
-                    CsvField(o.test->b), ",", o.a->summary.n, ",", o.b->summary.n, ",", Short(o.diff), ",",
-                    Short(o.ci.low), ",", Short(o.ci.high), ",", o.tested ? Short(o.welch.t) : "", ",",
-                    o.tested ? Short(o.welch.df) : "", ",", o.tested ? Short(o.welch.p) : "", ",",
-                    o.has_paper_diff ? Short(o.paper_diff) : "", ",", Verdict(o), "\n");
+      "claim,part,test,a,b,paired,n_a,n_b,diff,se,df,t,p,ci95_low,ci95_high,ci90_low,ci90_high,bootstrap95_low,"
+      "bootstrap95_high,mde80,margin,tost_p,paper_diff,verdict\n";
+  for (const ClaimResult& r : claims) {
+    const Comparison& c = r.comparison;
+    const bool t = c.tested && r.verdict != Verdict::kNotAssessed;
+    const bool eq = r.test.kind == ClaimKind::kNoGain;
+    absl::StrAppend(&csv, CsvField(r.test.claim), ",", CsvField(r.test.part), ",", ClaimKindName(r.test.kind), ",",
+                    CsvField(r.test.a), ",", CsvField(r.test.b), ",", c.paired ? "yes" : "no", ",", c.a.size(), ",",
+                    c.b.size(), ",", Short(c.test.diff), ",");
+    absl::StrAppend(&csv, t ? Short(c.test.se) : "", ",", t ? Short(c.test.df) : "", ",", t ? Short(c.test.t) : "",
+                    ",", t ? Short(c.test.p) : "", ",", t ? Short(c.ci95.low) : "", ",", t ? Short(c.ci95.high) : "",
+                    ",", t ? Short(c.ci90.low) : "", ",", t ? Short(c.ci90.high) : "", ",", Short(c.bootstrap95.low),
+                    ",", Short(c.bootstrap95.high), ",", t ? Short(c.mde80) : "", ",", eq ? Short(r.test.margin) : "",
+                    ",", t && eq ? Short(r.p) : "", ",", r.has_paper_diff ? Short(r.paper_diff) : "", ",",
+                    CsvField(r.label), "\n");
   }
   return csv;
 }
 
 }  // namespace
 
-absl::StatusOr<ClaimTest::Kind> ParseClaimKind(const std::string& name) {
-  if (name == "greater") return ClaimTest::Kind::kGreater;
-  if (name == "less") return ClaimTest::Kind::kLess;
-  if (name == "no_gain") return ClaimTest::Kind::kNoGain;
-  return absl::InvalidArgumentError(
-      absl::StrCat("claim test '", name, "' is not one of: greater, less, no_gain"));
+std::string ClaimEvidence(const ClaimResult& r) {
+  const Comparison& c = r.comparison;
+  const int d = r.decimals;
+  auto num = [&](double v) { return WithUnit(Signed(v, d), r.unit); };
+  std::string s = absl::StrCat(r.a_model, " - ", r.b_model, " = ", num(c.test.diff));
+  if (c.paired) {
+    absl::StrAppend(&s, ", paired by seed (", c.a.size(), " seeds; both ran on each seed's data split)");
+  } else {
+    absl::StrAppend(&s, ", unpaired (n = ", c.a.size(), " and ", c.b.size(), ", not the same seeds)");
+  }
+  if (r.verdict == Verdict::kNotAssessed) return s;
+  if (!c.tested) {
+    return absl::StrCat(s, "; a t-test needs at least 2 runs per model",
+                        r.has_paper_diff ? absl::StrCat("; paper: ", num(r.paper_diff)) : "");
+  }
+  const std::string test = c.paired ? "paired" : "Welch";
+  if (r.test.kind == ClaimKind::kNoGain) {
+    absl::StrAppend(&s, ", 90% CI ", Bracket(c.ci90, d), " (the equivalence test's interval), bootstrap 95% CI ",
+                    Bracket(c.bootstrap95, d), "; ", test, " TOST against ±", WithUnit(Fixed(r.test.margin, d), r.unit),
+                    " (", r.test.margin_why, absl::StrFormat("): df = %.*f, ", c.paired ? 0 : 1, c.test.df),
+                    PValue(r.p));
+  } else {
+    absl::StrAppend(&s, ", 95% CI ", Bracket(c.ci95, d), ", bootstrap 95% CI ", Bracket(c.bootstrap95, d), "; ", test,
+                    absl::StrFormat(" t = %.2f, df = %.*f, ", c.test.t, c.paired ? 0 : 1, c.test.df), PValue(c.test.p));
+    if (r.verdict == Verdict::kNotReproduced) {
+      absl::StrAppend(&s, "; with this n and spread only a difference of ", WithUnit(Fixed(c.mde80, d), r.unit),
+                      " or more is detected with 80% power");
+    }
+  }
+  if (r.has_paper_diff) absl::StrAppend(&s, "; paper: ", num(r.paper_diff));
+  return s;
 }
 
 absl::StatusOr<RenderedTable> RenderTable(const TableInput& in, const Published& published) {
@@ -252,20 +260,21 @@ absl::StatusOr<RenderedTable> RenderTable(const TableInput& in, const Published&
   }
   std::map<std::string, const RowStats*> by_id;
   for (const RowStats& r : rows) by_id[r.variant->variant] = &r;
-  std::vector<ClaimOutcome> claims;
+  std::vector<ClaimResult> claims;
   for (const ClaimTest& test : in.claims) {
     if (!published.HasClaim(test.claim)) {
       return absl::NotFoundError(
           absl::StrCat("table '", in.name, "': claim '", test.claim, "' is not a claim of published.json"));
     }
-    ASSIGN_OR_RETURN(ClaimOutcome o, EvaluateClaim(test, by_id, in));
-    claims.push_back(o);
+    ASSIGN_OR_RETURN(ClaimResult r, EvaluateClaim(test, by_id, in));
+    claims.push_back(std::move(r));
   }
   RenderedTable out;
   out.markdown = Markdown(in, rows, claims, paper);
   out.latex = Latex(in, rows, paper != nullptr);
   out.csv = Csv(rows);
   out.claims_csv = ClaimsCsv(claims);
+  out.claims = std::move(claims);
   return out;
 }
 

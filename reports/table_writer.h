@@ -1,7 +1,8 @@
 // The one table writer of every experiment: per variant the per-seed values of
 // one metric become mean +- sample std, n and a 95% bootstrap CI beside the
-// paper's value; each paper claim the table can test gets a plain-words
-// verdict (difference with CI, Welch p-value). Written as Markdown, LaTeX
+// paper's value; each paper claim the table can test gets a verdict in the
+// words of reports/verdict.h, with the statistics it rests on (paired by seed
+// where the variants share seeds, else Welch). Written as Markdown, LaTeX
 // (laid out like the paper's tables: model | metric) and CSV, and every
 // number lists the run directories it came from.
 #ifndef CARNET_REPORTS_TABLE_WRITER_H_
@@ -14,6 +15,7 @@
 #include "absl/status/statusor.h"
 #include "reports/published.h"
 #include "reports/stats.h"
+#include "reports/verdict.h"
 
 namespace carnet::reports {
 
@@ -33,18 +35,34 @@ struct VariantResult {
 
 // A paper claim tested as a comparison of two variants' means.
 struct ClaimTest {
-  enum class Kind {
-    kGreater,  // holds when mean(a) > mean(b) with Welch p < alpha
-    kLess,     // holds when mean(a) < mean(b) with Welch p < alpha
-    kNoGain,   // holds unless mean(a) > mean(b) with Welch p < alpha
-  };
+  using Kind = ClaimKind;
   std::string claim;  // the claim's text, exactly as in published.json
   std::string part;   // the part tested when the claim says two things ("" = all of it)
   Kind kind = Kind::kGreater;
   std::string a, b;   // variant ids
+  double margin = 0;       // no_gain only: the equivalence margin, in the table's unit (> 0)
+  std::string margin_why;  // no_gain only: one line on why that margin
 };
 
-absl::StatusOr<ClaimTest::Kind> ParseClaimKind(const std::string& name);  // "greater" | "less" | "no_gain"
+// What one table found about one claim test.
+struct ClaimResult {
+  ClaimTest test;
+  std::string table;             // TableInput::name
+  std::string a_model, b_model;  // printed names
+  std::string unit;
+  int decimals = 2;
+  Comparison comparison;
+  Verdict verdict = Verdict::kUntestable;
+  std::string label;             // VerdictLabel of verdict
+  double p = 0;                  // ClaimP: the p-value the verdict rests on (NaN untested)
+  bool has_paper_diff = false;
+  double paper_diff = 0;
+};
+
+// The statistics of a claim result as one sentence (without the verdict):
+// the difference, how it was tested, intervals, the p-value, the detectable
+// effect or the margin where the verdict needs them, the paper's difference.
+std::string ClaimEvidence(const ClaimResult& r);
 
 struct TableInput {
   std::string name;          // file stem and LaTeX label, e.g. "imitation_sim"
@@ -59,6 +77,9 @@ struct TableInput {
   int decimals = 2;
   double alpha = 0.05;
   uint64_t bootstrap_seed = kBootstrapSeed;
+  // Non-empty: claims are not assessed, for this reason (e.g. "smoke
+  // profile"); their lines keep the difference but no test or verdict.
+  std::string not_assessed;
 };
 
 struct RenderedTable {
@@ -66,10 +87,12 @@ struct RenderedTable {
   std::string latex;
   std::string csv;         // one row per variant, with seeds, values and run dirs
   std::string claims_csv;  // one row per claim
+  std::vector<ClaimResult> claims;
 };
 
 // Errors: a claim not in published.json, a claim naming an unknown variant, a
-// paper_model missing from the published table, a variant without runs.
+// no_gain claim without a margin > 0, a paper_model missing from the published
+// table, a variant without runs.
 absl::StatusOr<RenderedTable> RenderTable(const TableInput& input, const Published& published);
 
 // Writes <dir>/<name>.md, .tex, .csv and <name>_claims.csv atomically.

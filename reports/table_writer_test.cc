@@ -36,11 +36,11 @@ TableInput ImitationInput() {
              Variant("carnet128", "CARNet (latent size = 128)", "CARNet (latent size = 128)", {76, 77, 78, 77}),
              Variant("carnet256", "CARNet (latent size = 256)", "CARNet (latent size = 256)", {77.5})};
   in.claims = {{"CARNet-128 beats World Models on simulated imitation accuracy (about +6 points)", "",
-                ClaimTest::Kind::kGreater, "carnet128", "wm"},
+                ClaimTest::Kind::kGreater, "carnet128", "wm", 0, ""},
                {"latent 256 gives no noticeable gain over 128 on simulated data", "", ClaimTest::Kind::kNoGain,
-                "carnet256", "carnet128"},
+                "carnet256", "carnet128", 2.0, "a third of the gain the paper calls one"},
                {"convolutional self-attention gives no noticeable gain", "", ClaimTest::Kind::kNoGain, "carnet128",
-                "wm"}};
+                "wm", 2.0, "a third of the gain the paper calls one"}};
   return in;
 }
 
@@ -51,7 +51,7 @@ TEST(TableWriterTest, MarkdownHasStatsPaperValuesClaimsAndSources) {
 
 Profile smoke: 64x64 images.
 
-Metric: Classification Accuracy % (best validation accuracy of each run). Ours: mean ± sample std over seeds, n runs, 95% bootstrap CI of the mean (percentile, 10000 resamples, seed 20221024). Paper: "Imitation learning results comparison (CARLA simulated dataset)" (published.json `imitation_carla`).
+Metric: Classification Accuracy % (best validation accuracy of each run). Ours: mean ± sample std over seeds, n runs, 95% bootstrap CI of the mean (percentile, 10000 resamples, seed 20221024). Paper Table VI: "Imitation learning results comparison (CARLA simulated dataset)" (published.json `imitation_carla`).
 
 | Model | Ours | n | 95% CI | Paper |
 |:--|--:|--:|:--|--:|
@@ -61,9 +61,9 @@ Metric: Classification Accuracy % (best validation accuracy of each run). Ours: 
 
 ### Paper claims
 
-- **holds here**: CARNet-128 beats World Models on simulated imitation accuracy (about +6 points). CARNet (latent size = 128) - World Models = +6.00 points [95% CI +4.83, +7.17], Welch t = 8.49, df = 3.9, p = 0.0012; paper: +5.71 points.
-- **cannot be tested here**: latent 256 gives no noticeable gain over 128 on simulated data. CARNet (latent size = 256) - CARNet (latent size = 128) = +0.50 points [95% CI -0.25, +1.25], n = 1 and 4: the t-test needs at least 2 runs per model; paper: +0.22 points.
-- **does not hold here**: convolutional self-attention gives no noticeable gain. CARNet (latent size = 128) - World Models = +6.00 points [95% CI +4.83, +7.17], Welch t = 8.49, df = 3.9, p = 0.0012; paper: +5.71 points.
+- **reproduced**: CARNet-128 beats World Models on simulated imitation accuracy (about +6 points). CARNet (latent size = 128) - World Models = +6.00 points, unpaired (n = 4 and 3, not the same seeds), 95% CI [+4.01, +7.99], bootstrap 95% CI [+4.83, +7.17]; Welch t = 8.49, df = 3.9, p = 0.0012; paper: +5.71 points.
+- **cannot be tested here**: latent 256 gives no noticeable gain over 128 on simulated data. CARNet (latent size = 256) - CARNet (latent size = 128) = +0.50 points, unpaired (n = 1 and 4, not the same seeds); a t-test needs at least 2 runs per model; paper: +0.22 points.
+- **contradicted (a difference larger than 2.00 points)**: convolutional self-attention gives no noticeable gain. CARNet (latent size = 128) - World Models = +6.00 points, unpaired (n = 4 and 3, not the same seeds), 90% CI [+4.48, +7.52] (the equivalence test's interval), bootstrap 95% CI [+4.83, +7.17]; Welch TOST against ±2.00 points (a third of the gain the paper calls one): df = 3.9, p = 0.9973; paper: +5.71 points.
 
 ### Sources
 
@@ -110,10 +110,10 @@ wm,World Models,3,71,1,70,72,71.37,0.52,100;101;102,70;71;72,runs/wm/s0;runs/wm/
 carnet128,CARNet (latent size = 128),4,77,0.816497,76.25,77.75,77.08,0.51,100;101;102;103,76;77;78;77,runs/carnet128/s0;runs/carnet128/s1;runs/carnet128/s2;runs/carnet128/s3
 carnet256,CARNet (latent size = 256),1,77.5,,77.5,77.5,77.3,0.41,100,77.5,runs/carnet256/s0
 )txt");
-  EXPECT_EQ(table->claims_csv, R"txt(claim,part,test,a,b,n_a,n_b,diff,ci95_low,ci95_high,welch_t,welch_df,welch_p,paper_diff,verdict
-CARNet-128 beats World Models on simulated imitation accuracy (about +6 points),,greater,carnet128,wm,4,3,6,4.83333,7.16667,8.48528,3.85714,0.00123971,5.71,holds here
-latent 256 gives no noticeable gain over 128 on simulated data,,no_gain,carnet256,carnet128,1,4,0.5,-0.25,1.25,,,,0.22,cannot be tested here
-convolutional self-attention gives no noticeable gain,,no_gain,carnet128,wm,4,3,6,4.83333,7.16667,8.48528,3.85714,0.00123971,5.71,does not hold here
+  EXPECT_EQ(table->claims_csv, R"txt(claim,part,test,a,b,paired,n_a,n_b,diff,se,df,t,p,ci95_low,ci95_high,ci90_low,ci90_high,bootstrap95_low,bootstrap95_high,mde80,margin,tost_p,paper_diff,verdict
+CARNet-128 beats World Models on simulated imitation accuracy (about +6 points),,greater,carnet128,wm,no,4,3,6,0.707107,3.85714,8.48528,0.00123971,4.00775,7.99225,4.47637,7.52363,4.83333,7.16667,2.66048,,,5.71,reproduced
+latent 256 gives no noticeable gain over 128 on simulated data,,no_gain,carnet256,carnet128,no,1,4,0.5,,,,,,,,,-0.25,1.25,,2,,0.22,cannot be tested here
+convolutional self-attention gives no noticeable gain,,no_gain,carnet128,wm,no,4,3,6,0.707107,3.85714,8.48528,0.00123971,4.00775,7.99225,4.47637,7.52363,4.83333,7.16667,2.66048,2,0.997317,5.71,contradicted (a difference larger than 2.00 points)
 )txt");
 }
 
@@ -127,23 +127,60 @@ TEST(TableWriterTest, LessClaimUsesTheLowerMean) {
   in.decimals = 3;
   in.rows = {Variant("gru", "GRU", "", {0.010, 0.012, 0.011}), Variant("lstm", "LSTM", "", {0.030, 0.034, 0.032})};
   in.claims = {{"GRU overfits less than LSTM; MS-SSIM avoids the blurry reconstructions of MSE",
-                "GRU overfits less than LSTM", ClaimTest::Kind::kLess, "gru", "lstm"}};
+                "GRU overfits less than LSTM", ClaimTest::Kind::kLess, "gru", "lstm", 0, ""}};
   auto table = RenderTable(in, LoadSharedPublished());
   ASSERT_TRUE(table.ok()) << table.status();
-  EXPECT_NE(table->markdown.find("- **holds here**: GRU overfits less than LSTM (part of the paper's claim \"GRU "
+  // Same seeds on both sides: paired. d = {-0.020, -0.022, -0.021}: mean
+  // -0.021, sd 0.001, t = -0.021 / (0.001 / sqrt 3) = -36.37 on 2 df, 95% CI
+  // -0.021 +- 4.3027 x 0.000577 = [-0.023, -0.019].
+  EXPECT_NE(table->markdown.find("- **reproduced**: GRU overfits less than LSTM (part of the paper's claim \"GRU "
                                  "overfits less than LSTM; MS-SSIM avoids the blurry reconstructions of MSE\"). "
-                                 "GRU - LSTM = -0.021 loss [95% CI "),
+                                 "GRU - LSTM = -0.021 loss, paired by seed (3 seeds; both ran on each seed's data "
+                                 "split), 95% CI [-0.023, -0.019], bootstrap 95% CI ["),
             std::string::npos)
       << table->markdown;
+  EXPECT_NE(table->markdown.find("; paired t = -36.37, df = 2, p = 0.0008"), std::string::npos) << table->markdown;
   // No published table: no paper column in LaTeX, "-" in Markdown.
   EXPECT_EQ(table->latex.find("Paper"), std::string::npos);
   EXPECT_NE(table->markdown.find("| GRU | 0.011 ± 0.001 | 3 | ["), std::string::npos) << table->markdown;
 }
 
+TEST(TableWriterTest, NotReproducedStatesTheDetectableEffect) {
+  TableInput in = ImitationInput();
+  // a - b = {2, -3, 4, -1, 1} on seeds 100..104 (verdict_test: MDE 4.49).
+  in.rows = {Variant("wm", "World Models", "World Models", {75.0, 77.0, 75.0, 76.0, 75.5}),
+             Variant("carnet128", "CARNet (latent size = 128)", "", {77.0, 74.0, 79.0, 75.0, 76.5})};
+  in.claims.resize(1);
+  auto table = RenderTable(in, LoadSharedPublished());
+  ASSERT_TRUE(table.ok()) << table.status();
+  EXPECT_NE(table->markdown.find("- **not reproduced**: CARNet-128 beats"), std::string::npos) << table->markdown;
+  EXPECT_NE(table->markdown.find("; with this n and spread only a difference of 4.49 points or more is detected with "
+                                 "80% power."),
+            std::string::npos)
+      << table->markdown;
+}
+
+TEST(TableWriterTest, SmokeTablesAssessNoClaim) {
+  TableInput in = ImitationInput();
+  in.not_assessed = "smoke profile";
+  auto table = RenderTable(in, LoadSharedPublished());
+  ASSERT_TRUE(table.ok()) << table.status();
+  for (const char* verdict : {"**reproduced", "**contradicted", "**not reproduced", "**inconclusive", "p = "}) {
+    EXPECT_EQ(table->markdown.find(verdict), std::string::npos) << verdict << "\n" << table->markdown;
+  }
+  EXPECT_NE(table->markdown.find("- **not assessed (smoke profile)**: CARNet-128 beats World Models on simulated "
+                                 "imitation accuracy (about +6 points). CARNet (latent size = 128) - World Models = "
+                                 "+6.00 points, unpaired (n = 4 and 3, not the same seeds).\n"),
+            std::string::npos)
+      << table->markdown;
+  EXPECT_NE(table->claims_csv.find(",not assessed (smoke profile)\n"), std::string::npos);
+  for (const ClaimResult& r : table->claims) EXPECT_EQ(r.verdict, Verdict::kNotAssessed);
+}
+
 TEST(TableWriterTest, RejectsWhatDoesNotTraceToThePaperOrTheRuns) {
   const Published published = LoadSharedPublished();
   TableInput in = ImitationInput();
-  in.claims = {{"CARNet is faster", "", ClaimTest::Kind::kGreater, "carnet128", "wm"}};
+  in.claims = {{"CARNet is faster", "", ClaimTest::Kind::kGreater, "carnet128", "wm", 0, ""}};
   auto unknown_claim = RenderTable(in, published);
   ASSERT_FALSE(unknown_claim.ok());
   EXPECT_NE(unknown_claim.status().message().find("claim 'CARNet is faster' is not a claim of published.json"),
@@ -167,8 +204,11 @@ TEST(TableWriterTest, RejectsWhatDoesNotTraceToThePaperOrTheRuns) {
   in.rows[1].runs.clear();
   EXPECT_EQ(RenderTable(in, published).status().code(), absl::StatusCode::kFailedPrecondition);
 
-  EXPECT_FALSE(ParseClaimKind("bigger").ok());
-  EXPECT_EQ(*ParseClaimKind("no_gain"), ClaimTest::Kind::kNoGain);
+  in = ImitationInput();
+  in.claims[1].margin = 0;
+  auto no_margin = RenderTable(in, published);
+  ASSERT_FALSE(no_margin.ok());
+  EXPECT_NE(no_margin.status().message().find("needs an equivalence margin > 0"), std::string::npos);
 }
 
 TEST(TableWriterTest, WritesAllFourFiles) {

@@ -29,18 +29,20 @@ absl::Status WriteTables(const std::string& out, const std::vector<carnet::model
                          const std::string& markdown) {
   using carnet::WriteFileAtomically;
   const auto c = carnet::world_models::CountCarnetAndWorldModels();
+  // Counts are exact (no seeds, no sampling error), so the claim is either
+  // reproduced or contradicted, in the words of reports/verdict.h.
   const bool holds = std::abs(c.full_ratio() - kPaperRatio) <= kAbout * kPaperRatio;
   const std::string verdict = absl::StrFormat(
       "%s: World Models has %d parameters, CARNet %d (with controllers, latent 128, 256x256), a ratio of %.2fx "
       "against the paper's about %.1fx (without controllers: %.2fx).",
-      holds ? "holds" : "does not hold", c.wm_full, c.carnet_full, c.full_ratio(), kPaperRatio, c.world_ratio());
+      holds ? "reproduced" : "contradicted", c.wm_full, c.carnet_full, c.full_ratio(), kPaperRatio, c.world_ratio());
   std::string csv = "model,input,trainable_parameters,spec_parameters\n";
   for (const auto& row : counts) {
     absl::StrAppend(&csv, "\"", row.name, "\",", row.input, ",", row.trainable, ",", row.spec_count, "\n");
   }
   const std::string claims = absl::StrFormat(
-      "claim,holds,ours,paper,detail\n\"CARNet has about 2.5x fewer parameters than World Models\",%s,%.4f,%.1f,\"%s\"\n",
-      holds ? "yes" : "no", c.full_ratio(), kPaperRatio, verdict);
+      "claim,verdict,ours,paper,detail\n\"CARNet has about 2.5x fewer parameters than World Models\",%s,%.4f,%.1f,\"%s\"\n",
+      holds ? "reproduced" : "contradicted", c.full_ratio(), kPaperRatio, verdict);
   const std::string md = absl::StrCat(
       "# Parameter counts (trainable parameters per model; SPEC = the reference code's count)\n\n", markdown,
       "\n## Claim\n\n- CARNet has about 2.5x fewer parameters than World Models: ", verdict, "\n");
