@@ -137,10 +137,30 @@ carnet_cc_library(
 )
 
 carnet_cc_library(
+    name = "claims_summary",
+    srcs = ["claims_summary.cc"],
+    hdrs = ["claims_summary.h"],
+    deps = [
+        ":stats",
+        ":table_writer",
+        ":verdict",
+        "//core:status_macros",
+        "@absl",
+    ],
+)
+
+carnet_cc_test(
+    name = "claims_summary_test",
+    srcs = ["claims_summary_test.cc"],
+    deps = [":claims_summary"],
+)
+
+carnet_cc_library(
     name = "render_lib",
     srcs = ["render.cc"],
     hdrs = ["render.h"],
     deps = [
+        ":claims_summary",
         ":experiment_record",
         ":figures",
         ":published",

@@ -12,7 +12,8 @@ json Minimal() {
     "variants": [{"id": "a", "model": "A"}, {"id": "b", "model": "B", "paper_model": "World Models"}],
     "runs": [{"variant": "a", "seed": 5, "dir": "runs/a/s0"}],
     "tables": [{"name": "t", "title": "T", "metric": "metrics.val_accuracy", "metric_label": "Acc",
-                "claims": [{"claim": "c", "test": "no_gain", "a": "a", "b": "b"}]}],
+                "claims": [{"claim": "c", "test": "no_gain", "a": "a", "b": "b", "margin": 2,
+                            "margin_why": "a third of the gain the paper calls one"}]}],
     "figures": [{"kind": "curves", "name": "f", "title": "F", "stage": "s", "column": "val_loss"},
                 {"kind": "strips", "name": "g", "title": "G", "samples": "samples/x", "max_images": 4}]})");
 }
@@ -25,6 +26,8 @@ TEST(ExperimentRecordTest, ParsesAndRoundTrips) {
   ASSERT_EQ(r->tables.size(), 1u);
   EXPECT_EQ(r->tables[0].layout.decimals, 2);
   EXPECT_EQ(r->tables[0].layout.claims[0].kind, ClaimTest::Kind::kNoGain);
+  EXPECT_EQ(r->tables[0].layout.claims[0].margin, 2.0);
+  EXPECT_EQ(r->tables[0].layout.claims[0].margin_why, "a third of the gain the paper calls one");
   EXPECT_EQ(r->figures[0].y_label, "val_loss");  // defaults to the column
   EXPECT_EQ(r->figures[0].x_label, "epoch");
   json with_x = Minimal();
@@ -50,6 +53,19 @@ TEST(ExperimentRecordTest, RejectsUnknownKeysKindsAndVariants) {
   j = Minimal();
   j["tables"][0]["claims"][0]["test"] = "more";
   EXPECT_FALSE(ParseExperimentRecord(j, "e.json").ok());
+  // An equivalence claim names its margin and why; the other kinds take none.
+  j = Minimal();
+  j["tables"][0]["claims"][0].erase("margin");
+  EXPECT_EQ(ParseExperimentRecord(j, "e.json").status().message(), "e.json.tables[0].claims[0].margin: missing");
+  j = Minimal();
+  j["tables"][0]["claims"][0]["margin"] = -1;
+  EXPECT_EQ(ParseExperimentRecord(j, "e.json").status().message(), "e.json.tables[0].claims[0].margin: -1 is not > 0");
+  j = Minimal();
+  j["tables"][0]["claims"][0].erase("margin_why");
+  EXPECT_EQ(ParseExperimentRecord(j, "e.json").status().message(), "e.json.tables[0].claims[0].margin_why: missing");
+  j = Minimal();
+  j["tables"][0]["claims"][0]["test"] = "greater";
+  EXPECT_NE(ParseExperimentRecord(j, "e.json").status().message().find("only no_gain claims"), std::string::npos);
   j = Minimal();
   j["variants"][1]["id"] = "a";
   EXPECT_NE(ParseExperimentRecord(j, "e.json").status().message().find("duplicate variant 'a'"), std::string::npos);

@@ -1,6 +1,7 @@
 #include "reports/render.h"
 
 #include <dirent.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <map>
@@ -65,6 +66,7 @@ absl::StatusOr<RenderedTable> MakeTable(const ExperimentRecord& record, const Ta
                                         const RunsByVariant& runs, const Published& published) {
   TableInput in = spec.layout;
   in.context = absl::StrCat(record.context, record.context.empty() ? "" : " ", "Profile `", record.profile, "`.");
+  if (record.profile == kUnassessedProfile) in.not_assessed = absl::StrCat(record.profile, " profile");
   for (const VariantInfo* v : Selected(record, spec.variants)) {
     // The paper's value only where the table sits beside a published one.
     VariantResult row{v->id, v->model, spec.layout.published_table.empty() ? "" : v->paper_model, {}};
@@ -193,7 +195,10 @@ absl::StatusOr<RenderSummary> RenderExperiment(const std::string& out_dir, const
     absl::StrAppend(&readme, table.markdown, "\nFiles: [Markdown](tables/", spec.layout.name,
                     ".md), [LaTeX](tables/", spec.layout.name, ".tex), [CSV](tables/", spec.layout.name,
                     ".csv), [claims CSV](tables/", spec.layout.name, "_claims.csv).\n\n");
+    for (const ClaimResult& c : table.claims) summary.claims.push_back({record.experiment, record.profile, spec.metric, c});
   }
+  ASSIGN_OR_RETURN(std::string claims, ClaimsSummaryMarkdown(summary.claims, "this experiment"));
+  if (!claims.empty()) absl::StrAppend(&readme, claims, "\n");
   if (!record.figures.empty()) absl::StrAppend(&readme, "## Figures\n\n");
   for (const FigureSpec& spec : record.figures) {
     std::string skip;
@@ -211,6 +216,61 @@ absl::StatusOr<RenderSummary> RenderExperiment(const std::string& out_dir, const
   }
   RETURN_IF_ERROR(WriteFileAtomically(out_dir + "/README.md", readme));
   return summary;
+}
+
+namespace {
+
+// Directories below `dir` (relative to `root`) holding experiment.json, sorted;
+// an experiment's own subdirectories are not searched.
+void FindExperiments(const std::string& root, const std::string& rel, std::vector<std::string>* out) {
+  const std::string dir = rel.empty() ? root : absl::StrCat(root, "/", rel);
+  if (access(absl::StrCat(dir, "/", kExperimentRecordFile).c_str(), F_OK) == 0) {
+    out->push_back(rel.empty() ? "." : rel);
+    return;
+  }
+  DIR* d = opendir(dir.c_str());
+  if (d == nullptr) return;
+  std::vector<std::string> children;
+  while (dirent* e = readdir(d)) {
+    const std::string name = e->d_name;
+    if (name == "." || name == ".." || e->d_type != DT_DIR) continue;
+    children.push_back(name);
+  }
+  closedir(d);
+  std::sort(children.begin(), children.end());
+  for (const std::string& c : children) FindExperiments(root, rel.empty() ? c : absl::StrCat(rel, "/", c), out);
+}
+
+}  // namespace
+
+absl::StatusOr<TreeSummary> RenderTree(const std::string& tree_dir, const Published& published,
+                                       const GnuplotOptions& gnuplot) {
+  TreeSummary tree;
+  FindExperiments(tree_dir, "", &tree.experiments);
+  if (tree.experiments.empty()) {
+    return absl::NotFoundError(absl::StrCat(tree_dir, ": no experiment output directory (with ",
+                                            kExperimentRecordFile, ") below it"));
+  }
+  std::vector<SummaryEntry> claims;
+  std::string index;
+  for (const std::string& rel : tree.experiments) {
+    ASSIGN_OR_RETURN(RenderSummary s, RenderExperiment(absl::StrCat(tree_dir, "/", rel), published, gnuplot));
+    for (SummaryEntry e : s.claims) {
+      e.experiment = rel;  // the path names the profile too, and is where the runs are
+      claims.push_back(std::move(e));
+    }
+    absl::StrAppend(&index, "- [", rel, "](", rel, "/README.md): ", s.runs_finished, " of ", s.runs_planned,
+                    " planned runs finished\n");
+    tree.rendered.push_back(std::move(s));
+  }
+  ASSIGN_OR_RETURN(std::string summary, ClaimsSummaryMarkdown(claims, "this tree"));
+  const std::string md =
+      absl::StrCat("# Paper claims across the experiments of this tree\n\n",
+                   "Written by `bazel run //reports:render -- --tree=<this directory>` from the experiments below "
+                   "and their run directories alone.\n\n",
+                   index, "\n", summary.empty() ? "No table of these experiments tests a paper claim.\n" : summary);
+  RETURN_IF_ERROR(WriteFileAtomically(absl::StrCat(tree_dir, "/CLAIMS.md"), md));
+  return tree;
 }
 
 }  // namespace carnet::reports

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "reports/claims_summary.h"
 #include "reports/figures.h"
 #include "reports/published.h"
 
@@ -21,12 +22,32 @@ struct RenderSummary {
   std::vector<std::string> figures;        // likewise
   std::vector<std::string> skipped;        // figures without their inputs, with the reason
   std::vector<std::string> figure_errors;  // figures that failed (e.g. no gnuplot); tables are still written
+  std::vector<SummaryEntry> claims;        // every claim test of every table
 };
+
+// The profile whose claims are not assessed: its runs are too small to say
+// anything about the paper (they only show that the pipeline runs).
+inline constexpr char kUnassessedProfile[] = "smoke";
 
 // Errors: no or malformed experiment.json, a table whose variant has no
 // finished run, a finished run without the table's metric.
+// README.md holds the tables, a claims summary (reports/claims_summary.h)
+// over this experiment's claim tests, and the figures.
 absl::StatusOr<RenderSummary> RenderExperiment(const std::string& out_dir, const Published& published,
                                                const GnuplotOptions& gnuplot = {});
+
+struct TreeSummary {
+  std::vector<std::string> experiments;  // output directories rendered, relative to the tree
+  std::vector<RenderSummary> rendered;   // in the same order
+};
+
+// Renders every experiment output directory below `tree_dir` (each directory
+// holding experiment.json; run directories are not searched) and writes
+// <tree_dir>/CLAIMS.md: the claims summary over all of them, with Holm over
+// the whole tree and pooled estimates where one comparison was made in
+// several experiments.
+absl::StatusOr<TreeSummary> RenderTree(const std::string& tree_dir, const Published& published,
+                                       const GnuplotOptions& gnuplot = {});
 
 }  // namespace carnet::reports
 

@@ -1,10 +1,14 @@
 // Regenerates the tables, figures and README.md of an experiment output
 // directory from its experiment.json and run directories, without training:
 //   bazel run //reports:render -- --out=reports/runs/imitation_sim/smoke
-// A relative --out is taken from the workspace (BUILD_WORKSPACE_DIRECTORY).
+// or of every experiment below a directory, with CLAIMS.md across them:
+//   bazel run //reports:render -- --tree=reports/results
+// Relative paths are taken from the workspace (BUILD_WORKSPACE_DIRECTORY).
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
@@ -13,29 +17,50 @@
 #include "core/user_path.h"
 
 ABSL_FLAG(std::string, out, "", "experiment output directory (holds experiment.json)");
+ABSL_FLAG(std::string, tree, "", "render every experiment output directory below this one, and CLAIMS.md across them");
 ABSL_FLAG(std::string, published, carnet::reports::kDefaultPublishedPath, "the paper's numbers (published.json)");
 
 int main(int argc, char** argv) {
   absl::ParseCommandLine(argc, argv);
   std::string out = absl::GetFlag(FLAGS_out);
-  if (out.empty()) {
-    std::fprintf(stderr, "usage: render --out=DIR (an experiment output directory)\n");
+  std::string tree = absl::GetFlag(FLAGS_tree);
+  if (out.empty() == tree.empty()) {
+    std::fprintf(stderr, "usage: render --out=DIR (an experiment output directory) | --tree=DIR (every one below DIR)\n");
     return 2;
   }
-  out = carnet::FromWorkspace(out);
   auto published = carnet::reports::LoadPublished(absl::GetFlag(FLAGS_published));
   if (!published.ok()) {
     std::fprintf(stderr, "error: %s (pass --published=PATH)\n", published.status().ToString().c_str());
     return 1;
   }
-  auto summary = carnet::reports::RenderExperiment(out, *published);
-  if (!summary.ok()) {
-    std::fprintf(stderr, "error: %s\n", summary.status().ToString().c_str());
-    return 1;
+  std::vector<std::pair<std::string, carnet::reports::RenderSummary>> rendered;
+  if (!out.empty()) {
+    out = carnet::FromWorkspace(out);
+    auto summary = carnet::reports::RenderExperiment(out, *published);
+    if (!summary.ok()) {
+      std::fprintf(stderr, "error: %s\n", summary.status().ToString().c_str());
+      return 1;
+    }
+    rendered.emplace_back(out, std::move(*summary));
+  } else {
+    tree = carnet::FromWorkspace(tree);
+    auto summary = carnet::reports::RenderTree(tree, *published);
+    if (!summary.ok()) {
+      std::fprintf(stderr, "error: %s\n", summary.status().ToString().c_str());
+      return 1;
+    }
+    for (size_t i = 0; i < summary->experiments.size(); ++i) {
+      rendered.emplace_back(tree + "/" + summary->experiments[i], std::move(summary->rendered[i]));
+    }
+    std::printf("%s/CLAIMS.md: %zu experiments\n", tree.c_str(), rendered.size());
   }
-  std::printf("%s: %d of %d runs finished; %zu table files, %zu figures\n", out.c_str(), summary->runs_finished,
-              summary->runs_planned, summary->tables.size(), summary->figures.size());
-  for (const std::string& s : summary->skipped) std::printf("skipped figure %s\n", s.c_str());
-  for (const std::string& e : summary->figure_errors) std::fprintf(stderr, "error: figure %s\n", e.c_str());
-  return summary->figure_errors.empty() ? 0 : 1;
+  bool figure_errors = false;
+  for (const auto& [dir, summary] : rendered) {
+    std::printf("%s: %d of %d runs finished; %zu table files, %zu figures\n", dir.c_str(), summary.runs_finished,
+                summary.runs_planned, summary.tables.size(), summary.figures.size());
+    for (const std::string& s : summary.skipped) std::printf("skipped figure %s\n", s.c_str());
+    for (const std::string& e : summary.figure_errors) std::fprintf(stderr, "error: figure %s\n", e.c_str());
+    figure_errors = figure_errors || !summary.figure_errors.empty();
+  }
+  return figure_errors ? 1 : 0;
 }

@@ -49,9 +49,9 @@ void MakeRun(const std::string& out, const std::string& planned, uint64_t seed, 
   }
 }
 
-json Record() {
-  return json::parse(R"json({
-    "experiment": "imitation_sim", "title": "Imitation learning, simulated", "profile": "smoke",
+json Record(const std::string& profile = "cpu") {
+  json j = json::parse(R"json({
+    "experiment": "imitation_sim", "title": "Imitation learning, simulated", "profile": "cpu",
     "context": "Data: simulator, 64x64.",
     "variants": [{"id": "wm", "model": "World Models", "paper_model": "World Models"},
                  {"id": "carnet128", "model": "CARNet (latent size = 128)", "paper_model": "CARNet (latent size = 128)"}],
@@ -71,11 +71,13 @@ json Record() {
                 {"kind": "strips", "name": "reconstructions", "title": "Reconstructions", "samples": "samples/reconstructions"},
                 {"kind": "strips", "name": "dreams", "title": "Dream rollouts", "samples": "samples/dreams"}]
   })json");
+  j["profile"] = profile;
+  return j;
 }
 
-std::string MakeExperiment(const std::string& name) {
+std::string MakeExperiment(const std::string& name, const std::string& profile = "cpu") {
   const std::string out = absl::StrCat(std::getenv("TEST_TMPDIR"), "/", name);
-  Write(out + "/experiment.json", Record().dump(2));
+  Write(out + "/experiment.json", Record(profile).dump(2));
   MakeRun(out, "runs/wm/s0", 11, 70.5, true);
   MakeRun(out, "runs/wm/s1", 12, 71.5, false);
   MakeRun(out, "runs/carnet128/s0", 11, 76.0, true);
@@ -106,11 +108,17 @@ TEST(RenderTest, RebuildsTablesFiguresAndIndexFromRunDirectories) {
             "carnet128,CARNet (latent size = 128),3,77,1,76,78,77.08,0.51,11;12;13,76;77;78,"
             "runs/carnet128/s0/run-11;runs/carnet128/s1/run-12;runs/carnet128/s2/run-13\n");
   const std::string md = *ReadFile(out + "/tables/imitation_sim.md");
-  EXPECT_NE(md.find("Data: simulator, 64x64. Profile `smoke`."), std::string::npos) << md;
-  EXPECT_NE(md.find("- **holds here**: CARNet-128 beats World Models"), std::string::npos) << md;
+  EXPECT_NE(md.find("Data: simulator, 64x64. Profile `cpu`."), std::string::npos) << md;
+  // wm has seeds 11, 12 and carnet128 11, 12, 13: not the same seeds, so Welch.
+  EXPECT_NE(md.find("- **reproduced**: CARNet-128 beats World Models on simulated imitation accuracy (about +6 points). "
+                    "CARNet (latent size = 128) - World Models = +6.00 points, unpaired (n = 3 and 2, not the same "
+                    "seeds)"),
+            std::string::npos)
+      << md;
   const std::string readme = *ReadFile(out + "/README.md");
+  EXPECT_NE(readme.find("## Claims summary\n\n1 claim test in this experiment."), std::string::npos) << readme;
   EXPECT_EQ(readme.rfind("# Imitation learning, simulated\n\nData: simulator, 64x64.\n\nExperiment `imitation_sim`, "
-                         "profile `smoke`: 5 of 6 planned runs finished.",
+                         "profile `cpu`: 5 of 6 planned runs finished.",
                          0),
             0u)
       << readme;
@@ -131,6 +139,39 @@ TEST(RenderTest, RebuildsTablesFiguresAndIndexFromRunDirectories) {
             "4 71 70.2928932 71.7071068 2\n\n\n"
             "# CARNet (latent size = 128) (n=3): epoch mean low high n\n"
             "1 74 73 75 3\n2 75 74 76 3\n3 76 75 77 3\n4 77 76 78 3\n");
+}
+
+TEST(RenderTest, TheSmokeProfileAssessesNoClaim) {
+  const std::string out = MakeExperiment("smoke", "smoke");
+  auto published = LoadPublished(kDefaultPublishedPath);
+  ASSERT_TRUE(RenderExperiment(out, *published).ok());
+  const std::string readme = *ReadFile(out + "/README.md");
+  EXPECT_NE(readme.find("- **not assessed (smoke profile)**: CARNet-128 beats World Models"), std::string::npos)
+      << readme;
+  for (const char* verdict : {"reproduced", "contradicted", "inconclusive", "equivalent", "p = "}) {
+    EXPECT_EQ(readme.find(verdict), std::string::npos) << verdict << "\n" << readme;
+  }
+  EXPECT_TRUE(ReadFile(out + "/figures/val_accuracy.png").ok());
+}
+
+TEST(RenderTest, ATreeGetsOneClaimsPageWithPooling) {
+  const std::string tree = absl::StrCat(std::getenv("TEST_TMPDIR"), "/tree");
+  const std::string a = MakeExperiment("tree/imitation_sim/cpu");
+  const std::string b = MakeExperiment("tree/again/cpu");
+  auto published = LoadPublished(kDefaultPublishedPath);
+  auto summary = RenderTree(tree, *published);
+  ASSERT_TRUE(summary.ok()) << summary.status();
+  EXPECT_EQ(summary->experiments, (std::vector<std::string>{"again/cpu", "imitation_sim/cpu"}));
+  const std::string claims = *ReadFile(tree + "/CLAIMS.md");
+  EXPECT_NE(claims.find("- [again/cpu](again/cpu/README.md): 5 of 6 planned runs finished"), std::string::npos) << claims;
+  EXPECT_NE(claims.find("Holm's adjustment is over the 2 assessed tests of this tree"), std::string::npos) << claims;
+  EXPECT_NE(claims.find("is tested in 2 experiments: again/cpu (reproduced: "), std::string::npos) << claims;
+  EXPECT_NE(claims.find("**Pooled, reproduced**: CARNet (latent size = 128) - World Models = +6.00 points, unpaired "
+                        "(n = 6 and 4, not the same seeds)"),
+            std::string::npos)
+      << claims;
+  EXPECT_TRUE(ReadFile(a + "/README.md").ok());
+  EXPECT_FALSE(RenderTree(tree + "/nowhere", *published).ok());
 }
 
 TEST(RenderTest, RenderingTwiceGivesTheSameBytes) {

@@ -80,9 +80,7 @@ absl::StatusOr<ClaimResult> EvaluateClaim(const ClaimTest& test, const std::map<
   for (const RunValue& run : sides[0]->variant->runs) a.push_back({run.seed, run.value});
   for (const RunValue& run : sides[1]->variant->runs) b.push_back({run.seed, run.value});
   ASSIGN_OR_RETURN(r.comparison, CompareBySeed(a, b, in.bootstrap_seed, in.alpha));
-  r.verdict = in.not_assessed.empty() ? Decide(test.kind, test.margin, r.comparison) : Verdict::kNotAssessed;
-  r.label = VerdictLabel(r.verdict, WithUnit(Fixed(test.margin, in.decimals), in.unit), in.not_assessed);
-  r.p = ClaimP(test.kind, test.margin, r.comparison);
+  AssessClaim(r, in.not_assessed);
   if (sides[0]->paper != nullptr && sides[1]->paper != nullptr) {
     r.has_paper_diff = true;
     r.paper_diff = sides[0]->paper->mean - sides[1]->paper->mean;
@@ -195,6 +193,12 @@ std::string ClaimsCsv(const std::vector<ClaimResult>& claims) {
 }
 
 }  // namespace
+
+void AssessClaim(ClaimResult& r, const std::string& not_assessed) {
+  r.verdict = not_assessed.empty() ? Decide(r.test.kind, r.test.margin, r.comparison) : Verdict::kNotAssessed;
+  r.label = VerdictLabel(r.verdict, WithUnit(Fixed(r.test.margin, r.decimals), r.unit), not_assessed);
+  r.p = ClaimP(r.test.kind, r.test.margin, r.comparison);
+}
 
 std::string ClaimEvidence(const ClaimResult& r) {
   const Comparison& c = r.comparison;

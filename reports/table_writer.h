@@ -59,6 +59,10 @@ struct ClaimResult {
   double paper_diff = 0;
 };
 
+// Sets r.verdict, r.label and r.p from r.test and r.comparison; with a
+// non-empty `not_assessed` reason the verdict is kNotAssessed.
+void AssessClaim(ClaimResult& r, const std::string& not_assessed);
+
 // The statistics of a claim result as one sentence (without the verdict):
 // the difference, how it was tested, intervals, the p-value, the detectable
 // effect or the margin where the verdict needs them, the paper's difference.

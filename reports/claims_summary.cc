@@ -1,0 +1,122 @@
+#include "reports/claims_summary.h"
+
+#include <cmath>
+#include <map>
+#include <tuple>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "core/status_macros.h"
+
+namespace carnet::reports {
+namespace {
+
+using ComparisonKey = std::tuple<std::string, std::string, std::string, std::string, std::string, std::string>;
+
+ComparisonKey KeyOf(const SummaryEntry& e) {
+  const ClaimTest& t = e.result.test;
+  return {t.claim, t.part, t.a, t.b, e.metric, e.profile};
+}
+
+std::string PCell(double p) {
+  if (std::isnan(p)) return "-";
+  return p < 1e-4 ? "< 0.0001" : absl::StrFormat("%.4f", p);
+}
+
+std::string What(const ClaimTest& t) { return t.part.empty() ? t.claim : absl::StrCat(t.part, " (part of \"", t.claim, "\")"); }
+
+bool Assessed(const ClaimResult& r) { return r.verdict != Verdict::kNotAssessed && r.comparison.tested; }
+
+// The entries of one comparison taken together as one sample.
+absl::StatusOr<ClaimResult> Pool(const std::vector<const SummaryEntry*>& group, uint64_t seed, double alpha) {
+  ClaimResult pooled = group.front()->result;
+  bool all_paired = true;
+  std::vector<double> a, b;
+  for (const SummaryEntry* e : group) {
+    all_paired = all_paired && e->result.comparison.paired;
+    a.insert(a.end(), e->result.comparison.a.begin(), e->result.comparison.a.end());
+    b.insert(b.end(), e->result.comparison.b.begin(), e->result.comparison.b.end());
+  }
+  if (all_paired) {
+    ASSIGN_OR_RETURN(pooled.comparison, ComparePaired(a, b, seed, alpha));
+  } else {
+    ASSIGN_OR_RETURN(pooled.comparison, CompareUnpaired(a, b, seed, alpha));
+  }
+  const bool assessed = group.front()->result.verdict != Verdict::kNotAssessed;
+  AssessClaim(pooled, assessed ? "" : group.front()->profile + " profile");
+  return pooled;
+}
+
+}  // namespace
+
+absl::StatusOr<std::string> ClaimsSummaryMarkdown(const std::vector<SummaryEntry>& entries, const std::string& scope,
+                                                  uint64_t bootstrap_seed, double alpha) {
+  if (entries.empty()) return std::string();
+  // The family: every assessed, tested claim test of the page.
+  std::vector<double> family_p;
+  std::vector<int> family_index(entries.size(), -1);
+  for (size_t i = 0; i < entries.size(); ++i) {
+    if (!Assessed(entries[i].result)) continue;
+    family_index[i] = static_cast<int>(family_p.size());
+    family_p.push_back(entries[i].result.p);
+  }
+  const std::vector<double> holm = HolmAdjust(family_p);
+
+  std::string md = absl::StrCat("## Claims summary\n\n", entries.size(), " claim test", entries.size() == 1 ? "" : "s",
+                                " in ", scope, ". Each verdict rests on its own test at alpha = ", alpha,
+                                " (the 95% t interval for \"beats\" claims, TOST's 90% interval for \"no noticeable "
+                                "gain\" claims); p is that test's (two-sided t, or TOST). Holm's adjustment is over the ",
+                                family_p.size(), " assessed test", family_p.size() == 1 ? "" : "s", " of ", scope,
+                                ", and a verdict that would not survive it says so.\n\n");
+  absl::StrAppend(&md, "| Claim | Experiment / table | Difference | Test | p | Holm p | Verdict |\n"
+                       "|:--|:--|--:|:--|--:|--:|:--|\n");
+  for (size_t i = 0; i < entries.size(); ++i) {
+    const SummaryEntry& e = entries[i];
+    const ClaimResult& r = e.result;
+    const Comparison& c = r.comparison;
+    const std::string test =
+        c.paired ? absl::StrCat("paired, ", c.a.size(), " seeds") : absl::StrCat("Welch, n = ", c.a.size(), " / ", c.b.size());
+    const double adjusted = family_index[i] >= 0 ? holm[family_index[i]] : std::nan("");
+    std::string verdict = r.label;
+    if (family_index[i] >= 0 && VerdictRestsOnSignificance(r.verdict) && !(adjusted < alpha)) {
+      absl::StrAppend(&verdict, " (not after Holm)");
+    }
+    absl::StrAppend(&md, "| ", What(r.test), " | ", e.experiment, " / ", r.table, " | ",
+                    absl::StrFormat("%+.*f", r.decimals, c.test.diff), r.unit.empty() ? "" : " ", r.unit, " | ", test,
+                    " | ", family_index[i] >= 0 ? PCell(r.p) : "-", " | ", PCell(adjusted), " | ", verdict, " |\n");
+  }
+
+  // One comparison in several experiments.
+  std::map<ComparisonKey, std::vector<const SummaryEntry*>> groups;
+  std::vector<ComparisonKey> order;
+  for (const SummaryEntry& e : entries) {
+    auto& g = groups[KeyOf(e)];
+    if (g.empty()) order.push_back(KeyOf(e));
+    g.push_back(&e);
+  }
+  bool heading = false;
+  for (const ComparisonKey& key : order) {
+    const std::vector<const SummaryEntry*>& group = groups[key];
+    if (group.size() < 2) continue;
+    if (!heading) {
+      absl::StrAppend(&md, "\n### The same comparison in several experiments\n\n");
+      heading = true;
+    }
+    std::vector<std::string> each;
+    for (const SummaryEntry* e : group) {
+      each.push_back(absl::StrCat(e->experiment, " (", e->result.label, ": ", ClaimEvidence(e->result), ")"));
+    }
+    ASSIGN_OR_RETURN(ClaimResult pooled, Pool(group, bootstrap_seed, alpha));
+    absl::StrAppend(&md, "- ", What(group.front()->result.test), " (metric `", group.front()->metric, "`, profile `",
+                    group.front()->profile, "`) is tested in ", group.size(), " experiments: ",
+                    absl::StrJoin(each, "; "), ".\n  **Pooled, ", pooled.label, "**: ", ClaimEvidence(pooled),
+                    ". The pooled estimate takes the runs of all ", group.size(),
+                    " experiments together as one sample (",
+                    pooled.comparison.paired ? "their per-seed differences" : "each model's values",
+                    "); it is not in the Holm family, which already holds each experiment's test.\n");
+  }
+  return md;
+}
+
+}  // namespace carnet::reports
