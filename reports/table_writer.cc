@@ -174,7 +174,7 @@ std::string Csv(const std::vector<RowStats>& rows) {
 std::string ClaimsCsv(const std::vector<ClaimResult>& claims) {
   std::string csv =
       "claim,part,test,a,b,paired,n_a,n_b,diff,se,df,t,p,ci95_low,ci95_high,ci90_low,ci90_high,bootstrap95_low,"
-      "bootstrap95_high,mde80,margin,tost_p,paper_diff,verdict\n";
+      "bootstrap95_high,mde80,margin,tost_p,beyond_margin_p,paper_diff,verdict\n";
   for (const ClaimResult& r : claims) {
     const Comparison& c = r.comparison;
     const bool t = c.tested && r.verdict != Verdict::kNotAssessed;
@@ -186,7 +186,8 @@ std::string ClaimsCsv(const std::vector<ClaimResult>& claims) {
                     ",", t ? Short(c.test.p) : "", ",", t ? Short(c.ci95.low) : "", ",", t ? Short(c.ci95.high) : "",
                     ",", t ? Short(c.ci90.low) : "", ",", t ? Short(c.ci90.high) : "", ",", Short(c.bootstrap95.low),
                     ",", Short(c.bootstrap95.high), ",", t ? Short(c.mde80) : "", ",", eq ? Short(r.test.margin) : "",
-                    ",", t && eq ? Short(r.p) : "", ",", r.has_paper_diff ? Short(r.paper_diff) : "", ",",
+                    ",", t && eq ? Short(TostP(c, r.test.margin)) : "", ",",
+                    t && eq ? Short(BeyondMarginP(c, r.test.margin)) : "", ",", r.has_paper_diff ? Short(r.paper_diff) : "", ",",
                     CsvField(r.label), "\n");
   }
   return csv;
@@ -217,10 +218,13 @@ std::string ClaimEvidence(const ClaimResult& r) {
   }
   const std::string test = c.paired ? "paired" : "Welch";
   if (r.test.kind == ClaimKind::kNoGain) {
+    const std::string margin = WithUnit(Fixed(r.test.margin, d), r.unit);
     absl::StrAppend(&s, ", 90% CI ", Bracket(c.ci90, d), " (the equivalence test's interval), bootstrap 95% CI ",
-                    Bracket(c.bootstrap95, d), "; ", test, " TOST against ±", WithUnit(Fixed(r.test.margin, d), r.unit),
-                    " (", r.test.margin_why, absl::StrFormat("): df = %.*f, ", c.paired ? 0 : 1, c.test.df),
-                    PValue(r.p));
+                    Bracket(c.bootstrap95, d), "; margin ±", margin, " (", r.test.margin_why, "); ", test,
+                    absl::StrFormat(" TOST: df = %.*f, ", c.paired ? 0 : 1, c.test.df), PValue(TostP(c, r.test.margin)));
+    if (std::fabs(c.test.diff) > r.test.margin) {
+      absl::StrAppend(&s, "; test of a difference beyond ±", margin, ": ", PValue(BeyondMarginP(c, r.test.margin)));
+    }
   } else {
     absl::StrAppend(&s, ", 95% CI ", Bracket(c.ci95, d), ", bootstrap 95% CI ", Bracket(c.bootstrap95, d), "; ", test,
                     absl::StrFormat(" t = %.2f, df = %.*f, ", c.test.t, c.paired ? 0 : 1, c.test.df), PValue(c.test.p));

@@ -63,7 +63,7 @@ Metric: Classification Accuracy % (best validation accuracy of each run). Ours: 
 
 - **reproduced**: CARNet-128 beats World Models on simulated imitation accuracy (about +6 points). CARNet (latent size = 128) - World Models = +6.00 points, unpaired (n = 4 and 3, not the same seeds), 95% CI [+4.01, +7.99], bootstrap 95% CI [+4.83, +7.17]; Welch t = 8.49, df = 3.9, p = 0.0012; paper: +5.71 points.
 - **cannot be tested here**: latent 256 gives no noticeable gain over 128 on simulated data. CARNet (latent size = 256) - CARNet (latent size = 128) = +0.50 points, unpaired (n = 1 and 4, not the same seeds); a t-test needs at least 2 runs per model; paper: +0.22 points.
-- **contradicted (a difference larger than 2.00 points)**: convolutional self-attention gives no noticeable gain. CARNet (latent size = 128) - World Models = +6.00 points, unpaired (n = 4 and 3, not the same seeds), 90% CI [+4.48, +7.52] (the equivalence test's interval), bootstrap 95% CI [+4.83, +7.17]; Welch TOST against ±2.00 points (a third of the gain the paper calls one): df = 3.9, p = 0.9973; paper: +5.71 points.
+- **contradicted (a difference larger than 2.00 points)**: convolutional self-attention gives no noticeable gain. CARNet (latent size = 128) - World Models = +6.00 points, unpaired (n = 4 and 3, not the same seeds), 90% CI [+4.48, +7.52] (the equivalence test's interval), bootstrap 95% CI [+4.83, +7.17]; margin ±2.00 points (a third of the gain the paper calls one); Welch TOST: df = 3.9, p = 0.9973; test of a difference beyond ±2.00 points: p = 0.0027; paper: +5.71 points.
 
 ### Sources
 
@@ -110,10 +110,10 @@ wm,World Models,3,71,1,70,72,71.37,0.52,100;101;102,70;71;72,runs/wm/s0;runs/wm/
 carnet128,CARNet (latent size = 128),4,77,0.816497,76.25,77.75,77.08,0.51,100;101;102;103,76;77;78;77,runs/carnet128/s0;runs/carnet128/s1;runs/carnet128/s2;runs/carnet128/s3
 carnet256,CARNet (latent size = 256),1,77.5,,77.5,77.5,77.3,0.41,100,77.5,runs/carnet256/s0
 )txt");
-  EXPECT_EQ(table->claims_csv, R"txt(claim,part,test,a,b,paired,n_a,n_b,diff,se,df,t,p,ci95_low,ci95_high,ci90_low,ci90_high,bootstrap95_low,bootstrap95_high,mde80,margin,tost_p,paper_diff,verdict
-CARNet-128 beats World Models on simulated imitation accuracy (about +6 points),,greater,carnet128,wm,no,4,3,6,0.707107,3.85714,8.48528,0.00123971,4.00775,7.99225,4.47637,7.52363,4.83333,7.16667,2.66048,,,5.71,reproduced
-latent 256 gives no noticeable gain over 128 on simulated data,,no_gain,carnet256,carnet128,no,1,4,0.5,,,,,,,,,-0.25,1.25,,2,,0.22,cannot be tested here
-convolutional self-attention gives no noticeable gain,,no_gain,carnet128,wm,no,4,3,6,0.707107,3.85714,8.48528,0.00123971,4.00775,7.99225,4.47637,7.52363,4.83333,7.16667,2.66048,2,0.997317,5.71,contradicted (a difference larger than 2.00 points)
+  EXPECT_EQ(table->claims_csv, R"txt(claim,part,test,a,b,paired,n_a,n_b,diff,se,df,t,p,ci95_low,ci95_high,ci90_low,ci90_high,bootstrap95_low,bootstrap95_high,mde80,margin,tost_p,beyond_margin_p,paper_diff,verdict
+CARNet-128 beats World Models on simulated imitation accuracy (about +6 points),,greater,carnet128,wm,no,4,3,6,0.707107,3.85714,8.48528,0.00123971,4.00775,7.99225,4.47637,7.52363,4.83333,7.16667,2.66048,,,,5.71,reproduced
+latent 256 gives no noticeable gain over 128 on simulated data,,no_gain,carnet256,carnet128,no,1,4,0.5,,,,,,,,,-0.25,1.25,,2,,,0.22,cannot be tested here
+convolutional self-attention gives no noticeable gain,,no_gain,carnet128,wm,no,4,3,6,0.707107,3.85714,8.48528,0.00123971,4.00775,7.99225,4.47637,7.52363,4.83333,7.16667,2.66048,2,0.997317,0.00268253,5.71,contradicted (a difference larger than 2.00 points)
 )txt");
 }
 

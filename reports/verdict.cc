@@ -137,9 +137,16 @@ std::string VerdictLabel(Verdict verdict, const std::string& margin_text, const 
   return "";
 }
 
+double BeyondMarginP(const Comparison& c, double margin) {
+  if (!c.tested) return 1;
+  if (c.test.diff >= 0) return 1 - ShiftedTCdf(c.test.diff - margin, c.test.se, c.test.df);
+  return ShiftedTCdf(c.test.diff + margin, c.test.se, c.test.df);
+}
+
 double ClaimP(ClaimKind kind, double margin, const Comparison& c) {
   if (!c.tested) return kNaN;
-  return kind == ClaimKind::kNoGain ? TostP(c, margin) : c.test.p;
+  if (kind != ClaimKind::kNoGain) return c.test.p;
+  return std::fabs(c.test.diff) <= margin ? TostP(c, margin) : BeyondMarginP(c, margin);
 }
 
 bool VerdictRestsOnSignificance(Verdict verdict) {

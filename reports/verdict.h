@@ -89,9 +89,15 @@ Verdict Decide(ClaimKind kind, double margin, const Comparison& c);
 // kNotAssessed (e.g. "smoke profile").
 std::string VerdictLabel(Verdict verdict, const std::string& margin_text, const std::string& reason = "");
 
+// The one-sided p-value of H0 |diff| <= m against a difference beyond the
+// margin on the estimate's side (its 90% interval lies wholly beyond +-m
+// exactly when this p < alpha). 1 when untested.
+double BeyondMarginP(const Comparison& c, double margin);
+
 // The p-value of the test a claim's verdict rests on, for a family-wise
-// adjustment: the two-sided t-test's for superiority claims, TOST's for
-// no_gain claims; NaN when untested.
+// adjustment: the two-sided t-test's for superiority claims; for no_gain
+// claims TOST's when the estimate lies within the margin, else
+// BeyondMarginP; NaN when untested.
 double ClaimP(ClaimKind kind, double margin, const Comparison& c);
 
 // Whether the verdict says the data show something (reproduced,

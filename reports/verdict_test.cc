@@ -83,6 +83,11 @@ TEST(VerdictTest, EquivalenceInconclusive) {
 }
 
 TEST(VerdictTest, EquivalenceContradicted) {
+  // d = 6.24, se 1.1102252, 4 df: P(T4 >= (6.24 - 2) / 1.1102252) = P(T4 >= 3.81905) = 0.0093968.
+  const Comparison c = Paired(kHigh, kLow);
+  EXPECT_NEAR(BeyondMarginP(c, 2.0), 0.0093968, 1e-6);
+  EXPECT_NEAR(ClaimP(ClaimKind::kNoGain, 2.0, c), BeyondMarginP(c, 2.0), 0);
+  EXPECT_NEAR(BeyondMarginP(Paired(kLow, kHigh), 2.0), 0.0093968, 1e-6);
   EXPECT_EQ(Decide(ClaimKind::kNoGain, 2.0, Paired(kHigh, kLow)), Verdict::kNotEquivalent);
   EXPECT_EQ(Decide(ClaimKind::kNoGain, 2.0, Paired(kLow, kHigh)), Verdict::kNotEquivalent);  // a loss beyond m
   EXPECT_EQ(VerdictLabel(Verdict::kNotEquivalent, "2.00 points"), "contradicted (a difference larger than 2.00 points)");

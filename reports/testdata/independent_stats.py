@@ -70,6 +70,8 @@ def paired(a, b, alpha=0.05, margin=None):
         p_lower = 1 - t_cdf((diff + margin) / se, df)
         p_upper = t_cdf((diff - margin) / se, df)
         out['tost_p'] = max(p_lower, p_upper)
+        # H0 |diff| <= m against a difference beyond m on the estimate's side.
+        out['beyond_p'] = 1 - t_cdf((diff - margin) / se, df) if diff >= 0 else t_cdf((diff + margin) / se, df)
     return out
 
 
@@ -177,6 +179,7 @@ if __name__ == '__main__':
     d = [x - y for x, y in zip(a, b)]
     print('  exact bootstrap of d', exact_bootstrap_ci(d))
     print('  mc bootstrap of d (seed 20221024)', mc_bootstrap_ci(d, 20221024))
+    print('paired a-b, margin 2', paired(a, b, margin=2.0))
     print('welch a-b', welch(a, b))
     e_a = [76.3, 77.9, 75.2, 78.1, 76.6]
     e_b = [76.0, 78.4, 74.4, 78.0, 76.8]
