@@ -142,3 +142,35 @@ carnet_cc_test(
         "@libtorch",
     ],
 )
+
+# The build stamp (commit + dirty flag) of a binary; see build_stamp.h.
+carnet_cc_library(
+    name = "build_stamp",
+    srcs = ["build_stamp.cc"],
+    hdrs = ["build_stamp.h"],
+)
+
+carnet_cc_test(
+    name = "build_stamp_test",
+    srcs = ["build_stamp_test.cc"],
+    deps = [":build_stamp_linked"],
+)
+
+# stamp = 1: reads bazel-out/stable-status.txt, and reruns only when its
+# STABLE_ keys change (a new commit, or the tree turning dirty or clean).
+genrule(
+    name = "build_stamp_cc",
+    outs = ["build_stamp_linked.cc"],
+    cmd = "$(location write_build_stamp.sh) bazel-out/stable-status.txt > $@",
+    stamp = 1,
+    tools = ["write_build_stamp.sh"],
+)
+
+# Link into a binary (deps) to stamp it. Only the binaries that train do, so
+# a commit relinks them alone.
+carnet_cc_library(
+    name = "build_stamp_linked",
+    srcs = [":build_stamp_cc"],
+    alwayslink = 1,
+    deps = [":build_stamp"],
+)

@@ -19,6 +19,7 @@
 #include "experiments/planner.h"
 #include "experiments/runner.h"
 #include "reports/published.h"
+#include "core/build_stamp.h"
 #include "reports/render.h"
 
 ABSL_FLAG(std::string, experiment, "", "experiment name: experiments/specs/<name>.json");
@@ -94,8 +95,9 @@ int main(int argc, char** argv) {
   options.dqn_binary = runfiles + "/rl/train_dqn";
   options.tools = {{"simulator", runfiles + "/envs/record"}, {"synthetic", runfiles + "/data/make_synthetic"}};
 
-  std::printf("%s, profile %s: %zu runs in %s\n", plan->experiment.c_str(), plan->profile.c_str(), plan->runs.size(),
-              options.out_dir.c_str());
+  // The training binaries beside it come from the same bazel build, so they carry this stamp too.
+  std::printf("%s, profile %s: %zu runs in %s (build %s)\n", plan->experiment.c_str(), plan->profile.c_str(),
+              plan->runs.size(), options.out_dir.c_str(), carnet::ThisBuild().Describe().c_str());
   for (const auto& d : plan->datasets) std::printf("  dataset %s: %s\n", d.name.c_str(), d.dir.c_str());
   if (absl::GetFlag(FLAGS_plan_only)) {
     for (const auto& run : plan->runs) {

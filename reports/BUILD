@@ -161,6 +161,7 @@ carnet_cc_library(
     hdrs = ["render.h"],
     deps = [
         ":claims_summary",
+        ":provenance_lib",
         ":experiment_record",
         ":figures",
         ":published",
@@ -224,4 +225,37 @@ carnet_cc_test(
     name = "verdict_test",
     srcs = ["verdict_test.cc"],
     deps = [":verdict"],
+)
+
+carnet_cc_library(
+    name = "provenance_lib",
+    srcs = ["provenance.cc"],
+    hdrs = ["provenance.h"],
+    deps = [
+        ":run_dir",
+        "//core:build_stamp",
+        "//core:status_macros",
+        "@absl",
+        "@nlohmann_json",
+    ],
+)
+
+carnet_cc_test(
+    name = "provenance_test",
+    srcs = ["provenance_test.cc"],
+    deps = [
+        ":provenance_lib",
+        "//core:atomic_file",
+    ],
+)
+
+# Used by publish_results.sh: refuses runs from several, dirty or unstamped builds.
+carnet_cc_binary(
+    name = "provenance",
+    srcs = ["provenance_main.cc"],
+    deps = [
+        ":provenance_lib",
+        "//core:user_path",
+        "@absl",
+    ],
 )

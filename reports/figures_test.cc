@@ -1,5 +1,6 @@
 #include "reports/figures.h"
 
+#include <algorithm>
 #include <cstdlib>
 
 #include <opencv2/imgcodecs.hpp>
@@ -31,6 +32,21 @@ int CountColor(const cv::Mat& image, cv::Vec3b bgr) {
   int n = 0;
   for (int y = 0; y < image.rows; ++y) {
     for (int x = 0; x < image.cols; ++x) n += image.at<cv::Vec3b>(y, x) == bgr;
+  }
+  return n;
+}
+
+// Pixels within `tolerance` of `bgr` in every channel (antialiasing and
+// rounding of a blended fill).
+int CountNear(const cv::Mat& image, cv::Vec3b bgr, int tolerance) {
+  int n = 0;
+  for (int y = 0; y < image.rows; ++y) {
+    for (int x = 0; x < image.cols; ++x) {
+      const cv::Vec3b p = image.at<cv::Vec3b>(y, x);
+      bool near = true;
+      for (int c = 0; c < 3; ++c) near = near && std::abs(p[c] - bgr[c]) <= tolerance;
+      n += near;
+    }
   }
   return n;
 }
@@ -105,8 +121,23 @@ TEST(FiguresTest, PlotsGroupedBars) {
   ASSERT_TRUE(PlotBars(chart, png).ok()) << PlotBars(chart, png);
   cv::Mat image = cv::imread(png, cv::IMREAD_COLOR);
   ASSERT_FALSE(image.empty());
-  // Bars are filled at 80%: a sizeable area of the first group's tint.
-  EXPECT_GT(CountColor(image, image.at<cv::Vec3b>(0, 0)), 100000);  // white background
+  // Each group's bars are filled with its colour at 80% over white:
+  // 0.8 c + 0.2 x 255 per channel. #0072B2 -> BGR (193, 142, 51), #D55E00 ->
+  // (51, 126, 221), #009E73 -> (143, 177, 51). Outside the bars only the
+  // legend's key boxes have these tints (about 260 pixels each), so an empty
+  // chart (every value 0) has a few hundred and this one thousands more.
+  BarChart empty = chart;
+  for (auto& group : empty.values) std::fill(group.begin(), group.end(), 0.0);
+  const std::string empty_png = OutDir() + "/classes_empty.png";
+  ASSERT_TRUE(PlotBars(empty, empty_png).ok());
+  cv::Mat blank = cv::imread(empty_png, cv::IMREAD_COLOR);
+  ASSERT_FALSE(blank.empty());
+  const cv::Vec3b tints[] = {{193, 142, 51}, {51, 126, 221}, {143, 177, 51}};
+  for (const cv::Vec3b& tint : tints) {
+    const int legend_only = CountNear(blank, tint, 4);
+    EXPECT_LT(legend_only, 500) << tint;
+    EXPECT_GT(CountNear(image, tint, 4), legend_only + 2000) << tint;
+  }
   chart.values[1].pop_back();
   EXPECT_FALSE(PlotBars(chart, png).ok());
 }

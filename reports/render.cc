@@ -11,6 +11,7 @@
 #include "core/atomic_file.h"
 #include "core/status_macros.h"
 #include "reports/experiment_record.h"
+#include "reports/provenance.h"
 #include "reports/run_dir.h"
 #include "reports/table_writer.h"
 
@@ -214,6 +215,8 @@ absl::StatusOr<RenderSummary> RenderExperiment(const std::string& out_dir, const
       absl::StrAppend(&readme, "### ", spec.title, "\n\n![", spec.title, "](", *figure, ")\n\n");
     }
   }
+  ASSIGN_OR_RETURN(Provenance provenance, CollectProvenance(out_dir));
+  if (!provenance.runs.empty()) absl::StrAppend(&readme, "\n", provenance.Markdown());
   RETURN_IF_ERROR(WriteFileAtomically(out_dir + "/README.md", readme));
   return summary;
 }

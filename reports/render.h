@@ -32,7 +32,8 @@ inline constexpr char kUnassessedProfile[] = "smoke";
 // Errors: no or malformed experiment.json, a table whose variant has no
 // finished run, a finished run without the table's metric.
 // README.md holds the tables, a claims summary (reports/claims_summary.h)
-// over this experiment's claim tests, and the figures.
+// over this experiment's claim tests, the figures, and the builds that
+// trained the runs (reports/provenance.h).
 absl::StatusOr<RenderSummary> RenderExperiment(const std::string& out_dir, const Published& published,
                                                const GnuplotOptions& gnuplot = {});
 

@@ -173,6 +173,7 @@ carnet_cc_library(
         ":frame_window",
         ":observation_pipeline",
         "//core:atomic_file",
+        "//core:build_stamp",
         "//core:progress",
         "//core:seeding",
         "//core:status_macros",
@@ -219,6 +220,7 @@ carnet_cc_binary(
     srcs = ["train_dqn_main.cc"],
     data = ["//envs:specs"],
     deps = [
+        "//core:build_stamp_linked",
         "//core:flag_checks",
         "//core:user_path",
         ":dqn_training",

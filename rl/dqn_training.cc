@@ -16,6 +16,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/atomic_file.h"
+#include "core/build_stamp.h"
 #include "core/progress.h"
 #include "core/seeding.h"
 #include "core/status_macros.h"
@@ -311,9 +312,14 @@ absl::StatusOr<DqnTrainingOutcome> TrainDqn(const DqnTrainingConfig& config, Dri
   {
     // Where and how this process ran (not part of the result: it differs
     // between an uninterrupted and a resumed run).
+    // "builds" keeps every build that worked on the run (train/run_dir.h RunBuilds).
     const train::GitState git = train::DescribeGit();
+    Json previous;
+    if (auto text = ReadFile(dir->File("run.json")); text.ok()) previous = Json::parse(*text, nullptr, false);
     const Json run = {{"seed", config.seed},      {"git_commit", git.commit},      {"git_dirty", git.dirty},
-                      {"git_known", git.known},   {"versions", train::LibraryVersions()},
+                      {"git_known", git.known},
+                      {"builds", train::RunBuilds(previous.is_object() ? &previous : nullptr, ThisBuild())},
+                      {"versions", train::LibraryVersions()},
                       {"threads", config.threads}, {"torch_threads", TorchThreads()}, {"host", train::HostName()}};
     RETURN_IF_ERROR(WriteFileAtomically(dir->File("run.json"), run.dump(2) + "\n"));
   }

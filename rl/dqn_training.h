@@ -3,7 +3,8 @@
 // (the paper's values; profiles patch them), one run seed from which every
 // stream is derived (all logged in the result), and an output directory:
 //   config.json         the resolved config and where the backbone came from
-//   run.json            git commit, library versions, threads, host (of the last start)
+//   run.json            checkout git commit, library versions, threads, host (of the last start);
+//                       "builds": the stamps of every binary that trained it
 //   checkpoints/        state.json + agent_<step>.pt, written atomically
 //   eval_curve.csv      one row per evaluation: step, mean reward, terms, length, route completion
 //   train_episodes.csv  one row per finished training episode

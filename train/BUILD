@@ -58,6 +58,7 @@ carnet_cc_library(
     deps = [
         ":metrics_columns",
         ":spec",
+        "//core:build_stamp",
         "//core:atomic_file",
         "//core:status_macros",
         "//core:torch_runtime",
@@ -83,6 +84,7 @@ carnet_cc_library(
     hdrs = ["engine.h"],
     deps = [
         ":run_dir",
+        "//core:build_stamp",
         ":spec",
         ":stage",
         "//core:atomic_file",
@@ -257,6 +259,7 @@ carnet_cc_binary(
     deps = [
         "//core:flag_checks",
         ":builtin_stages",
+        "//core:build_stamp_linked",
         "//core:torch_runtime",
         ":engine",
         "@absl",

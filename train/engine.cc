@@ -13,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/atomic_file.h"
+#include "core/build_stamp.h"
 #include "core/progress.h"
 #include "core/seeding.h"
 #include "core/status_macros.h"
@@ -572,9 +573,20 @@ absl::StatusOr<RunOutcome> RunTraining(const RunSpec& spec, const StageRegistry&
     const GitState git = DescribeGit();
     Json record{{"run", spec.RunName()}, {"spec_hash", spec.Hash()}, {"seed", spec.seed},
                 {"sub_seeds", seeds.derived()}, {"git_commit", git.commit}, {"git_dirty", git.dirty},
-                {"git_known", git.known}, {"versions", LibraryVersions()}, {"threads", spec.threads},
+                {"git_known", git.known}, {"builds", RunBuilds(nullptr, ThisBuild())},
+                {"versions", LibraryVersions()}, {"threads", spec.threads},
                 {"fast_layers", spec.fast_layers}, {"torch_threads", TorchThreads()}, {"host", HostName()}, {"device", spec.device}};
     RETURN_IF_ERROR(WriteFileAtomically(dir->File("run.json"), record.dump(2) + "\n"));
+  } else {
+    // A resumed run: add this binary's build if another one started it.
+    ASSIGN_OR_RETURN(std::string text, ReadFile(dir->File("run.json")));
+    Json record = Json::parse(text, nullptr, /*allow_exceptions=*/false);
+    if (!record.is_object()) return absl::DataLossError(absl::StrCat(dir->File("run.json"), ": not a JSON object"));
+    const Json builds = RunBuilds(&record, ThisBuild());
+    if (!record.contains("builds") || record["builds"] != builds) {
+      record["builds"] = builds;
+      RETURN_IF_ERROR(WriteFileAtomically(dir->File("run.json"), record.dump(2) + "\n"));
+    }
   }
 
   std::map<std::string, TensorDict> finished_weights;

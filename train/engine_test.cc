@@ -99,6 +99,8 @@ TEST(EngineTest, ToyRegressionLearnsAndRecordsTheRun) {
   EXPECT_EQ(run.at("threads"), 1);
   EXPECT_TRUE(run.at("sub_seeds").contains("stage/fit/shuffle"));
   EXPECT_TRUE(run.at("sub_seeds").contains("data"));
+  // This test links no build stamp: one unstamped build trained the run.
+  EXPECT_EQ(run.at("builds"), Json::parse(R"([{"stamped": false, "git_commit": "unknown", "git_dirty": "unknown"}])"));
   EXPECT_EQ(run.at("versions").at("libtorch").get<std::string>().rfind("1.13.", 0), 0u);
   const auto csv = ReadFile(outcome->run_dir + "/metrics.csv");
   ASSERT_TRUE(csv.ok());

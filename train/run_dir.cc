@@ -141,6 +141,27 @@ GitState DescribeGit() {
   return state;
 }
 
+Json BuildStampJson(const BuildStamp& build) {
+  return Json{{"stamped", build.stamped}, {"git_commit", build.git_commit}, {"git_dirty", build.git_dirty}};
+}
+
+Json RunBuilds(const Json* previous, const BuildStamp& build) {
+  Json builds = Json::array();
+  if (previous != nullptr) {
+    if (previous->contains("builds") && (*previous)["builds"].is_array()) {
+      builds = (*previous)["builds"];
+    } else {
+      builds.push_back(BuildStampJson(BuildStamp{}));
+    }
+  }
+  const Json entry = BuildStampJson(build);
+  for (const Json& b : builds) {
+    if (b == entry) return builds;
+  }
+  builds.push_back(entry);
+  return builds;
+}
+
 Json LibraryVersions() {
   return Json{{"libtorch", TorchVersion()},
               {"mujoco", absl::StrCat(mjVERSION_HEADER / 100, ".", mjVERSION_HEADER / 10 % 10, ".",

@@ -1,7 +1,10 @@
 // The run directory of one training run (CONTRACTS.md has every field):
 //   spec.json      resolved spec (its hash names the directory)
-//   run.json       seed, derived sub-seeds, git commit + dirty flag,
-//                  library versions, threads, host, device
+//   run.json       seed, derived sub-seeds, git_commit / git_dirty / git_known
+//                  (the checkout the first start ran in, which need not be
+//                  what was built), "builds" (the stamps of the binaries that
+//                  trained the run, see RunBuilds), library versions,
+//                  threads, host, device
 //   metrics.csv    one row per epoch: stage,epoch,train_loss,val_loss,
 //                  val_metric,lr,epoch_seconds, then extra columns
 //   metrics.jsonl  the same rows as JSON objects
@@ -16,6 +19,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/build_stamp.h"
 #include "train/metrics_columns.h"
 #include "train/spec.h"
 
@@ -62,6 +66,15 @@ struct GitState {
 // The checkout the binary was started from: $BUILD_WORKSPACE_DIRECTORY under
 // `bazel run`, else the working directory. "unknown" outside a git checkout.
 GitState DescribeGit();
+
+// {"stamped": bool, "git_commit": "..", "git_dirty": "true"|"false"|"unknown"}.
+Json BuildStampJson(const BuildStamp& build);
+
+// run.json's "builds": every binary build that worked on a run, in order of
+// first use, `build` appended unless already there. `previous` is the
+// run.json already in the directory (nullptr: none); one written before
+// build stamping (no "builds") starts the list with an unstamped entry.
+Json RunBuilds(const Json* previous, const BuildStamp& build);
 
 // {"libtorch": .., "mujoco": .., "opencv": .., "nlohmann_json": ..}.
 Json LibraryVersions();

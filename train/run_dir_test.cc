@@ -72,5 +72,27 @@ TEST(RunDirTest, RecordsLibraryVersionsAndHost) {
   EXPECT_EQ(git.known, git.commit != "unknown");
 }
 
+TEST(RunDirTest, RunBuildsListsEveryBuildOnce) {
+  BuildStamp a;
+  a.stamped = true;
+  a.git_commit = "aaa";
+  a.git_dirty = "false";
+  BuildStamp b = a;
+  b.git_dirty = "true";
+  const Json first = RunBuilds(nullptr, a);
+  EXPECT_EQ(first, Json::parse(R"([{"stamped": true, "git_commit": "aaa", "git_dirty": "false"}])"));
+  Json run = {{"builds", first}};
+  EXPECT_EQ(RunBuilds(&run, a), first);  // resumed by the same build
+  run["builds"] = RunBuilds(&run, b);    // resumed by another one
+  ASSERT_EQ(run["builds"].size(), 2u);
+  EXPECT_EQ(run["builds"][1]["git_dirty"], "true");
+  // A run.json from before build stamping: its builds are unknown.
+  const Json old = {{"git_commit", "ccc"}};
+  const Json builds = RunBuilds(&old, a);
+  ASSERT_EQ(builds.size(), 2u);
+  EXPECT_EQ(builds[0]["stamped"], false);
+  EXPECT_EQ(builds[1]["git_commit"], "aaa");
+}
+
 }  // namespace
 }  // namespace carnet::train
