@@ -23,7 +23,7 @@ src="reports/runs/$experiment/$profile"
 dst="reports/results/$experiment/$profile"
 [[ -f "$src/README.md" ]] || { echo "publish_results: $src/README.md not found (run the experiment first)" >&2; exit 1; }
 bazel run //reports:provenance -- --out="$src" "${allow[@]}" ||
-  { echo "publish_results: not publishing $src" >&2; exit 1; }
+  { echo "publish_results: not publishing $src (bash reports/publish_results.sh --allow-mixed-builds $experiment $profile publishes it with these builds listed in its README.md)" >&2; exit 1; }
 bazel run //reports:render -- --out="$src"  # README.md with the current claim lines and Provenance
 tmp="$dst.tmp.$$"
 rm -rf "$tmp"
