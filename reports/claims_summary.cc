@@ -64,13 +64,18 @@ absl::StatusOr<std::string> ClaimsSummaryMarkdown(const std::vector<SummaryEntry
   const std::vector<double> holm = HolmAdjust(family_p);
 
   std::string md = absl::StrCat("## Claims summary\n\n", entries.size(), " claim test", entries.size() == 1 ? "" : "s",
-                                " in ", scope, ". Each verdict rests on its own test at alpha = ", alpha,
-                                " (the 95% t interval for \"beats\" claims, TOST's 90% interval for \"no noticeable "
-                                "gain\" claims); p is that test's: the two-sided t-test's, or for a \"no noticeable "
-                                "gain\" claim TOST's, or where the estimate lies beyond the margin the one-sided test's "
-                                "of a difference beyond it. Holm's adjustment is over the ",
-                                family_p.size(), " assessed test", family_p.size() == 1 ? "" : "s", " of ", scope,
-                                ", and a verdict that would not survive it says so.\n\n");
+                                " in ", scope, ". ");
+  if (family_p.empty()) {
+    absl::StrAppend(&md, "None is assessed (see each line): the table lists the differences only.\n\n");
+  } else {
+    absl::StrAppend(&md, "Each verdict rests on its own test at alpha = ", alpha,
+                    " (the 95% t interval for \"beats\" claims, TOST's 90% interval for \"no noticeable gain\" "
+                    "claims); p is that test's: the two-sided t-test's, or for a \"no noticeable gain\" claim TOST's, "
+                    "or where the estimate lies beyond the margin the one-sided test's of a difference beyond it. "
+                    "Holm's adjustment is over the ",
+                    family_p.size(), " assessed test", family_p.size() == 1 ? "" : "s", " of ", scope,
+                    ", and a verdict that would not survive it says so.\n\n");
+  }
   absl::StrAppend(&md, "| Claim | Experiment / table | Difference | Test | p | Holm p | Verdict |\n"
                        "|:--|:--|--:|:--|--:|--:|:--|\n");
   for (size_t i = 0; i < entries.size(); ++i) {

@@ -93,7 +93,10 @@ TEST(ClaimsSummaryTest, UnassessedClaimsAreOutsideTheFamily) {
   const std::vector<SummaryEntry> entries = {Entry("a", kBeats, ClaimKind::kGreater, kHigh, kLow, "smoke profile")};
   auto md = ClaimsSummaryMarkdown(entries, "this experiment");
   ASSERT_TRUE(md.ok()) << md.status();
-  EXPECT_NE(md->find("over the 0 assessed tests"), std::string::npos) << *md;
+  EXPECT_NE(md->find("1 claim test in this experiment. None is assessed (see each line): the table lists the "
+                     "differences only."),
+            std::string::npos)
+      << *md;
   EXPECT_NE(md->find("| paired, 5 seeds | - | - | not assessed (smoke profile) |"), std::string::npos) << *md;
   EXPECT_TRUE(ClaimsSummaryMarkdown({}, "x")->empty());
 }
