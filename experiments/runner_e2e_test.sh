@@ -24,6 +24,11 @@ grep -q '^narrow,Narrow MLP,2,' "$out/tables/toy.csv" || fail "narrow row with n
 for dir in $(cut -d, -f12 "$out/tables/toy.csv" | tail -n +2 | tr ';' ' '); do
   [[ -f "$out/$dir/result.json" ]] || fail "run dir $dir has no result.json"
 done
+# The toy profile is "smoke": no claim is assessed.
+grep -q "not assessed (smoke profile)" "$out/tables/toy.md" || fail "smoke claims are not assessed"
+# run.json records the stamp of the //train:run that trained it (core/build_stamp.h).
+run_json=$(ls "$out"/runs/wide/s0-*/*/run.json)
+grep -q '"stamped": true' "$run_json" || { cat "$run_json"; fail "run.json has the binary's build stamp"; }
 cp -r "$out/tables" "$TEST_TMPDIR/tables_first"
 
 "$runner" --spec="$spec" --out="$out" --data_root="$data" > "$TEST_TMPDIR/second.log" 2>&1 \

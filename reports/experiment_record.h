@@ -15,7 +15,8 @@
 // TableSpec: {"name", "title", "metric" (see reports/run_dir.h ExtractMetric),
 //   "metric_label", "metric_note", "unit", "published_table"?, "decimals"?,
 //   "variants"? (subset, in order; default all), "claims"?: [{"claim", "part"?,
-//   "test": "greater"|"less"|"no_gain", "a", "b"}]}
+//   "test": "greater"|"less"|"no_gain", "a", "b", and for no_gain "margin" (the
+//   equivalence margin, in the table's unit, > 0) and "margin_why" (one line)}]}
 // FigureSpec, by "kind":
 //   "curves": {"name", "title", "stage", "column", "y_label", "x_label"? (default "epoch",
 //     the metrics.csv column on the x axis), "log_y"?, "variants"?}
