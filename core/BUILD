@@ -153,7 +153,10 @@ carnet_cc_library(
 carnet_cc_test(
     name = "build_stamp_test",
     srcs = ["build_stamp_test.cc"],
-    deps = [":build_stamp_linked"],
+    deps = [
+        ":build_stamp",
+        ":build_stamp_linked",
+    ],
 )
 
 # stamp = 1: reads bazel-out/stable-status.txt, and reruns only when its

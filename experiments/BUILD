@@ -71,6 +71,7 @@ carnet_cc_binary(
     deps = [
         ":planner",
         ":runner_lib",
+        "//core:build_stamp",
         "//core:build_stamp_linked",
         "//reports:published",
         "//reports:render_lib",
