@@ -150,7 +150,8 @@ double ClaimP(ClaimKind kind, double margin, const Comparison& c) {
 }
 
 bool VerdictRestsOnSignificance(Verdict verdict) {
-  return verdict == Verdict::kReproduced || verdict == Verdict::kContradicted || verdict == Verdict::kEquivalent;
+  return verdict == Verdict::kReproduced || verdict == Verdict::kContradicted || verdict == Verdict::kEquivalent ||
+         verdict == Verdict::kNotEquivalent;
 }
 
 }  // namespace carnet::reports

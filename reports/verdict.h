@@ -101,7 +101,8 @@ double BeyondMarginP(const Comparison& c, double margin);
 double ClaimP(ClaimKind kind, double margin, const Comparison& c);
 
 // Whether the verdict says the data show something (reproduced,
-// contradicted, equivalent), i.e. rests on a significant test.
+// contradicted, equivalent, a difference beyond the margin), i.e. rests on
+// a significant test whose p is ClaimP.
 bool VerdictRestsOnSignificance(Verdict verdict);
 
 }  // namespace carnet::reports

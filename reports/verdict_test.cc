@@ -91,6 +91,9 @@ TEST(VerdictTest, EquivalenceContradicted) {
   EXPECT_EQ(Decide(ClaimKind::kNoGain, 2.0, Paired(kHigh, kLow)), Verdict::kNotEquivalent);
   EXPECT_EQ(Decide(ClaimKind::kNoGain, 2.0, Paired(kLow, kHigh)), Verdict::kNotEquivalent);  // a loss beyond m
   EXPECT_EQ(VerdictLabel(Verdict::kNotEquivalent, "2.00 points"), "contradicted (a difference larger than 2.00 points)");
+  EXPECT_TRUE(VerdictRestsOnSignificance(Verdict::kNotEquivalent));
+  EXPECT_FALSE(VerdictRestsOnSignificance(Verdict::kInconclusive));
+  EXPECT_FALSE(VerdictRestsOnSignificance(Verdict::kNotReproduced));
 }
 
 TEST(VerdictTest, DifferentSeedsAreComparedWithWelch) {
