@@ -47,6 +47,7 @@ carnet_cc_library(
     hdrs = ["runner.h"],
     deps = [
         ":planner",
+        ":slurm_scripts",
         "//core:atomic_file",
         "//core:progress",
         "//core:status_macros",
@@ -54,6 +55,48 @@ carnet_cc_library(
         "//reports:run_dir",
         "@absl",
         "@nlohmann_json",
+    ],
+)
+
+# The sbatch scripts of --launcher=slurm, as text (no cluster needed).
+carnet_cc_library(
+    name = "slurm_scripts",
+    srcs = ["slurm_scripts.cc"],
+    hdrs = ["slurm_scripts.h"],
+    deps = ["@absl"],
+)
+
+carnet_cc_test(
+    name = "slurm_scripts_test",
+    srcs = ["slurm_scripts_test.cc"],
+    deps = [":slurm_scripts"],
+)
+
+# The cluster side of --launcher=slurm: staging, sinfo/squeue/scontrol, status.
+carnet_cc_library(
+    name = "slurm_launcher",
+    srcs = ["slurm_launcher.cc"],
+    hdrs = ["slurm_launcher.h"],
+    deps = [
+        ":planner",
+        ":runner_lib",
+        ":slurm_scripts",
+        "//core:atomic_file",
+        "//core:status_macros",
+        "//reports:published",
+        "//reports:run_dir",
+        "@absl",
+        "@nlohmann_json",
+        "@xxhash",
+    ],
+)
+
+carnet_cc_test(
+    name = "slurm_launcher_test",
+    srcs = ["slurm_launcher_test.cc"],
+    deps = [
+        ":slurm_launcher",
+        "//core:atomic_file",
     ],
 )
 
@@ -71,6 +114,9 @@ carnet_cc_binary(
     deps = [
         ":planner",
         ":runner_lib",
+        ":slurm_launcher",
+        ":slurm_scripts",
+        "//core:atomic_file",
         "//core:build_stamp",
         "//core:build_stamp_linked",
         "//reports:published",
@@ -119,6 +165,15 @@ EXPERIMENTS = [
     args = ["--experiment=" + name],
     data = [":runner"],
 ) for name in EXPERIMENTS]
+
+# `bazel run //experiments:status -- --experiment=NAME [--profile=P] [--out=DIR]`:
+# each run's state (finished / running / pending / failed / new), one table.
+sh_binary(
+    name = "status",
+    srcs = ["run_experiment.sh"],
+    args = ["--status"],
+    data = [":runner"],
+)
 
 # The parameter table trains nothing: it runs //tools:param_count.
 sh_binary(

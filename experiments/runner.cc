@@ -5,11 +5,16 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <cerrno>
+#include <csignal>
+#include <cstdlib>
 #include <deque>
 #include <filesystem>
 #include <map>
 
 #include "absl/strings/match.h"
+#include "experiments/slurm_scripts.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
@@ -85,6 +90,35 @@ absl::StatusOr<std::string> FinishedDirFromLog(const std::string& log, const std
   return rel;
 }
 
+std::string RunDir(const RunnerOptions& options, const PlannedRun& run) { return absl::StrCat(options.out_dir, "/", run.dir); }
+std::string LogOf(const RunnerOptions& options, const PlannedRun& run) { return RunDir(options, run) + "/train.log"; }
+
+// Writes the run spec and returns //train:run's command line for `run`.
+absl::StatusOr<std::vector<std::string>> TrainCommand(const PlannedRun& run, const RunnerOptions& options) {
+  const std::string dir = RunDir(options, run);
+  RETURN_IF_ERROR(MakeDirs(dir));
+  RETURN_IF_ERROR(WriteFileAtomically(dir + "/run_spec.json", run.document.dump(2) + "\n"));
+  return std::vector<std::string>{options.train_binary, absl::StrCat("--spec=", dir, "/run_spec.json"),
+                                  absl::StrCat("--out=", dir)};
+}
+
+// Writes the DQN config and returns //rl:train_dqn's command line on the
+// finished training run `train_dir` (relative to out_dir).
+absl::StatusOr<std::vector<std::string>> DqnCommand(const PlannedRun& run, const std::string& train_dir,
+                                                    const RunnerOptions& options) {
+  const std::string dir = RunDir(options, run);
+  RETURN_IF_ERROR(WriteFileAtomically(dir + "/dqn_config.json", run.dqn.at("config").dump(2) + "\n"));
+  return std::vector<std::string>{options.dqn_binary, absl::StrCat("--run_dir=", options.out_dir, "/", train_dir),
+                                  absl::StrCat("--stage=", run.dqn.at("stage").get<std::string>()),
+                                  absl::StrCat("--config=", dir, "/dqn_config.json"), absl::StrCat("--out=", dir, "/dqn")};
+}
+
+absl::Status WriteOutcome(const PlannedRun& run, const std::string& train_dir, const RunnerOptions& options) {
+  const Json outcome = run.dqn.is_null() ? Json{{"run_dir", train_dir}}
+                                         : Json{{"run_dir", run.dir + "/dqn"}, {"train_run_dir", train_dir}};
+  return WriteFileAtomically(absl::StrCat(RunDir(options, run), "/", reports::kOutcomeFile), outcome.dump() + "\n");
+}
+
 }  // namespace
 
 const char* RunStateName(RunState state) {
@@ -113,33 +147,36 @@ std::vector<std::string> DatasetCommand(const std::string& binary, const Dataset
 }
 
 absl::Status BuildDatasets(const Plan& plan, const RunnerOptions& options) {
-  for (const DatasetPlan& d : plan.datasets) {
-    const std::string manifest = d.dir + "/manifest.json";
-    if (Exists(manifest)) continue;
-    if (d.external) {
-      return absl::NotFoundError(absl::StrCat("--dataset ", d.dir, ": no manifest.json (not a carnet dataset)"));
-    }
-    auto tool = options.tools.find(d.tool);
-    if (tool == options.tools.end() || tool->second.empty() || !Exists(tool->second)) {
-      return absl::FailedPreconditionError(absl::StrCat(
-          "dataset '", d.name, "' needs data tool '", d.tool, "'",
-          d.tool == "simulator" ? " (//envs:record)" : " (//data:make_synthetic)", ", which this runner was not built with"));
-    }
-    const std::string building = d.dir + ".building";
-    std::error_code ec;
-    fs::remove_all(building, ec);  // what an interrupted build left
-    RETURN_IF_ERROR(MakeDirs(fs::path(d.dir).parent_path().string()));
-    RETURN_IF_ERROR(WriteFileAtomically(d.dir + ".recipe.json", Json{{"tool", d.tool}, {"args", d.args}}.dump(2)));
-    const std::string log = d.dir + ".log";
-    std::fprintf(stderr, "building dataset %s (%s) in %s\n", d.name.c_str(), d.tool.c_str(), d.dir.c_str());
-    ASSIGN_OR_RETURN(pid_t pid, Spawn(DatasetCommand(tool->second, d, building), log));
-    RETURN_IF_ERROR(WaitFor(pid, absl::StrCat("data tool ", d.tool, " for dataset '", d.name, "'"), log));
-    if (!Exists(building + "/manifest.json")) {
-      return absl::DataLossError(absl::StrCat("data tool ", d.tool, " wrote no ", building, "/manifest.json"));
-    }
-    fs::rename(building, d.dir, ec);
-    if (ec) return absl::InternalError(absl::StrCat("cannot rename ", building, " to ", d.dir, ": ", ec.message()));
+  for (const DatasetPlan& d : plan.datasets) RETURN_IF_ERROR(BuildDataset(d, options));
+  return absl::OkStatus();
+}
+
+absl::Status BuildDataset(const DatasetPlan& d, const RunnerOptions& options) {
+  const std::string manifest = d.dir + "/manifest.json";
+  if (Exists(manifest)) return absl::OkStatus();
+  if (d.external) {
+    return absl::NotFoundError(absl::StrCat("--dataset ", d.dir, ": no manifest.json (not a carnet dataset)"));
   }
+  auto tool = options.tools.find(d.tool);
+  if (tool == options.tools.end() || tool->second.empty() || !Exists(tool->second)) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "dataset '", d.name, "' needs data tool '", d.tool, "'",
+        d.tool == "simulator" ? " (//envs:record)" : " (//data:make_synthetic)", ", which this runner was not built with"));
+  }
+  const std::string building = d.dir + ".building";
+  std::error_code ec;
+  fs::remove_all(building, ec);  // what an interrupted build left
+  RETURN_IF_ERROR(MakeDirs(fs::path(d.dir).parent_path().string()));
+  RETURN_IF_ERROR(WriteFileAtomically(d.dir + ".recipe.json", Json{{"tool", d.tool}, {"args", d.args}}.dump(2)));
+  const std::string log = d.dir + ".log";
+  std::fprintf(stderr, "building dataset %s (%s) in %s\n", d.name.c_str(), d.tool.c_str(), d.dir.c_str());
+  ASSIGN_OR_RETURN(pid_t pid, Spawn(DatasetCommand(tool->second, d, building), log));
+  RETURN_IF_ERROR(WaitFor(pid, absl::StrCat("data tool ", d.tool, " for dataset '", d.name, "'"), log));
+  if (!Exists(building + "/manifest.json")) {
+    return absl::DataLossError(absl::StrCat("data tool ", d.tool, " wrote no ", building, "/manifest.json"));
+  }
+  fs::rename(building, d.dir, ec);
+  if (ec) return absl::InternalError(absl::StrCat("cannot rename ", building, " to ", d.dir, ": ", ec.message()));
   return absl::OkStatus();
 }
 
@@ -185,11 +222,8 @@ absl::StatusOr<ExecutionSummary> ExecuteRuns(const Plan& plan, const RunnerOptio
     while (!pending.empty() && static_cast<int>(running.size()) < jobs) {
       const PlannedRun& run = *pending.front();
       pending.pop_front();
-      const std::string dir = absl::StrCat(options.out_dir, "/", run.dir);
-      RETURN_IF_ERROR(MakeDirs(dir));
-      RETURN_IF_ERROR(WriteFileAtomically(dir + "/run_spec.json", run.document.dump(2) + "\n"));
-      auto pid = Spawn({options.train_binary, absl::StrCat("--spec=", dir, "/run_spec.json"), absl::StrCat("--out=", dir)},
-                       log_of(run));
+      ASSIGN_OR_RETURN(std::vector<std::string> command, TrainCommand(run, options));
+      auto pid = Spawn(command, log_of(run));
       if (!pid.ok()) return pid.status();
       running[*pid] = Job{&run, false, ""};
     }
@@ -202,32 +236,25 @@ absl::StatusOr<ExecutionSummary> ExecuteRuns(const Plan& plan, const RunnerOptio
     const PlannedRun& run = *job.run;
     running.erase(it);
     const std::string log = log_of(run);
-    const std::string dir = absl::StrCat(options.out_dir, "/", run.dir);
     if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
       summary.failures.push_back(absl::StrCat(run.dir, job.dqn ? ": DQN failed (" : ": training failed (",
                                               WIFEXITED(status) ? absl::StrCat("exit ", WEXITSTATUS(status))
                                                                 : absl::StrCat("signal ", WTERMSIG(status)),
                                               "), see ", log));
     } else if (job.dqn) {
-      RETURN_IF_ERROR(WriteFileAtomically(absl::StrCat(dir, "/", reports::kOutcomeFile),
-                                          Json{{"run_dir", run.dir + "/dqn"}, {"train_run_dir", job.train_dir}}.dump() +
-                                              "\n"));
+      RETURN_IF_ERROR(WriteOutcome(run, job.train_dir, options));
       ++summary.trained;
     } else if (auto rel = FinishedDirFromLog(log, options.out_dir); !rel.ok()) {
       summary.failures.push_back(absl::StrCat(run.dir, ": ", rel.status().message()));
     } else if (!run.dqn.is_null()) {
       // The DQN step on the finished training run; it resumes by itself.
-      RETURN_IF_ERROR(WriteFileAtomically(dir + "/dqn_config.json", run.dqn.at("config").dump(2) + "\n"));
-      auto pid = Spawn({options.dqn_binary, absl::StrCat("--run_dir=", options.out_dir, "/", *rel),
-                        absl::StrCat("--stage=", run.dqn.at("stage").get<std::string>()),
-                        absl::StrCat("--config=", dir, "/dqn_config.json"), absl::StrCat("--out=", dir, "/dqn")},
-                       log);
+      ASSIGN_OR_RETURN(std::vector<std::string> command, DqnCommand(run, *rel, options));
+      auto pid = Spawn(command, log);
       if (!pid.ok()) return pid.status();
       running[*pid] = Job{&run, true, *rel};
       continue;
     } else {
-      RETURN_IF_ERROR(WriteFileAtomically(absl::StrCat(dir, "/", reports::kOutcomeFile),
-                                          Json{{"run_dir", *rel}}.dump() + "\n"));
+      RETURN_IF_ERROR(WriteOutcome(run, *rel, options));
       ++summary.trained;
     }
     ++done;
@@ -236,6 +263,95 @@ absl::StatusOr<ExecutionSummary> ExecuteRuns(const Plan& plan, const RunnerOptio
   progress.Finish(absl::StrCat(summary.trained, " trained, ", summary.reused, " reused, ", summary.failures.size(),
                                " failed"));
   return summary;
+}
+
+namespace {
+
+// The step's binary while RunStep waits for it, for the SIGTERM handler.
+std::atomic<pid_t> step_child{0};
+std::atomic<bool> step_stop{false};
+
+void PassOnTerm(int) {
+  step_stop.store(true);
+  const pid_t child = step_child.load();
+  if (child > 0) kill(child, SIGTERM);
+}
+
+// Runs `argv` to its end, SIGTERM passed on; Unavailable when it stopped with
+// its checkpoint (exit kRequeueExit) or was asked to before it started.
+absl::Status RunPassingOnTerm(const std::vector<std::string>& argv, const std::string& what, const std::string& log) {
+  struct sigaction action = {};
+  action.sa_handler = PassOnTerm;
+  sigaction(SIGTERM, &action, nullptr);
+  if (step_stop.load()) return absl::UnavailableError(absl::StrCat(what, ": stopped before it started"));
+  ASSIGN_OR_RETURN(pid_t pid, Spawn(argv, log));
+  step_child.store(pid);
+  if (step_stop.load()) kill(pid, SIGTERM);  // a signal between Spawn and store
+  int status = 0;
+  pid_t got = 0;
+  while ((got = waitpid(pid, &status, 0)) < 0 && errno == EINTR) {
+  }
+  step_child.store(0);
+  if (got < 0) return absl::InternalError(absl::StrCat("waitpid failed for ", what));
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return absl::OkStatus();
+  if (WIFEXITED(status) && WEXITSTATUS(status) == kRequeueExit) {
+    return absl::UnavailableError(absl::StrCat(what, " stopped on SIGTERM with its checkpoint, see ", log));
+  }
+  return absl::InternalError(absl::StrCat(what, " failed (",
+                                          WIFEXITED(status) ? absl::StrCat("exit ", WEXITSTATUS(status))
+                                                            : absl::StrCat("signal ", WTERMSIG(status)),
+                                          "), see ", log));
+}
+
+// <run>/slurm_<step>.json: which job ran the step, where, with which binaries.
+absl::Status WriteJobRecord(const PlannedRun& run, const std::string& step, const RunnerOptions& options) {
+  auto env = [](const char* name) -> Json {
+    const char* v = std::getenv(name);
+    return v == nullptr ? Json() : Json(v);
+  };
+  const Json record{{"step", step},
+                    {"job_id", env("SLURM_JOB_ID")},
+                    {"array_job_id", env("SLURM_ARRAY_JOB_ID")},
+                    {"array_task_id", env("SLURM_ARRAY_TASK_ID")},
+                    {"restart_count", env("SLURM_RESTART_COUNT")},
+                    {"node", env("SLURMD_NODENAME")},
+                    {"bin_dir", options.bin_dir}};
+  return WriteFileAtomically(absl::StrCat(RunDir(options, run), "/slurm_", step, ".json"), record.dump(2) + "\n");
+}
+
+}  // namespace
+
+absl::Status RunStep(const Plan& plan, int index, const std::string& step, const RunnerOptions& options) {
+  if (index < 0 || index >= static_cast<int>(plan.runs.size())) {
+    return absl::InvalidArgumentError(absl::StrCat("--task=", step, ":", index, ": the plan has ", plan.runs.size(),
+                                                   " runs (0 to ", plan.runs.size() - 1, ")"));
+  }
+  const PlannedRun& run = plan.runs[index];
+  if (step != "train" && step != "dqn") return absl::InvalidArgumentError(absl::StrCat("--task: unknown step '", step, "'"));
+  if (step == "dqn" && run.dqn.is_null()) {
+    return absl::InvalidArgumentError(absl::StrCat("--task=dqn:", index, ": ", run.dir, " has no DQN step"));
+  }
+  if (StateOf(options.out_dir, run) == RunState::kFinished) {
+    std::printf("%s: already finished\n", run.dir.c_str());
+    return absl::OkStatus();
+  }
+  const std::string log = LogOf(options, run);
+  std::printf("%s: %s step, log %s\n", run.dir.c_str(), step.c_str(), log.c_str());
+  std::fflush(stdout);
+  if (step == "train") {
+    ASSIGN_OR_RETURN(std::vector<std::string> command, TrainCommand(run, options));
+    RETURN_IF_ERROR(WriteJobRecord(run, step, options));
+    RETURN_IF_ERROR(RunPassingOnTerm(command, absl::StrCat(run.dir, ": training"), log));
+    ASSIGN_OR_RETURN(std::string rel, FinishedDirFromLog(log, options.out_dir));
+    if (run.dqn.is_null()) RETURN_IF_ERROR(WriteOutcome(run, rel, options));
+    return absl::OkStatus();
+  }
+  // The DQN step needs the training step's run directory, from its log.
+  ASSIGN_OR_RETURN(std::string rel, FinishedDirFromLog(log, options.out_dir));
+  ASSIGN_OR_RETURN(std::vector<std::string> command, DqnCommand(run, rel, options));
+  RETURN_IF_ERROR(WriteJobRecord(run, step, options));
+  RETURN_IF_ERROR(RunPassingOnTerm(command, absl::StrCat(run.dir, ": DQN"), log));
+  return WriteOutcome(run, rel, options);
 }
 
 }  // namespace carnet::experiments

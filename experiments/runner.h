@@ -34,6 +34,7 @@ struct RunnerOptions {
   std::string train_binary;                  // //train:run
   std::string dqn_binary;                    // //rl:train_dqn, for runs with a DQN step (PlannedRun::dqn)
   std::map<std::string, std::string> tools;  // data tool -> binary, e.g. "synthetic" -> .../data/make_synthetic
+  std::string bin_dir;                       // the staged binaries of a Slurm job, for its record; empty locally
 };
 
 // The command line a data tool gets: --out=<dir> then --<key>=<value> for
@@ -44,6 +45,16 @@ std::vector<std::string> DatasetCommand(const std::string& binary, const Dataset
 // <dir>.building first and renamed when the tool succeeded; the recipe is kept
 // beside it as <dir>.recipe.json. An external dataset must already exist.
 absl::Status BuildDatasets(const Plan& plan, const RunnerOptions& options);
+absl::Status BuildDataset(const DatasetPlan& dataset, const RunnerOptions& options);
+
+// What the Slurm launcher's jobs run (experiments/slurm_scripts.h), one step
+// of plan run `index` in this process, blocking: "train" trains it (and
+// records outcome.json when it has no DQN step), "dqn" runs the DQN step on
+// the finished training run. A finished step returns at once. A SIGTERM to
+// this process is passed on to the step's binary; when that binary then
+// stops with its checkpoint, the result is Unavailable (the job requeues).
+// <run>/slurm_<step>.json records the Slurm job, host and staged binaries.
+absl::Status RunStep(const Plan& plan, int index, const std::string& step, const RunnerOptions& options);
 
 struct ExecutionSummary {
   int reused = 0;   // already finished

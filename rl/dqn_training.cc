@@ -388,11 +388,16 @@ absl::StatusOr<DqnTrainingOutcome> TrainDqn(const DqnTrainingConfig& config, Dri
       ASSIGN_OR_RETURN(EvalSummary e, Evaluate(*eval_env, *eval_pipeline, greedy, config.eval_seeds, state.step));
       state.curve.push_back(EvalSummaryJson(e));
     }
-    if (state.step % config.checkpoint_period == 0 || last) {
+    const bool stopping = options.stop != nullptr && options.stop->load() && !last;
+    if (state.step % config.checkpoint_period == 0 || last || stopping) {
       const std::string agent_file = absl::StrCat("agent_", state.step, ".pt");
       RETURN_IF_ERROR(agent->Save(dir->CheckpointFile(agent_file)));
       RETURN_IF_ERROR(WriteFileAtomically(dir->CheckpointFile("state.json"), state.ToJson(agent_file).dump()));
       RemoveOtherAgentFiles(*dir, agent_file);
+    }
+    if (stopping) {
+      return absl::CancelledError(absl::StrCat("dqn: stopped on request after step ", state.step,
+                                               " with a checkpoint there; started again, the run resumes"));
     }
     if (options.show_progress) {
       const Json& e = state.curve.back();

@@ -19,6 +19,7 @@
 #ifndef CARNET_RL_DQN_TRAINING_H_
 #define CARNET_RL_DQN_TRAINING_H_
 
+#include <atomic>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -64,6 +65,9 @@ struct DqnTrainingOptions {
   // For tests: behave as if killed right after this agent step (nothing of
   // the step is saved; the call returns Aborted). 0: never.
   int64_t stop_after_step = 0;
+  // When set and true: finish the current agent step, write a checkpoint
+  // there and return Cancelled; started again, the run resumes exactly.
+  const std::atomic<bool>* stop = nullptr;
   bool show_progress = true;
 };
 

@@ -7,6 +7,12 @@
 // --architecture=NAME, a state dict saved with core/pt_file. Started again
 // with the same arguments, a killed run resumes exactly; a finished one is
 // reported without training. Prints the result's headline as one JSON line.
+// SIGTERM (Slurm's preemption, scancel, or the runner passing on --signal)
+// makes it finish the agent step, write a checkpoint there and exit 75
+// (EX_TEMPFAIL: run me again).
+#include <signal.h>
+
+#include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -40,6 +46,12 @@ ABSL_FLAG(int64_t, stop_after_step, 0, "for tests: exit as if killed after this 
 namespace {
 
 using carnet::rl::Json;
+
+// Exit status of a run stopped by SIGTERM (experiments/slurm_scripts.h requeues on it).
+constexpr int kStoppedExit = 75;
+std::atomic<bool> stop_requested{false};
+
+void OnTerm(int) { stop_requested.store(true); }
 
 absl::StatusOr<Json> ReadJson(const std::string& path) {
   ASSIGN_OR_RETURN(const std::string text, carnet::ReadFile(path));
@@ -121,6 +133,7 @@ absl::Status Run() {
   options.out_dir = out;
   options.backbone_source = source;
   options.stop_after_step = absl::GetFlag(FLAGS_stop_after_step);
+  options.stop = &stop_requested;
   ASSIGN_OR_RETURN(const carnet::rl::DqnTrainingOutcome outcome, carnet::rl::TrainDqn(config, *backbone, options));
   const Json& r = outcome.result;
   Json line = {{"out", out},
@@ -138,13 +151,16 @@ absl::Status Run() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  struct sigaction action = {};
+  action.sa_handler = OnTerm;
+  sigaction(SIGTERM, &action, nullptr);
   absl::ParseCommandLine(argc, argv);
   carnet::ExitOnFlagErrors("train_dqn", {carnet::FlagNonEmpty("out", absl::GetFlag(FLAGS_out)),
                                   carnet::FlagAtLeast("stop_after_step", absl::GetFlag(FLAGS_stop_after_step), 0)});
   const absl::Status status = Run();
   if (!status.ok()) {
     std::fprintf(stderr, "train_dqn: %s\n", status.ToString().c_str());
-    return 1;
+    return stop_requested.load() && absl::IsCancelled(status) ? kStoppedExit : 1;
   }
   return 0;
 }

@@ -195,6 +195,11 @@ class StageTrainer {
   absl::Status LoadCheckpoint();
   absl::Status CheckFrozenUnchanged() const;
   Json ScheduleJson() const;
+  bool StopRequested() const { return options_.stop != nullptr && options_.stop->load(); }
+  absl::Status Stopped(int epoch, int64_t step) const {
+    return absl::CancelledError(absl::StrCat("stopped on request after ", Where(epoch + 1, step),
+                                             "; started again, the run resumes at epoch ", schedule_.next_epoch + 1));
+  }
   std::string Where(int epoch, int64_t step) const {
     return absl::StrCat("stage \"", spec_.name, "\" (", spec_.kind, "), epoch ", epoch, ", step ", step);
   }
@@ -279,6 +284,7 @@ absl::StatusOr<PassMetrics> StageTrainer::TrainEpoch(int epoch, std::unique_ptr<
     acc.Add(out, loss);
     (*progress)->Update(step + 1, absl::StrFormat("loss %.5f", acc.mean_loss()));
     if (options_.fault_hook) options_.fault_hook(absl::StrCat("step:", spec_.name, ":", epoch + 1, ":", step + 1));
+    if (StopRequested()) return Stopped(epoch, step + 1);
   }
   return acc.Result();
 }
@@ -371,6 +377,7 @@ absl::Status StageTrainer::Run() {
   }
   while (!schedule_.stopped && schedule_.next_epoch < spec_.epochs) {
     const int epoch = schedule_.next_epoch;
+    if (StopRequested()) return Stopped(epoch, 0);
     const auto start = std::chrono::steady_clock::now();
     std::unique_ptr<Progress> progress;
     ASSIGN_OR_RETURN(PassMetrics train, TrainEpoch(epoch, &progress));

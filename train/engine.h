@@ -16,9 +16,16 @@
 // with the same spec, and ends with a result.json bitwise equal to an
 // uninterrupted run's (CPU, same thread count). A run whose result.json
 // exists is not run again.
+//
+// Stopping on request (EngineOptions::stop, set from a SIGTERM handler by
+// //train:run): the engine finishes the optimiser step it is in and returns
+// Cancelled; the checkpoint on disk is the last finished epoch's (written
+// atomically at every epoch end), so the run started again resumes from it
+// exactly, as after a kill, losing at most the epoch that was under way.
 #ifndef CARNET_TRAIN_ENGINE_H_
 #define CARNET_TRAIN_ENGINE_H_
 
+#include <atomic>
 #include <functional>
 #include <string>
 
@@ -37,6 +44,8 @@ struct EngineOptions {
   //   "final:<stage>"                 half-way through writing final.pt
   //   "result"                        just before result.json is written
   std::function<void(const std::string& point)> fault_hook;
+  // When set and true: stop at the next step boundary with Cancelled.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct RunOutcome {

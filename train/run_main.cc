@@ -2,8 +2,12 @@
 //   bazel run //train:run -- --spec=train/specs/toy_tiny.json --out=/tmp/runs
 // The run directory is <out>/<name>-<spec hash>; started again, a killed run
 // resumes and a finished one is reported without training.
+// SIGTERM (Slurm's preemption, scancel, or the runner passing on --signal)
+// stops it at the next step boundary; it exits 75 (EX_TEMPFAIL: run me again)
+// and, started again, resumes from its last epoch checkpoint exactly.
 #include <signal.h>
 
+#include <atomic>
 #include <cstdio>
 #include <string>
 
@@ -19,12 +23,25 @@ ABSL_FLAG(std::string, out, "runs", "directory that holds the run directories");
 ABSL_FLAG(std::string, kill_at, "",
           "fault injection for tests: SIGKILL this process at the named point (see train/engine.h)");
 
+namespace {
+
+// Exit status of a run stopped by SIGTERM (experiments/slurm_scripts.h requeues on it).
+constexpr int kStoppedExit = 75;
+std::atomic<bool> stop_requested{false};
+
+void OnTerm(int) { stop_requested.store(true); }
+
+}  // namespace
+
 int main(int argc, char** argv) {
   // Idle OpenMP threads sleep instead of spinning (the loader's threads need
   // the cores), and freed tensor memory is reused instead of page-faulted
   // in again every step: together about 2x on a training step here.
   carnet::ReexecWithPassiveOmpWait(argv);
   carnet::KeepFreedTensorMemory();
+  struct sigaction action = {};
+  action.sa_handler = OnTerm;
+  sigaction(SIGTERM, &action, nullptr);
   absl::ParseCommandLine(argc, argv);
   carnet::ExitOnFlagErrors("run", {carnet::FlagNonEmpty("spec", absl::GetFlag(FLAGS_spec)), carnet::FlagNonEmpty("out", absl::GetFlag(FLAGS_out))});
   const std::string spec_path = absl::GetFlag(FLAGS_spec);
@@ -36,6 +53,7 @@ int main(int argc, char** argv) {
   }
   carnet::train::EngineOptions options;
   options.out_dir = absl::GetFlag(FLAGS_out);
+  options.stop = &stop_requested;
   const std::string kill_at = absl::GetFlag(FLAGS_kill_at);
   if (!kill_at.empty()) {
     options.fault_hook = [kill_at](const std::string& point) {
@@ -45,7 +63,7 @@ int main(int argc, char** argv) {
   const auto outcome = carnet::train::RunTraining(*spec, registry, options);
   if (!outcome.ok()) {
     std::fprintf(stderr, "%s\n", outcome.status().ToString().c_str());
-    return 1;
+    return stop_requested.load() && absl::IsCancelled(outcome.status()) ? kStoppedExit : 1;
   }
   std::printf("%s %s\n", outcome->already_finished ? "already finished:" : "finished:", outcome->run_dir.c_str());
   std::printf("%s\n", outcome->result.at("metrics").dump().c_str());
