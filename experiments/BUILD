@@ -147,6 +147,38 @@ sh_test(
     ],
 )
 
+# --launcher=slurm on a running cluster (ci/slurm_up; .ci/run starts one).
+# Without a cluster that answers they print SKIP and pass. "local": the jobs
+# run outside any sandbox and write into the test's directory; "exclusive":
+# the cluster's 2 CPUs are the machine's.
+SLURM_TEST_TAGS = [
+    "exclusive",
+    "local",
+    "slurm",
+]
+
+# imitation_sim at smoke (1 seed) through Slurm and locally: same tables.
+sh_test(
+    name = "slurm_imitation_test",
+    size = "large",
+    srcs = ["slurm_imitation_test.sh"],
+    data = [":runner"],
+    tags = SLURM_TEST_TAGS,
+)
+
+# Toy runs through Slurm: a cancelled array task, the rerun submitting only
+# it, a SIGTERM'd task requeued and resumed to the same result.json.
+sh_test(
+    name = "slurm_e2e_test",
+    size = "large",
+    srcs = ["slurm_e2e_test.sh"],
+    data = [
+        "testdata/toy_slurm_experiment.json",
+        ":runner",
+    ],
+    tags = SLURM_TEST_TAGS,
+)
+
 # `bazel run //experiments:<name> -- --profile=smoke|cpu|paper [--out=DIR]
 #  [--seeds=N] [--jobs=N] [--dataset=DIR]`
 EXPERIMENTS = [

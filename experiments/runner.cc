@@ -282,6 +282,7 @@ void PassOnTerm(int) {
 absl::Status RunPassingOnTerm(const std::vector<std::string>& argv, const std::string& what, const std::string& log) {
   struct sigaction action = {};
   action.sa_handler = PassOnTerm;
+  action.sa_flags = SA_RESTART;  // blocking reads and waits carry on
   sigaction(SIGTERM, &action, nullptr);
   if (step_stop.load()) return absl::UnavailableError(absl::StrCat(what, ": stopped before it started"));
   ASSIGN_OR_RETURN(pid_t pid, Spawn(argv, log));

@@ -212,6 +212,22 @@ int Submit(const std::string& spec_path, const ex::Plan& plan, const ex::PlanOpt
     if (absl::Status s = ex::CheckSharedPaths(paths, *nodes); !s.ok()) return Fail(s);
   }
 
+  // A second submission while the last one's jobs queue would train the same
+  // run directories twice at once.
+  if (auto last = ex::ReadSlurmRecord(slurm_dir); last.ok() && !plan_only) {
+    auto queue = ex::QueueStates();
+    if (!queue.ok()) return Fail(queue.status());
+    for (const auto& [name, id] : last->jobs) {
+      for (const auto& entry : *queue) {
+        if (entry.first == id || absl::StartsWith(entry.first, id + "_")) {
+          return Fail(absl::FailedPreconditionError(absl::StrCat(
+              slurm_dir, "/jobs.json: job ", name, " (", entry.first, ") of the last submission is still ",
+              entry.second, "; wait for it (--status) or scancel ", id, " before submitting again")));
+        }
+      }
+    }
+  }
+
   ex::SlurmSubmission sub;
   sub.name = absl::StrCat("carnet-", plan.experiment, "-", plan.profile);
   sub.out_dir = options.out_dir;

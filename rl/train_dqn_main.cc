@@ -153,6 +153,7 @@ absl::Status Run() {
 int main(int argc, char** argv) {
   struct sigaction action = {};
   action.sa_handler = OnTerm;
+  action.sa_flags = SA_RESTART;  // blocking reads and waits carry on
   sigaction(SIGTERM, &action, nullptr);
   absl::ParseCommandLine(argc, argv);
   carnet::ExitOnFlagErrors("train_dqn", {carnet::FlagNonEmpty("out", absl::GetFlag(FLAGS_out)),

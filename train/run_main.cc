@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   carnet::KeepFreedTensorMemory();
   struct sigaction action = {};
   action.sa_handler = OnTerm;
+  action.sa_flags = SA_RESTART;  // blocking reads and waits carry on
   sigaction(SIGTERM, &action, nullptr);
   absl::ParseCommandLine(argc, argv);
   carnet::ExitOnFlagErrors("run", {carnet::FlagNonEmpty("spec", absl::GetFlag(FLAGS_spec)), carnet::FlagNonEmpty("out", absl::GetFlag(FLAGS_out))});
