@@ -282,6 +282,7 @@ int Submit(const std::string& spec_path, const ex::Plan& plan, const ex::PlanOpt
   auto out = ex::Shell(absl::StrCat("bash ", ex::ShellWord(slurm_dir + "/submit.sh"), " 2>&1"));
   if (!out.ok()) return Fail(out.status());
   std::printf("%s", out->c_str());
+  std::fflush(stdout);  // the ids before --wait's progress lines
   auto jobs = ex::ParseSubmitted(*out);
   if (!jobs.ok()) return Fail(jobs.status());
   if (absl::Status s = ex::WriteSlurmRecord(slurm_dir, {*jobs, sub.train, sub.dqn}); !s.ok()) return Fail(s);

@@ -80,14 +80,19 @@ start=$SECONDS
 "$runner" "${slurm[@]}" --out="$t/b" > "$t/b1.log" 2>&1 || { cat "$t/b1.log"; fail "submit b"; }
 train=$(job_of train "$t/b1.log"); render=$(job_of render "$t/b1.log")
 wait_training "$t/b" 0
-scancel --batch --signal=TERM "${train}_0"
-# The task requeues itself; Slurm holds a requeued job back 2 minutes: start it now.
+# The signal lands at once; scancel then retries ("Job can not be altered
+# now") while the task requeues itself, for a minute or more: not waited for.
+timeout 5 scancel --batch --signal=TERM "${train}_0" 2>/dev/null || true
+# The task requeues itself; Slurm holds a requeued job back 2 minutes: once it
+# is pending again, start it now.
 for _ in $(seq 120); do
-  scontrol show job "${train}_0" | grep -q "Restarts=1" && break
+  info="$(scontrol show job "${train}_0" 2>/dev/null || true)"
+  grep -q "Restarts=1" <<< "$info" || { sleep 0.5; continue; }
+  grep -qE "JobState=(RUNNING|COMPLETED)" <<< "$info" && break
+  grep -q "Reason=BeginTime" <<< "$info" && scontrol update JobId="${train}_0" StartTime=now 2>/dev/null
   sleep 0.5
 done
 scontrol show job "${train}_0" | grep -q "Restarts=1" || fail "task 0 was not requeued"
-scontrol update JobId="${train}_0" StartTime=now || true
 wait_gone "$render" 300
 run0="$(awk '$1 == 0 {print $4}' "$t/b/slurm/runs.txt")"
 grep -q "stopped on request" "$t/b/$run0/train.log" || fail "the engine stopped on SIGTERM"

@@ -71,8 +71,10 @@ rc=$?
 if [ "$rc" -eq )",
                       kRequeueExit, R"( ]; then
   task="${SLURM_ARRAY_JOB_ID}_${SLURM_ARRAY_TASK_ID}"
-  # Back into the queue (the task resumes from its checkpoint), unless cancelled.
-  if ! scontrol show job "$task" 2>/dev/null | grep -q 'JobState=CANCELLED'; then
+  # Back into the queue (the task resumes from its checkpoint) when the signal
+  # came while the job runs on (--signal, scancel --signal); after scancel or
+  # preemption Slurm is ending the job (COMPLETING) and decides itself.
+  if scontrol show job "$task" 2>/dev/null | grep -q 'JobState=RUNNING'; then
     echo "requeueing $task"
     scontrol requeue "$task"
   fi

@@ -14,7 +14,8 @@
 // nothing. Training and DQN jobs are --requeue-able: Slurm's TERM (preemption,
 // scancel) or the USR1 sent --signal seconds before the time limit make the
 // task stop at a step boundary with its checkpoint and exit kRequeueExit, and
-// the script puts the task back into the queue unless it was cancelled.
+// the script puts the task back into the queue while the job is still
+// running (not after scancel, which leaves it COMPLETING).
 #ifndef CARNET_EXPERIMENTS_SLURM_SCRIPTS_H_
 #define CARNET_EXPERIMENTS_SLURM_SCRIPTS_H_
 

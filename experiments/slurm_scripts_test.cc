@@ -86,6 +86,7 @@ TEST(SlurmScriptsTest, TrainingAndDqnRequeueOnTheirExitAndGetTheSignalBeforeTheL
     EXPECT_TRUE(Has(text, "trap 'kill -TERM \"$child\" 2>/dev/null' TERM USR1\n")) << name;
     EXPECT_TRUE(Has(text, "if [ \"$rc\" -eq 75 ]; then")) << name;
     EXPECT_TRUE(Has(text, "scontrol requeue \"$task\"")) << name;
+    EXPECT_TRUE(Has(text, "grep -q 'JobState=RUNNING'")) << name;  // not after scancel
     EXPECT_TRUE(Has(text, "#SBATCH --output=/shared/out/slurm/logs/")) << name;
     EXPECT_TRUE(Has(text, "_%a.log\n")) << name;  // one log per task, across requeues
   }
