@@ -39,7 +39,7 @@ std::vector<std::string> StagedFiles(const std::string& runfiles) {
     for (auto it = fs::recursive_directory_iterator(fs::path(runfiles) / dir, ec); !ec && it != fs::end(it);
          it.increment(ec)) {
       if (it->is_regular_file() && it->path().extension() == ".json") {
-        files.push_back(fs::relative(it->path(), runfiles).string());
+        files.push_back(it->path().lexically_relative(runfiles).string());  // not fs::relative: it resolves symlinks
       }
     }
   }

@@ -2,6 +2,7 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 
@@ -71,9 +72,12 @@ TEST(SlurmLauncherTest, StageBinariesCopiesARunfilesTreeNamedByItsBytes) {
     ASSERT_TRUE(WriteFileAtomically(runfiles + "/" + f, "#!/bin/sh\necho " + f + "\n").ok());
     ASSERT_EQ(chmod((runfiles + "/" + f).c_str(), 0755), 0);
   }
+  // Runfiles are symlinks: the town is staged under its runfiles name.
   ASSERT_TRUE(MakeDirs(runfiles + "/envs/towns").ok());
-  ASSERT_TRUE(WriteFileAtomically(runfiles + "/envs/towns/town01.json", "{}").ok());
-  ASSERT_NE(StagedFiles(runfiles).size(), 6u);  // the town is staged too
+  ASSERT_TRUE(WriteFileAtomically(Tmp("town01.json"), "{}").ok());
+  std::filesystem::create_symlink(Tmp("town01.json"), runfiles + "/envs/towns/town01.json");
+  const std::vector<std::string> staged = StagedFiles(runfiles);
+  EXPECT_NE(std::find(staged.begin(), staged.end(), "envs/towns/town01.json"), staged.end());
   auto bin = StageBinaries(runfiles, Tmp("slurm"));
   ASSERT_TRUE(bin.ok()) << bin.status();
   EXPECT_EQ(*ReadFile(*bin + "/envs/towns/town01.json"), "{}");
