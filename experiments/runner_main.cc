@@ -44,7 +44,7 @@ ABSL_FLAG(std::string, spec, "", "an experiment spec file instead of --experimen
 ABSL_FLAG(std::string, profile, "smoke", "smoke (CI, minutes), cpu (hours, this machine) or paper (full scale)");
 ABSL_FLAG(std::string, out, "", "output directory (default <workspace>/reports/runs/<experiment>/<profile>)");
 ABSL_FLAG(int, seeds, 0, "number of seeded repeats (default: the profile's, else 5)");
-ABSL_FLAG(int, jobs, 0, "training runs at a time (default 1 locally; on Slurm the array's throttle %N, default none)");
+ABSL_FLAG(int, jobs, 1, "training runs at a time (with --launcher=slurm: the array's throttle %N)");
 ABSL_FLAG(std::string, dataset, "", "a dataset directory replacing the experiment's external dataset (e.g. Udacity)");
 ABSL_FLAG(std::string, data_root, "", "where recipe datasets are kept (default <workspace>/reports/runs/datasets)");
 ABSL_FLAG(bool, plan_only, false, "print the plan (runs and their state) and stop");
