@@ -112,6 +112,7 @@ carnet_cc_binary(
         "@shared//:spec",
     ],
     deps = [
+        "//core:flag_checks",
         ":planner",
         ":runner_lib",
         ":slurm_launcher",

@@ -31,6 +31,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "core/atomic_file.h"
+#include "core/flag_checks.h"
 #include "experiments/planner.h"
 #include "experiments/runner.h"
 #include "experiments/slurm_launcher.h"
@@ -307,6 +308,12 @@ int Submit(const std::string& spec_path, const ex::Plan& plan, const ex::PlanOpt
 
 int main(int argc, char** argv) {
   absl::ParseCommandLine(argc, argv);
+  // --seeds=0 is the profile's count; below that, and --jobs below 1, used
+  // to fall back silently.
+  carnet::ExitOnFlagErrors("runner", {carnet::FlagAtLeast("seeds", absl::GetFlag(FLAGS_seeds), 0),
+                                      carnet::FlagAtLeast("jobs", absl::GetFlag(FLAGS_jobs), 1),
+                                      carnet::FlagOneOf("profile", absl::GetFlag(FLAGS_profile), {"smoke", "cpu", "paper"}),
+                                      carnet::FlagOneOf("launcher", absl::GetFlag(FLAGS_launcher), {"local", "slurm"})});
   const std::string bin_dir = absl::GetFlag(FLAGS_bin_dir);
   const std::string runfiles = bin_dir.empty() ? RunfilesRoot(argv[0]) : bin_dir;
   std::string spec_path = absl::GetFlag(FLAGS_spec);

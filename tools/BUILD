@@ -73,6 +73,7 @@ sh_test(
         "//data:verify",
         "//envs:record",
         "//envs:snapshot",
+        "//experiments:runner",
         "//rl:train_dqn",
         "//tools/stack_check",
         "//train:run",

@@ -40,6 +40,10 @@ expect_refusal "--out is required" rl/train_dqn --run_dir="$t/x"
 expect_refusal "--stop_after_step=-1: must be at least 0" rl/train_dqn --out="$t/d" --stop_after_step=-1
 expect_refusal "--threads=0: must be at least 1" tools/check_parity --threads=0
 expect_refusal "--size=0: must be in [16, 4096]" tools/stack_check/stack_check --size=0
+expect_refusal "--seeds=-1: must be at least 0" experiments/runner --experiment=imitation_sim --seeds=-1 --out="$t/e"
+expect_refusal "--jobs=0: must be at least 1" experiments/runner --experiment=imitation_sim --jobs=0 --out="$t/e"
+expect_refusal "--profile=\"gpu\": must be one of smoke, cpu, paper" experiments/runner --experiment=imitation_sim --profile=gpu --out="$t/e"
+expect_refusal "--launcher=\"k8s\": must be one of local, slurm" experiments/runner --experiment=imitation_sim --launcher=k8s --out="$t/e"
 # Nothing was written by a refused command.
 if [ -n "$(ls -A "$t" 2>/dev/null)" ]; then echo "FAIL: refused commands wrote: $(ls -A "$t")"; failures=$((failures + 1)); fi
 echo "$failures failure(s)"
