@@ -43,6 +43,20 @@ carnet_cc_test(
     deps = [":user_path"],
 )
 
+# SIGTERM as a flag polled at step boundaries, and the exit status that asks
+# to be run again.
+carnet_cc_library(
+    name = "stop_signal",
+    srcs = ["stop_signal.cc"],
+    hdrs = ["stop_signal.h"],
+)
+
+carnet_cc_test(
+    name = "stop_signal_test",
+    srcs = ["stop_signal_test.cc"],
+    deps = [":stop_signal"],
+)
+
 # Range checks for command-line flags (out of range is an error).
 carnet_cc_library(
     name = "flag_checks",

@@ -63,7 +63,10 @@ carnet_cc_library(
     name = "slurm_scripts",
     srcs = ["slurm_scripts.cc"],
     hdrs = ["slurm_scripts.h"],
-    deps = ["@absl"],
+    deps = [
+        "//core:stop_signal",
+        "@absl",
+    ],
 )
 
 carnet_cc_test(

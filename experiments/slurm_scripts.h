@@ -24,12 +24,13 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/stop_signal.h"
 
 namespace carnet::experiments {
 
 // A task's exit status for "stopped on a signal, checkpoint written: run me
-// again" (EX_TEMPFAIL).
-inline constexpr int kRequeueExit = 75;
+// again" (EX_TEMPFAIL), what //train:run and //rl:train_dqn exit with.
+inline constexpr int kRequeueExit = kStoppedExitStatus;
 
 struct SlurmOptions {
   std::string partition;           // empty: the cluster's default partition

@@ -220,6 +220,7 @@ carnet_cc_binary(
     srcs = ["train_dqn_main.cc"],
     data = ["//envs:specs"],
     deps = [
+        "//core:stop_signal",
         "//core:build_stamp_linked",
         "//core:flag_checks",
         "//core:user_path",

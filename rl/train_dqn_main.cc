@@ -10,7 +10,6 @@
 // SIGTERM (Slurm's preemption, scancel, or the runner passing on --signal)
 // makes it finish the agent step, write a checkpoint there and exit 75
 // (EX_TEMPFAIL: run me again).
-#include <signal.h>
 
 #include <atomic>
 #include <cstdio>
@@ -23,6 +22,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/atomic_file.h"
 #include "core/flag_checks.h"
+#include "core/stop_signal.h"
 #include "core/pt_file.h"
 #include "core/status_macros.h"
 #include "models/architecture.h"
@@ -47,12 +47,6 @@ namespace {
 
 using carnet::rl::Json;
 
-// Exit status of a run stopped by SIGTERM (experiments/slurm_scripts.h requeues on it).
-constexpr int kStoppedExit = 75;
-std::atomic<bool> stop_requested{false};
-
-void OnTerm(int) { stop_requested.store(true); }
-
 absl::StatusOr<Json> ReadJson(const std::string& path) {
   ASSIGN_OR_RETURN(const std::string text, carnet::ReadFile(path));
   Json j = Json::parse(text, nullptr, false);
@@ -73,7 +67,7 @@ absl::StatusOr<carnet::rl::BackboneKind> KindOfStage(const Json& spec, const std
   return absl::NotFoundError(absl::StrCat(origin, ": no stage named \"", stage, "\""));
 }
 
-absl::Status Run() {
+absl::Status Run(const std::atomic<bool>* stop) {
   Json document = Json::object();
   const std::string config_path = carnet::FromCallerDirectory(absl::GetFlag(FLAGS_config));
   if (!config_path.empty()) {
@@ -133,7 +127,7 @@ absl::Status Run() {
   options.out_dir = out;
   options.backbone_source = source;
   options.stop_after_step = absl::GetFlag(FLAGS_stop_after_step);
-  options.stop = &stop_requested;
+  options.stop = stop;
   ASSIGN_OR_RETURN(const carnet::rl::DqnTrainingOutcome outcome, carnet::rl::TrainDqn(config, *backbone, options));
   const Json& r = outcome.result;
   Json line = {{"out", out},
@@ -151,17 +145,15 @@ absl::Status Run() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  struct sigaction action = {};
-  action.sa_handler = OnTerm;
-  action.sa_flags = SA_RESTART;  // blocking reads and waits carry on
-  sigaction(SIGTERM, &action, nullptr);
   absl::ParseCommandLine(argc, argv);
-  carnet::ExitOnFlagErrors("train_dqn", {carnet::FlagNonEmpty("out", absl::GetFlag(FLAGS_out)),
-                                  carnet::FlagAtLeast("stop_after_step", absl::GetFlag(FLAGS_stop_after_step), 0)});
-  const absl::Status status = Run();
+  carnet::ExitOnFlagErrors("train_dqn",
+                           {carnet::FlagNonEmpty("out", absl::GetFlag(FLAGS_out)),
+                            carnet::FlagAtLeast("stop_after_step", absl::GetFlag(FLAGS_stop_after_step), 0)});
+  const std::atomic<bool>* stop = carnet::StopOnSigterm();
+  const absl::Status status = Run(stop);
   if (!status.ok()) {
     std::fprintf(stderr, "train_dqn: %s\n", status.ToString().c_str());
-    return stop_requested.load() && absl::IsCancelled(status) ? kStoppedExit : 1;
+    return stop->load() && absl::IsCancelled(status) ? carnet::kStoppedExitStatus : 1;
   }
   return 0;
 }

@@ -257,6 +257,7 @@ carnet_cc_binary(
     name = "run",
     srcs = ["run_main.cc"],
     deps = [
+        "//core:stop_signal",
         "//core:flag_checks",
         ":builtin_stages",
         "//core:build_stamp_linked",

@@ -14,6 +14,7 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "core/flag_checks.h"
+#include "core/stop_signal.h"
 #include "core/torch_runtime.h"
 #include "train/builtin_stages.h"
 #include "train/engine.h"
@@ -23,28 +24,16 @@ ABSL_FLAG(std::string, out, "runs", "directory that holds the run directories");
 ABSL_FLAG(std::string, kill_at, "",
           "fault injection for tests: SIGKILL this process at the named point (see train/engine.h)");
 
-namespace {
-
-// Exit status of a run stopped by SIGTERM (experiments/slurm_scripts.h requeues on it).
-constexpr int kStoppedExit = 75;
-std::atomic<bool> stop_requested{false};
-
-void OnTerm(int) { stop_requested.store(true); }
-
-}  // namespace
-
 int main(int argc, char** argv) {
   // Idle OpenMP threads sleep instead of spinning (the loader's threads need
   // the cores), and freed tensor memory is reused instead of page-faulted
   // in again every step: together about 2x on a training step here.
   carnet::ReexecWithPassiveOmpWait(argv);
   carnet::KeepFreedTensorMemory();
-  struct sigaction action = {};
-  action.sa_handler = OnTerm;
-  action.sa_flags = SA_RESTART;  // blocking reads and waits carry on
-  sigaction(SIGTERM, &action, nullptr);
   absl::ParseCommandLine(argc, argv);
-  carnet::ExitOnFlagErrors("run", {carnet::FlagNonEmpty("spec", absl::GetFlag(FLAGS_spec)), carnet::FlagNonEmpty("out", absl::GetFlag(FLAGS_out))});
+  carnet::ExitOnFlagErrors("run", {carnet::FlagNonEmpty("spec", absl::GetFlag(FLAGS_spec)),
+                                   carnet::FlagNonEmpty("out", absl::GetFlag(FLAGS_out))});
+  const std::atomic<bool>* stop = carnet::StopOnSigterm();
   const std::string spec_path = absl::GetFlag(FLAGS_spec);
   const auto& registry = carnet::train::BuiltinStages();
   const auto spec = carnet::train::LoadRunSpec(spec_path, registry.DefaultsLookup());
@@ -54,7 +43,7 @@ int main(int argc, char** argv) {
   }
   carnet::train::EngineOptions options;
   options.out_dir = absl::GetFlag(FLAGS_out);
-  options.stop = &stop_requested;
+  options.stop = stop;
   const std::string kill_at = absl::GetFlag(FLAGS_kill_at);
   if (!kill_at.empty()) {
     options.fault_hook = [kill_at](const std::string& point) {
@@ -64,7 +53,7 @@ int main(int argc, char** argv) {
   const auto outcome = carnet::train::RunTraining(*spec, registry, options);
   if (!outcome.ok()) {
     std::fprintf(stderr, "%s\n", outcome.status().ToString().c_str());
-    return stop_requested.load() && absl::IsCancelled(outcome.status()) ? kStoppedExit : 1;
+    return stop->load() && absl::IsCancelled(outcome.status()) ? carnet::kStoppedExitStatus : 1;
   }
   std::printf("%s %s\n", outcome->already_finished ? "already finished:" : "finished:", outcome->run_dir.c_str());
   std::printf("%s\n", outcome->result.at("metrics").dump().c_str());
