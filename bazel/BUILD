@@ -1,1 +1,3 @@
 # Project build macros (defs.bzl).
+
+exports_files(["run_args.sh"])

@@ -40,3 +40,35 @@ def carnet_cc_test(name, deps = [], copts = [], size = "small", data = [], tags 
         tags = tags,
         **kwargs
     )
+
+def carnet_fuzz_target(name, srcs, deps = [], iterations = 300, size = "medium", tags = [], ci_asan = True, **kwargs):
+    """A fuzz target of a reader of outside input (core/fuzzing.h).
+
+    `name` is the binary (`bazel run --config=asan //pkg:name -- --seconds=600`);
+    `name_test` runs its seeds, the inputs of `fuzz_corpus/<name>/` (those
+    that once found a bug) and `iterations` mutated inputs, tagged "fuzz".
+    ci/fuzz runs the fuzz tests again under --config=asan, except those with
+    ci_asan = False (tagged "no_ci_asan"): targets whose dependencies would
+    make CI compile most of the tree a second time with sanitizers.
+    """
+    if not ci_asan:
+        tags = tags + ["no_ci_asan"]
+    carnet_cc_binary(
+        name = name,
+        testonly = True,
+        srcs = srcs,
+        deps = deps + ["//core:fuzzing"],
+        **kwargs
+    )
+    corpus = native.glob(["fuzz_corpus/%s/*" % name])
+    args = ["$(location :%s)" % name, "--iterations=%d" % iterations]
+    if corpus:
+        args.append("--corpus=%s/fuzz_corpus/%s" % (native.package_name(), name))
+    native.sh_test(
+        name = name + "_test",
+        srcs = ["//bazel:run_args.sh"],
+        args = args,
+        data = [":" + name] + corpus,
+        size = size,
+        tags = tags + ["fuzz"],
+    )

@@ -1,4 +1,4 @@
-load("//bazel:defs.bzl", "carnet_cc_library", "carnet_cc_test")
+load("//bazel:defs.bzl", "carnet_cc_binary", "carnet_cc_library", "carnet_cc_test", "carnet_fuzz_target")
 
 package(default_visibility = ["//visibility:public"])
 
@@ -190,4 +190,56 @@ carnet_cc_library(
     srcs = [":build_stamp_cc"],
     alwayslink = 1,
     deps = [":build_stamp"],
+)
+
+# The mutation fuzzer behind every carnet_fuzz_target (readers of outside input).
+carnet_cc_library(
+    name = "fuzzing",
+    testonly = True,
+    srcs = ["fuzzing.cc"],
+    hdrs = ["fuzzing.h"],
+    deps = [
+        ":atomic_file",
+        ":flag_checks",
+        ":progress",
+        ":user_path",
+        "@absl",
+        "@nlohmann_json",
+    ],
+)
+
+carnet_cc_test(
+    name = "fuzzing_test",
+    srcs = ["fuzzing_test.cc"],
+    deps = [":fuzzing"],
+)
+
+carnet_cc_binary(
+    name = "fuzzing_selftest",
+    testonly = True,
+    srcs = ["fuzzing_selftest_main.cc"],
+    deps = [
+        ":fuzzing",
+        "@absl",
+    ],
+)
+
+sh_test(
+    name = "fuzzing_selftest_test",
+    srcs = ["fuzzing_selftest.sh"],
+    args = ["$(location :fuzzing_selftest)"],
+    data = [":fuzzing_selftest"],
+    tags = ["fuzz"],
+)
+
+carnet_fuzz_target(
+    name = "pt_file_fuzz",
+    srcs = ["pt_file_fuzz.cc"],
+    deps = [
+        ":atomic_file",
+        ":pt_file",
+        "@absl",
+        "@libtorch",
+    ],
+    iterations = 1500,
 )

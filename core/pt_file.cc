@@ -1,19 +1,157 @@
 #include "core/pt_file.h"
 
+#include <caffe2/serialize/inline_container.h>
+#include <caffe2/serialize/read_adapter_interface.h>
+#include <torch/csrc/jit/serialization/import_read.h>
 #include <torch/serialize.h>
 #include <torch/torch.h>
+
+#include <algorithm>
+#include <cstring>
+#include <limits>
+#include <memory>
 
 #include "absl/strings/str_cat.h"
 #include "core/atomic_file.h"
 #include "core/status_macros.h"
 
 namespace carnet {
+namespace {
+
+// The file's bytes for LibTorch's zip reader. torch::pickle_load reads from
+// a VectorReader that copies whatever range miniz asks for, so a corrupt
+// central directory reads past the buffer (found by //core:pt_file_fuzz);
+// this reader answers such a request with a short read, which miniz reports
+// as a corrupt archive.
+class BoundedReader : public caffe2::serialize::ReadAdapterInterface {
+ public:
+  explicit BoundedReader(const std::string& bytes) : bytes_(bytes) {}
+  size_t size() const override { return bytes_.size(); }
+  size_t read(uint64_t pos, void* buf, size_t n, const char* what) const override {
+    if (pos >= bytes_.size()) return 0;
+    n = std::min<size_t>(n, bytes_.size() - pos);
+    std::memcpy(buf, bytes_.data() + pos, n);
+    return n;
+  }
+
+ private:
+  const std::string& bytes_;
+};
+
+// LibTorch's unpickler allocates whatever a length-prefixed opcode claims
+// before reading it, and grows its memo to any index a put names, so a
+// corrupt length or index costs seconds and gigabytes (found by
+// //core:pt_file_fuzz). This walks the pickle's opcodes
+// (the protocol-2 set LibTorch reads, plus the protocol-4 framing) and
+// refuses an argument that runs past the end of the pickle.
+absl::Status CheckPickleLengths(const uint8_t* p, size_t size, const std::string& what) {
+  size_t at = 0;
+  auto fail = [&](size_t op_at, uint64_t claim) {
+    return absl::DataLossError(absl::StrCat(what, ": corrupt pickle: the opcode at byte ", op_at, " claims ", claim,
+                                            " bytes, ", size - std::min(at, size), " remain"));
+  };
+  auto le = [&](int bytes) {
+    uint64_t v = 0;
+    for (int i = 0; i < bytes; ++i) v |= static_cast<uint64_t>(p[at + i]) << (8 * i);
+    return v;
+  };
+  while (at < size) {
+    const size_t op_at = at;
+    const uint8_t op = p[at++];
+    int fixed = 0;       // bytes of fixed-size argument
+    int length = 0;      // bytes of a length prefix, followed by that many bytes
+    bool lines = false;  // newline-terminated argument(s)
+    switch (op) {
+      case '(': case '.': case '0': case '1': case '2': case 'N': case 0x88: case 0x89: case ')': case 't':
+      case 0x85: case 0x86: case 0x87: case ']': case 'a': case 'e': case 'l': case '}': case 'd': case 's':
+      case 'u': case 'b': case 'R': case 0x81: case 'Q': case 0x94: case 0x93: case 0x8f: case 0x90: case 0x91:
+      case 0x92: case 0x97: case 0x98: case 'o':
+        break;
+      case 'K': case 'h': case 'q': case 0x80: case 0x82: fixed = 1; break;
+      case 'M': case 0x83: fixed = 2; break;
+      case 'J': case 'j': case 'r': case 0x84: fixed = 4; break;
+      case 'G': case 0x95: fixed = 8; break;  // BINFLOAT; FRAME (its length frames what follows)
+      case 'U': case 0x8c: case 'C': case 0x8a: length = 1; break;
+      case 'X': case 'B': case 'T': case 0x8b: length = 4; break;
+      case 0x8d: case 0x8e: case 0x96: length = 8; break;
+      case 'c': case 'i': case 'I': case 'L': case 'S': case 'V': case 'F': case 'P': case 'g': case 'p':
+        lines = true;
+        break;
+      default:
+        return absl::DataLossError(absl::StrCat(what, ": corrupt pickle: unknown opcode ", static_cast<int>(op),
+                                                " at byte ", op_at));
+    }
+    if (lines) {
+      const int count = (op == 'c' || op == 'i') ? 2 : 1;  // GLOBAL, INST: module and name
+      for (int k = 0; k < count; ++k) {
+        const void* nl = std::memchr(p + at, '\n', size - at);
+        if (nl == nullptr) return fail(op_at, size - at + 1);
+        at = static_cast<const uint8_t*>(nl) - p + 1;
+      }
+      continue;
+    }
+    const int prefix = fixed + length;
+    if (size - at < static_cast<size_t>(prefix)) return fail(op_at, prefix);
+    const uint64_t n = length > 0 ? le(length) : 0;
+    // LONG_BINPUT: the unpickler grows its memo to the index. A pickle of
+    // `size` bytes holds fewer than `size` memo entries.
+    if (op == 'r' && le(4) >= size) {
+      return absl::DataLossError(absl::StrCat(what, ": corrupt pickle: memo index ", le(4), " at byte ", op_at,
+                                              " in a pickle of ", size, " bytes"));
+    }
+    at += prefix;
+    if (n > size - at) return fail(op_at, n);
+    at += n;
+    if (op == '.') break;  // STOP
+  }
+  return absl::OkStatus();
+}
+
+// A file's tensor is a view of its storage (offset, sizes, strides from the
+// pickle); corrupt metadata would make every read of it go past the storage
+// (found by //core:pt_file_fuzz).
+absl::Status CheckWithinStorage(const at::Tensor& t, const std::string& key, const std::string& path) {
+  if (!t.defined() || t.numel() == 0) return absl::OkStatus();
+  if (!t.has_storage() || t.storage_offset() < 0) {
+    return absl::DataLossError(absl::StrCat(path, ": tensor '", key, "' has no storage or a negative offset"));
+  }
+  // The last element's index + 1, in elements, with overflow refused.
+  uint64_t extent = static_cast<uint64_t>(t.storage_offset()) + 1;
+  for (int64_t d = 0; d < t.dim(); ++d) {
+    const int64_t size = t.size(d), stride = t.stride(d);
+    if (size <= 0 || stride < 0) {
+      return absl::DataLossError(absl::StrCat(path, ": tensor '", key, "' has size ", size, " and stride ", stride,
+                                              " in dimension ", d));
+    }
+    const uint64_t reach = static_cast<uint64_t>(size - 1) * static_cast<uint64_t>(stride);
+    if (stride != 0 && (size - 1) > static_cast<int64_t>(std::numeric_limits<int64_t>::max() / stride)) {
+      return absl::DataLossError(absl::StrCat(path, ": tensor '", key, "' has an impossible shape"));
+    }
+    extent += reach;
+  }
+  const uint64_t needed = extent * static_cast<uint64_t>(t.element_size());
+  if (extent > (uint64_t{1} << 62) || needed > t.storage().nbytes()) {
+    return absl::DataLossError(absl::StrCat(path, ": tensor '", key, "' needs ", needed, " bytes of storage, has ",
+                                            t.storage().nbytes()));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
 
 absl::StatusOr<TensorDict> LoadTensorDict(const std::string& path) {
   ASSIGN_OR_RETURN(std::string bytes, ReadFile(path));
   c10::IValue value;
   try {
-    value = torch::pickle_load(std::vector<char>(bytes.begin(), bytes.end()));
+    // What torch::pickle_load does, through the bounded reader.
+    caffe2::serialize::PyTorchStreamReader reader(std::make_unique<BoundedReader>(bytes));
+    if (reader.hasRecord("data.pkl")) {
+      auto [data, size] = reader.getRecord("data.pkl");
+      RETURN_IF_ERROR(CheckPickleLengths(static_cast<const uint8_t*>(data.get()), size, path));
+    }
+    value = torch::jit::readArchiveAndTensors("data", /*pickle_prefix=*/"", /*tensor_prefix=*/"",
+                                              /*type_resolver=*/c10::nullopt, /*obj_loader=*/c10::nullopt,
+                                              /*device=*/c10::nullopt, reader);
   } catch (const std::exception& e) {
     return absl::DataLossError(
         absl::StrCat(path, ": not a readable torch.save file: ", e.what()));
@@ -30,6 +168,7 @@ absl::StatusOr<TensorDict> LoadTensorDict(const std::string& path) {
     const std::string key = entry.key().toStringRef();
     const c10::IValue& v = entry.value();
     if (v.isTensor()) {
+      RETURN_IF_ERROR(CheckWithinStorage(v.toTensor(), key, path));
       out[key] = v.toTensor();
     } else if (v.isInt()) {
       out[key] = torch::tensor(v.toInt(), torch::kInt64);

@@ -1,4 +1,4 @@
-load("//bazel:defs.bzl", "carnet_cc_binary", "carnet_cc_library", "carnet_cc_test")
+load("//bazel:defs.bzl", "carnet_cc_binary", "carnet_cc_library", "carnet_cc_test", "carnet_fuzz_target")
 
 package(default_visibility = ["//visibility:public"])
 
@@ -280,15 +280,27 @@ carnet_cc_library(
     ],
 )
 
+# Small Udacity-style bags written by hand (tests, the bag fuzz target).
+carnet_cc_library(
+    name = "udacity_bag_testing",
+    testonly = True,
+    srcs = ["udacity_bag_testing.cc"],
+    hdrs = ["udacity_bag_testing.h"],
+    deps = [
+        "@opencv",
+        "@rosbag",
+    ],
+)
+
 carnet_cc_test(
     name = "udacity_bag_test",
     srcs = ["udacity_bag_test.cc"],
     deps = [
         ":dataset",
         ":udacity_bag",
+        ":udacity_bag_testing",
         "//core:atomic_file",
         "@absl",
-        "@opencv",
         "@rosbag",
     ],
 )
@@ -316,4 +328,57 @@ carnet_cc_test(
         "//core:atomic_file",
         "@absl",
     ],
+)
+
+# Fuzz targets of the readers of outside input (core/fuzzing.h): each is a
+# binary and a test (`<name>_test`, tagged "fuzz").
+carnet_fuzz_target(
+    name = "ros_message_fuzz",
+    srcs = ["ros_message_fuzz.cc"],
+    deps = [
+        ":ros_message",
+        ":udacity_bag_testing",
+        "@absl",
+    ],
+    iterations = 20000,
+    size = "small",
+)
+
+carnet_fuzz_target(
+    name = "dataset_fuzz",
+    srcs = ["dataset_fuzz.cc"],
+    deps = [
+        ":dataset",
+        ":dataset_writer",
+        "@absl",
+        "@nlohmann_json",
+        "@xxhash",
+    ],
+    iterations = 3000,
+)
+
+carnet_fuzz_target(
+    name = "udacity_bag_fuzz",
+    srcs = ["udacity_bag_fuzz.cc"],
+    deps = [
+        ":dataset_writer",
+        ":udacity_bag",
+        ":udacity_bag_testing",
+        ":udacity_common",
+        "@absl",
+    ],
+    iterations = 1500,
+)
+
+carnet_fuzz_target(
+    name = "udacity_csv_fuzz",
+    srcs = ["udacity_csv_fuzz.cc"],
+    deps = [
+        ":dataset_writer",
+        ":udacity_common",
+        ":udacity_csv",
+        "@absl",
+        "@opencv",
+    ],
+    iterations = 1500,
 )

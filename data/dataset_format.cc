@@ -1,6 +1,7 @@
 #include "data/dataset_format.h"
 
 #include <cstring>
+#include <limits>
 #include <set>
 
 #include "absl/strings/str_cat.h"
@@ -130,8 +131,14 @@ absl::StatusOr<ShardHeader> ShardHeader::Decode(const uint8_t* p, int64_t size, 
 }
 
 absl::Status ValidateSchema(const DatasetSchema& s) {
-  if (s.width <= 0 || s.height <= 0) {
-    return absl::InvalidArgumentError(absl::StrCat("schema: image size ", s.width, "x", s.height, " must be positive"));
+  // Bounds keep every record size and offset far from int64 overflow.
+  if (s.width <= 0 || s.height <= 0 || s.width > kMaxImageSide || s.height > kMaxImageSide) {
+    return absl::InvalidArgumentError(absl::StrCat("schema: image size ", s.width, "x", s.height,
+                                                   " must be positive and at most ", kMaxImageSide));
+  }
+  if (s.cameras.size() > kMaxCameras || s.sensors.size() > kMaxSensors) {
+    return absl::InvalidArgumentError(absl::StrCat("schema: ", s.cameras.size(), " cameras and ", s.sensors.size(),
+                                                   " sensors; at most ", kMaxCameras, " and ", kMaxSensors));
   }
   if (s.cameras.empty()) return absl::InvalidArgumentError("schema: cameras is empty; at least one camera is needed");
   std::set<std::string> seen;
@@ -254,6 +261,7 @@ absl::StatusOr<Manifest> ManifestFromJson(const std::string& text, const std::st
     if (!names.insert(log.name).second) {
       return absl::DataLossError(absl::StrCat(where, ": log name \"", log.name, "\" is repeated"));
     }
+    if (!shards.is_array()) return absl::DataLossError(absl::StrCat(where, ": shards is not an array"));
     int64_t next_step = 0;
     for (size_t si = 0; si < shards.size(); ++si) {
       const std::string swhere = absl::StrCat(where, " (", log.name, ") shards[", si, "]");
@@ -268,6 +276,10 @@ absl::StatusOr<Manifest> ManifestFromJson(const std::string& text, const std::st
       s.xxh3_64 = *hash;
       if (s.file.empty() || s.file.find('/') != std::string::npos || !files.insert(s.file).second) {
         return absl::DataLossError(absl::StrCat(swhere, ": file \"", s.file, "\" is empty, has a '/' or is repeated"));
+      }
+      if (s.num_steps > (std::numeric_limits<int64_t>::max() - kShardHeaderBytes) / m.record_bytes ||
+          s.num_steps > std::numeric_limits<int64_t>::max() - next_step) {
+        return absl::DataLossError(absl::StrCat(swhere, ": num_steps ", s.num_steps, " is impossibly large"));
       }
       if (s.first_step != next_step || s.num_steps <= 0) {
         return absl::DataLossError(absl::StrCat(swhere, ": steps [", s.first_step, ", +", s.num_steps,
@@ -284,6 +296,9 @@ absl::StatusOr<Manifest> ManifestFromJson(const std::string& text, const std::st
     if (next_step != log.num_steps) {
       return absl::DataLossError(
           absl::StrCat(where, " (", log.name, "): num_steps ", log.num_steps, " but its shards hold ", next_step));
+    }
+    if (log.num_steps > std::numeric_limits<int64_t>::max() - total) {
+      return absl::DataLossError(absl::StrCat(where, ": num_steps ", log.num_steps, " overflows the total"));
     }
     total += log.num_steps;
     m.logs.push_back(std::move(log));

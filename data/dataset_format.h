@@ -40,6 +40,10 @@ inline constexpr int kShardFormatVersion = 1;
 inline constexpr int64_t kShardHeaderBytes = 64;
 inline constexpr char kShardMagic[8] = {'C', 'A', 'R', 'N', 'E', 'T', 'S', '1'};
 inline constexpr char kManifestName[] = "manifest.json";
+// Schema bounds (ValidateSchema): far above any use, far below overflow.
+inline constexpr int kMaxImageSide = 8192;
+inline constexpr size_t kMaxCameras = 64;
+inline constexpr size_t kMaxSensors = 4096;
 
 // Byte layout of one step record for a schema.
 struct RecordLayout {

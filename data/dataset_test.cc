@@ -196,6 +196,29 @@ TEST(DatasetTest, ManifestMismatchesAreDetected) {
     auto ds = Dataset::Open(dir);
     EXPECT_THAT(std::string(ds.status().message()), HasSubstr("record_bytes 496, but the schema gives 492"));
   }
+  // Shapes and sizes that once threw or overflowed (//data:dataset_fuzz).
+  {
+    const std::string dir = MakeSmall("mismatch_shards_type");
+    nlohmann::json j = ReadManifest(dir);
+    j["logs"][0]["shards"] = 7;
+    WriteManifest(dir, j);
+    EXPECT_THAT(std::string(Dataset::Open(dir).status().message()), HasSubstr("logs[0]: shards is not an array"));
+  }
+  {
+    const std::string dir = MakeSmall("mismatch_huge_steps");
+    nlohmann::json j = ReadManifest(dir);
+    j["logs"][0]["shards"][0]["num_steps"] = int64_t{1} << 62;
+    WriteManifest(dir, j);
+    EXPECT_THAT(std::string(Dataset::Open(dir).status().message()), HasSubstr("is impossibly large"));
+  }
+  {
+    const std::string dir = MakeSmall("mismatch_huge_image");
+    nlohmann::json j = ReadManifest(dir);
+    j["schema"]["width"] = 1 << 30;
+    WriteManifest(dir, j);
+    EXPECT_THAT(std::string(Dataset::Open(dir).status().message()),
+                HasSubstr("schema: image size 1073741824x"));
+  }
 }
 
 TEST(DatasetTest, WrongImageSizeIsDetected) {

@@ -1,6 +1,7 @@
 #include "data/ros_message.h"
 
 #include <cstring>
+#include <functional>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/numbers.h"
@@ -46,6 +47,7 @@ double Number(const std::string& t, const uint8_t* p) {
 absl::StatusOr<RosMessageDecoder> RosMessageDecoder::Create(const std::string& datatype,
                                                             const std::string& definition) {
   auto types = std::make_shared<Types>();
+  if (datatype.empty()) return absl::InvalidArgumentError("message definition: the datatype is empty");
   std::vector<std::pair<std::string, std::vector<Field>>> sections;
   sections.push_back({datatype, {}});
   int line_number = 0;
@@ -60,7 +62,14 @@ absl::StatusOr<RosMessageDecoder> RosMessageDecoder::Create(const std::string& d
       continue;
     }
     if (absl::StartsWith(line, "MSG:")) {
-      sections.back().first = std::string(absl::StripAsciiWhitespace(line.substr(4)));
+      // Names the section that "===" opened; the main type has no MSG: line.
+      const std::string name(absl::StripAsciiWhitespace(line.substr(4)));
+      if (sections.size() == 1 || !sections.back().first.empty() || !sections.back().second.empty() ||
+          name.empty()) {
+        return absl::InvalidArgumentError(absl::StrCat("message definition of ", datatype, " line ", line_number,
+                                                       ": \"MSG: pkg/Type\" must follow a \"===\" line"));
+      }
+      sections.back().first = name;
       continue;
     }
     if (sections.back().first.empty()) {
@@ -77,9 +86,10 @@ absl::StatusOr<RosMessageDecoder> RosMessageDecoder::Create(const std::string& d
     f.name = parts[1];
     std::string type = parts[0];
     if (const size_t bracket = type.find('['); bracket != std::string::npos) {
-      const std::string len = type.substr(bracket + 1, type.size() - bracket - 2);
       f.array = true;
-      if (!len.empty() && !absl::SimpleAtoi(len, &f.fixed_length)) {
+      const bool closed = type.back() == ']' && type.find('[', bracket + 1) == std::string::npos;
+      const std::string len = closed ? type.substr(bracket + 1, type.size() - bracket - 2) : std::string();
+      if (!closed || bracket == 0 || (!len.empty() && (!absl::SimpleAtoi(len, &f.fixed_length) || f.fixed_length < 0))) {
         return absl::InvalidArgumentError(
             absl::StrCat("message definition of ", datatype, " line ", line_number, ": bad array type ", type));
       }
@@ -91,7 +101,12 @@ absl::StatusOr<RosMessageDecoder> RosMessageDecoder::Create(const std::string& d
   // Resolve non-primitive type names: "Header" is std_msgs/Header; a bare
   // name is in the section's package; failing that, any section whose name
   // ends in "/<name>".
-  for (auto& [name, fields] : sections) (*types)[name] = fields;
+  for (auto& [name, fields] : sections) {
+    if (!types->emplace(name, fields).second) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("message definition of ", datatype, ": type ", name, " is defined twice"));
+    }
+  }
   for (auto& [name, fields] : *types) {
     const std::string package = name.substr(0, name.find('/'));
     for (Field& f : fields) {
@@ -112,6 +127,23 @@ absl::StatusOr<RosMessageDecoder> RosMessageDecoder::Create(const std::string& d
       f.type = resolved;
     }
   }
+  // ROS types cannot contain themselves; a cycle would recurse without end.
+  std::map<std::string, int> state;  // 1: on the current path, 2: done
+  std::function<absl::Status(const std::string&)> visit = [&](const std::string& type) -> absl::Status {
+    state[type] = 1;
+    for (const Field& f : types->at(type)) {
+      if (PrimitiveSize(f.type) >= 0 || state[f.type] == 2) continue;
+      if (state[f.type] == 1) {
+        return absl::InvalidArgumentError(absl::StrCat("message definition of ", datatype, ": field ", f.name, " of ",
+                                                       type, " leads back to ", f.type,
+                                                       " (a type cannot contain itself)"));
+      }
+      RETURN_IF_ERROR(visit(f.type));
+    }
+    state[type] = 2;
+    return absl::OkStatus();
+  };
+  RETURN_IF_ERROR(visit(datatype));
   RosMessageDecoder d;
   d.datatype_ = datatype;
   d.types_ = std::move(types);
@@ -159,7 +191,11 @@ absl::Status RosMessageDecoder::DecodeType(const std::string& type, const std::s
             RETURN_IF_ERROR(need(len, path));
             p += len;
           } else {
+            const uint8_t* before = p;
             RETURN_IF_ERROR(DecodeType(f.type, path + ".", p, end, out, /*keep=*/false));
+            // A type that took no bytes holds only empty fixed arrays: every
+            // element takes none, so 4 billion of them need no loop.
+            if (p == before) break;
           }
         }
       }

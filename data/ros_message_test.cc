@@ -2,6 +2,7 @@
 
 #include <cstring>
 
+#include "gmock/gmock.h"
 #include "gtest/gtest.h"
 
 namespace carnet::data {
@@ -112,6 +113,39 @@ TEST(RosMessageTest, ErrorsNameTheField) {
   EXPECT_EQ(RosMessageDecoder::Create("a/B", "Foo foo\n").status().message(),
             "message definition of a/B: field foo has type Foo, which the definition does not define");
   EXPECT_FALSE(RosMessageDecoder::Create("a/B", "float32\n").ok());
+}
+
+// Definitions that once crashed or hung the decoder (//data:ros_message_fuzz).
+TEST(RosMessageTest, MalformedDefinitionsAreRefused) {
+  auto message = [](const std::string& datatype, const std::string& def) {
+    return std::string(RosMessageDecoder::Create(datatype, def).status().message());
+  };
+  // A type that contains itself would recurse without end.
+  EXPECT_EQ(message("a/B", std::string("Header header\n") + kHeaderDef + "Header inner\n"),
+            "message definition of a/B: field inner of std_msgs/Header leads back to std_msgs/Header (a type cannot "
+            "contain itself)");
+  EXPECT_EQ(message("a/B", "a/C c\n===\nMSG: a/C\na/B b\n"),
+            "message definition of a/B: field b of a/C leads back to a/B (a type cannot contain itself)");
+  // MSG: renames only a section opened by "===".
+  EXPECT_EQ(message("a/B", "MSG: a/C\nint8 x\n"),
+            "message definition of a/B line 1: \"MSG: pkg/Type\" must follow a \"===\" line");
+  EXPECT_EQ(message("a/B", "a/C c\n===\nMSG: a/C\nint8 x\n===\nMSG: a/C\nint8 y\n"),
+            "message definition of a/B: type a/C is defined twice");
+  EXPECT_EQ(message("", "int8 x\n"), "message definition: the datatype is empty");
+  for (const char* bad : {"int8[ x\n", "int8[-1] x\n", "int8[2 x\n", "[3] x\n", "int8[1][2] x\n"}) {
+    EXPECT_THAT(message("a/B", bad), ::testing::HasSubstr("bad array type")) << bad;
+  }
+}
+
+TEST(RosMessageTest, ArraysOfEmptyTypesTakeNoTime) {
+  // 4 billion elements of a type with no bytes: decoded at once, not looped.
+  auto d = RosMessageDecoder::Create("a/B", "a/E[] many\nint8 tail\n===\nMSG: a/E\nint8[0] none\n");
+  ASSERT_TRUE(d.ok()) << d.status();
+  Bytes m;
+  m.put<uint32_t>(0xffffffffu).put<int8_t>(5);
+  auto f = d->Decode(m.b.data(), m.b.size());
+  ASSERT_TRUE(f.ok()) << f.status();
+  EXPECT_EQ(f->at("tail").number, 5);
 }
 
 }  // namespace

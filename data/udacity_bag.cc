@@ -1,6 +1,11 @@
 #include "data/udacity_bag.h"
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstdio>
 #include <map>
 #include <memory>
 #include <set>
@@ -90,6 +95,40 @@ absl::StatusOr<cv::Mat> DecodeImage(const RosFields& f, const std::string& topic
   return out;
 }
 
+// Debian's rosbag_storage trusts the offsets and lengths inside a bag: a
+// corrupt index or chunk makes it read out of bounds and crash (found by
+// //data:udacity_bag_fuzz). So a child process first reads every message
+// once; a child that dies means a corrupt bag, reported as an error naming
+// it, where the importer itself would have crashed. rosbag's reading is
+// deterministic, so what the child read the importer reads too.
+absl::Status ReadThroughInChild(const std::string& bag_path) {
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) return absl::InternalError(absl::StrCat("fork failed before reading ", bag_path));
+  if (pid == 0) {
+    int code = 0;
+    try {
+      rosbag::Bag bag;
+      bag.open(bag_path, rosbag::bagmode::Read);
+      rosbag::View all(bag);
+      for (const rosbag::MessageInstance& m : all) (void)RawBytes(m);
+    } catch (...) {
+      code = 3;  // an exception: the importer reports it itself
+    }
+    ::_exit(code);  // no atexit handlers, no flushing of the parent's buffers
+  }
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return absl::InternalError(absl::StrCat("waitpid failed reading ", bag_path));
+  }
+  if (WIFEXITED(status) && (WEXITSTATUS(status) == 0 || WEXITSTATUS(status) == 3)) return absl::OkStatus();
+  return absl::DataLossError(absl::StrCat(
+      bag_path, ": corrupt bag: rosbag_storage ",
+      WIFSIGNALED(status) ? absl::StrCat("crashed (signal ", WTERMSIG(status), ")")
+                          : absl::StrCat("failed (exit status ", WEXITSTATUS(status), ")"),
+      " reading its chunks and index"));
+}
+
 int64_t Stamp(const RosFields& f, const rosbag::MessageInstance& m) {
   auto it = f.find("header.stamp");
   if (it != f.end() && it->second.kind == RosValue::kTime && it->second.time_ns != 0) return it->second.time_ns;
@@ -109,6 +148,7 @@ absl::Status ImportUdacityBag(const std::string& bag_path, const std::string& lo
   } catch (const std::exception& e) {
     return absl::NotFoundError(absl::StrCat("cannot open bag ", bag_path, ": ", e.what()));
   }
+  RETURN_IF_ERROR(ReadThroughInChild(bag_path));
   try {
     rosbag::View all(bag);
     std::set<std::string> topics;

@@ -1,4 +1,4 @@
-load("//bazel:defs.bzl", "carnet_cc_binary", "carnet_cc_library", "carnet_cc_test")
+load("//bazel:defs.bzl", "carnet_cc_binary", "carnet_cc_library", "carnet_cc_test", "carnet_fuzz_target")
 
 package(default_visibility = ["//visibility:public"])
 
@@ -210,4 +210,17 @@ carnet_cc_binary(
         "@absl",
         "@opencv",
     ],
+)
+
+# Fuzz target of the town and appearance readers (core/fuzzing.h).
+carnet_fuzz_target(
+    name = "town_fuzz",
+    srcs = ["town_fuzz.cc"],
+    data = [":specs"],
+    deps = [
+        ":town",
+        ":world",
+        "@absl",
+    ],
+    iterations = 300,
 )

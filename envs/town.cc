@@ -54,7 +54,62 @@ absl::StatusOr<std::string> ResolveSpecPath(const std::string& name_or_path, con
   return absl::StrCat("envs/", dir, "/", name_or_path, ".json");
 }
 
+// A finite number within [min, max]; errors name the file and field.
+absl::Status InRange(const std::string& what, const char* field, double v, double min, double max) {
+  if (!(v >= min && v <= max)) {  // also false for NaN
+    return absl::InvalidArgumentError(
+        absl::StrCat(what, ": field \"", field, "\" is ", v, ", outside [", min, ", ", max, "]"));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status InGrid(const std::string& what, const char* field, const std::array<int, 4>& street, const TownSpec& s) {
+  for (int k = 0; k < 4; ++k) {
+    const int limit = (k % 2 == 0 ? s.cols : s.rows) - 1;
+    if (street[k] < 0 || street[k] > limit) {
+      return absl::InvalidArgumentError(absl::StrCat(what, ": ", field, " {", street[0], ",", street[1], ",",
+                                                     street[2], ",", street[3], "} is outside the ", s.cols, "x",
+                                                     s.rows, " grid"));
+    }
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
+
+absl::Status ValidateTownSpec(const TownSpec& s, const std::string& what) {
+  // Bounds that keep the layout buildable and the world small enough to
+  // simulate; the committed towns sit well inside them.
+  RETURN_IF_ERROR(InRange(what, "cols", s.cols, 2, 30));
+  RETURN_IF_ERROR(InRange(what, "rows", s.rows, 2, 30));
+  RETURN_IF_ERROR(InRange(what, "block", s.block, 30, 500));
+  RETURN_IF_ERROR(InRange(what, "lane_width", s.lane_width, 2, 10));
+  RETURN_IF_ERROR(InRange(what, "sidewalk_width", s.sidewalk_width, 0, 10));
+  RETURN_IF_ERROR(InRange(what, "intersection_margin", s.intersection_margin, 0, 20));
+  if (s.block - 2 * (s.lane_width + s.intersection_margin) < 10) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        what, ": block ", s.block, " leaves less than 10 m of street between intersections of half-size ",
+        s.lane_width + s.intersection_margin));
+  }
+  RETURN_IF_ERROR(InRange(what, "buildings", s.buildings, 0, 2000));
+  RETURN_IF_ERROR(InRange(what, "trees", s.trees, 0, 2000));
+  RETURN_IF_ERROR(InRange(what, "traffic_vehicles", s.traffic_vehicles, 0, 200));
+  RETURN_IF_ERROR(InRange(what, "building_min_size", s.building_min_size, 1, 200));
+  RETURN_IF_ERROR(InRange(what, "building_max_size", s.building_max_size, s.building_min_size, 200));
+  RETURN_IF_ERROR(InRange(what, "building_min_height", s.building_min_height, 1, 500));
+  RETURN_IF_ERROR(InRange(what, "building_max_height", s.building_max_height, s.building_min_height, 500));
+  RETURN_IF_ERROR(InRange(what, "speed_limit_kmh", s.speed_limit_kmh, 1, 200));
+  RETURN_IF_ERROR(InRange(what, "light_green_s", s.light_green_s, 0.1, 600));
+  RETURN_IF_ERROR(InRange(what, "light_yellow_s", s.light_yellow_s, 0, 600));
+  RETURN_IF_ERROR(InRange(what, "light_all_red_s", s.light_all_red_s, 0, 600));
+  for (const auto& street : s.removed) RETURN_IF_ERROR(InGrid(what, "removed_streets entry", street, s));
+  for (const CurvedStreet& c : s.curved) {
+    RETURN_IF_ERROR(
+        InGrid(what, "curved_streets street", {c.from_col, c.from_row, c.to_col, c.to_row}, s));
+    RETURN_IF_ERROR(InRange(what, "curved_streets bend", c.bend, -s.block / 2, s.block / 2));
+  }
+  return absl::OkStatus();
+}
 
 const char* ClassPrefix(SegClass c) {
   switch (c) {
@@ -118,10 +173,7 @@ absl::StatusOr<TownSpec> ParseTownSpec(const std::string& json_text, const std::
       s.curved.push_back(cs);
     }
   }
-  if (s.cols < 2 || s.rows < 2 || s.block < 30) {
-    return absl::InvalidArgumentError(absl::StrCat(what, ": need cols, rows >= 2 and block >= 30, got ",
-                                                   s.cols, "x", s.rows, " block ", s.block));
-  }
+  RETURN_IF_ERROR(ValidateTownSpec(s, what));
   return s;
 }
 
@@ -161,6 +213,15 @@ absl::StatusOr<Appearance> ParseAppearance(const std::string& json_text, const s
   }
   if (a.haze_end <= a.haze_start) {
     return absl::InvalidArgumentError(absl::StrCat(what, ": haze_end ", a.haze_end, " <= haze_start ", a.haze_start));
+  }
+  RETURN_IF_ERROR(InRange(what, "road_noise", a.road_noise, 0, 1));
+  RETURN_IF_ERROR(InRange(what, "haze_start", a.haze_start, 0, 1e4));
+  RETURN_IF_ERROR(InRange(what, "haze_end", a.haze_end, 0, 1e4));
+  RETURN_IF_ERROR(InRange(what, "camera_noise_std", a.camera_noise_std, 0, 100));
+  RETURN_IF_ERROR(InRange(what, "blur_sigma", a.blur_sigma, 0, 20));
+  for (int k = 0; k < 3; ++k) RETURN_IF_ERROR(InRange(what, "light_dir", a.light_dir[k], -1e3, 1e3));
+  if (a.light_dir[0] == 0 && a.light_dir[1] == 0 && a.light_dir[2] == 0) {
+    return absl::InvalidArgumentError(absl::StrCat(what, ": field \"light_dir\" is the zero vector"));
   }
   return a;
 }

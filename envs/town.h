@@ -69,6 +69,9 @@ struct Appearance {
 };
 
 absl::StatusOr<TownSpec> ParseTownSpec(const std::string& json_text, const std::string& what);
+// The ranges ParseTownSpec enforces (sizes, counts, grid indices), each
+// error naming `what` and the field.
+absl::Status ValidateTownSpec(const TownSpec& spec, const std::string& what);
 absl::StatusOr<Appearance> ParseAppearance(const std::string& json_text, const std::string& what);
 // `name_or_path`: "town01" reads envs/towns/town01.json (runfiles-relative);
 // anything containing '/' or ending in .json is a path.

@@ -1,7 +1,9 @@
 #include "envs/town.h"
 
+#include <functional>
 #include <set>
 
+#include "gmock/gmock.h"
 #include "gtest/gtest.h"
 
 namespace carnet::envs {
@@ -22,6 +24,30 @@ TEST(TownTest, SpecsLoadAndErrorsNameTheField) {
   EXPECT_NE(std::string(bad.status().message()).find("cols"), std::string::npos);
   EXPECT_NE(std::string(bad.status().message()).find("bad.json"), std::string::npos);
   EXPECT_FALSE(LoadTownSpec("no_such_town").ok());
+}
+
+// Values that once crashed the world build (//envs:town_fuzz) are refused by
+// the parser, naming the file and field.
+TEST(TownTest, OutOfRangeValuesAreRefused) {
+  auto town = *LoadTownSpec("town01");
+  auto message = [&](const std::function<void(TownSpec&)>& change) {
+    TownSpec s = town;
+    change(s);
+    return std::string(ValidateTownSpec(s, "t.json").message());
+  };
+  EXPECT_EQ(message([](TownSpec& s) { s.lane_width = 1e300; }),
+            "t.json: field \"lane_width\" is 1e+300, outside [2, 10]");
+  EXPECT_EQ(message([](TownSpec& s) { s.cols = 100000; }), "t.json: field \"cols\" is 100000, outside [2, 30]");
+  EXPECT_EQ(message([](TownSpec& s) { s.building_max_size = 1; }),
+            "t.json: field \"building_max_size\" is 1, outside [8, 200]");
+  EXPECT_EQ(message([](TownSpec& s) { s.removed = {{0, 0, 9, 0}}; }),
+            "t.json: removed_streets entry {0,0,9,0} is outside the 4x4 grid");
+  EXPECT_THAT(message([](TownSpec& s) { s.block = 30; s.intersection_margin = 20; }),
+              ::testing::HasSubstr("leaves less than 10 m of street"));
+  EXPECT_TRUE(ValidateTownSpec(town, "t.json").ok());
+  const auto text = R"({"name":"x","cols":4,"rows":4,"block":60,"lane_width":1e300})";
+  EXPECT_THAT(std::string(ParseTownSpec(text, "x.json").status().message()),
+              ::testing::HasSubstr("x.json: field \"lane_width\""));
 }
 
 TEST(TownTest, Town01GridHasTwoLanesPerStreetAndConnectedLanes) {

@@ -1,4 +1,4 @@
-load("//bazel:defs.bzl", "carnet_cc_binary", "carnet_cc_library", "carnet_cc_test")
+load("//bazel:defs.bzl", "carnet_cc_binary", "carnet_cc_library", "carnet_cc_test", "carnet_fuzz_target")
 
 package(default_visibility = ["//visibility:public"])
 
@@ -216,4 +216,22 @@ sh_binary(
     name = "params",
     srcs = ["params.sh"],
     data = ["//tools:param_count"],
+)
+
+# Fuzz target of the spec readers (core/fuzzing.h): experiment specs and the
+# run specs they plan, and run specs as //train:run reads them.
+carnet_fuzz_target(
+    name = "spec_fuzz",
+    srcs = ["spec_fuzz.cc"],
+    data = [":specs"],
+    deps = [
+        ":planner",
+        "//train:builtin_stages",
+        "//train:spec",
+        "@absl",
+    ],
+    iterations = 1500,
+    # Its deps are the trainer's stages (most of the tree, LibTorch models):
+    # under ASan in `bazel test --config=asan //...`, not in CI's fuzz pass.
+    ci_asan = False,
 )

@@ -176,6 +176,9 @@ absl::StatusOr<Plan> MakePlan(const Json& spec, const std::string& origin, const
     ASSIGN_OR_RETURN(Json variant_run, vf.Object("run"));
     ASSIGN_OR_RETURN(Json variant_stages, vf.Object("stages"));
     ASSIGN_OR_RETURN(Json variant_dqn, vf.Object("dqn"));
+    if (!pipelines.contains(pipeline)) {
+      return absl::InvalidArgumentError(absl::StrCat(vpath, ".pipeline: no pipeline '", pipeline, "'"));
+    }
     Json dqn = Json();  // null: no DQN step
     if (!dqn_base.empty()) {
       dqn = dqn_base;
@@ -186,7 +189,9 @@ absl::StatusOr<Plan> MakePlan(const Json& spec, const std::string& origin, const
       ASSIGN_OR_RETURN(std::string dqn_stage, df.String("stage"));
       ASSIGN_OR_RETURN(Json dqn_config, df.Object("config"));
       bool found = false;
-      for (const Json& stage : pipelines[pipeline]) found = found || stage.value("name", "") == dqn_stage;
+      for (const Json& stage : pipelines[pipeline]) {
+        found = found || (stage.contains("name") && stage["name"].is_string() && stage["name"] == dqn_stage);
+      }
       if (!found) {
         return absl::InvalidArgumentError(
             absl::StrCat(vpath, ".dqn.stage: pipeline '", pipeline, "' has no stage named '", dqn_stage, "'"));
@@ -196,9 +201,6 @@ absl::StatusOr<Plan> MakePlan(const Json& spec, const std::string& origin, const
     }
     if (!variant_ids.insert(info.id).second) {
       return absl::InvalidArgumentError(absl::StrCat(vpath, ".id: duplicate variant '", info.id, "'"));
-    }
-    if (!pipelines.contains(pipeline)) {
-      return absl::InvalidArgumentError(absl::StrCat(vpath, ".pipeline: no pipeline '", pipeline, "'"));
     }
     Json profile_variant_run = Json::object();
     if (profile_variants.contains(info.id)) {

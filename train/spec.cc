@@ -263,7 +263,7 @@ absl::StatusOr<RunSpec> ParseRunSpecText(const std::string& text, const StageDef
   Json document;
   try {
     document = Json::parse(text, nullptr, /*allow_exceptions=*/true, /*ignore_comments=*/true);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // parse_error, and out_of_range for 1e309
     return absl::InvalidArgumentError(absl::StrCat(origin, ": not valid JSON: ", e.what()));
   }
   return ParseRunSpec(document, stage_defaults, origin);
