@@ -4,6 +4,7 @@ carnet_cc_binary(
     name = "loader",
     srcs = ["loader_main.cc"],
     deps = [
+        "//core:flag_checks",
         "//core:progress",
         "//data:dataset",
         "//data:loader",
@@ -19,6 +20,7 @@ carnet_cc_binary(
     name = "env_step",
     srcs = ["env_step.cc"],
     deps = [
+        "//core:flag_checks",
         "//envs:driving_env",
         "@absl",
         "@nlohmann_json",
@@ -30,6 +32,7 @@ carnet_cc_binary(
     name = "dqn",
     srcs = ["dqn.cc"],
     deps = [
+        "//core:flag_checks",
         "//core:torch_runtime",
         "//rl:chain_task",
         "//rl:dqn_agent",
@@ -43,6 +46,7 @@ carnet_cc_binary(
     name = "ms_ssim",
     srcs = ["ms_ssim.cc"],
     deps = [
+        "//core:flag_checks",
         "//core:torch_runtime",
         "//losses:ms_ssim",
         "@absl",
@@ -56,6 +60,7 @@ carnet_cc_binary(
     name = "train_step",
     srcs = ["train_step.cc"],
     deps = [
+        "//core:flag_checks",
         "//core:torch_runtime",
         "//losses:ms_ssim",
         "//models:architecture",
@@ -75,6 +80,7 @@ carnet_cc_binary(
     srcs = ["dqn_driving.cc"],
     data = ["//envs:specs"],
     deps = [
+        "//core:flag_checks",
         "//baselines/world_models:world_model",
         "//core:pt_file",
         "//core:torch_runtime",
@@ -99,5 +105,20 @@ sh_binary(
     data = [
         ":train_step",
         "@shared//:bench",
+    ],
+)
+
+sh_test(
+    name = "flags_test",
+    size = "small",
+    srcs = ["flags_test.sh"],
+    data = [
+        ":dqn",
+        ":dqn_driving",
+        ":env_step",
+        ":loader",
+        ":ms_ssim",
+        ":train_step",
+        "//core:expect_refusal.sh",
     ],
 )

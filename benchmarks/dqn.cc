@@ -8,15 +8,15 @@
 // line: agent steps/s overall and per phase, learner updates/s (over the
 // learning phase, acting included), each also per process-CPU second.
 #include <time.h>
+#include <torch/torch.h>
 
 #include <chrono>
 #include <cstdio>
 #include <thread>
 
-#include <torch/torch.h>
-
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
+#include "core/flag_checks.h"
 #include "core/torch_runtime.h"
 #include "nlohmann/json.hpp"
 #include "rl/chain_task.h"
@@ -43,6 +43,12 @@ double CpuSeconds() {
 
 int main(int argc, char** argv) {
   absl::ParseCommandLine(argc, argv);
+  carnet::ExitOnFlagErrors(
+      "dqn", {carnet::FlagAtLeast("steps", absl::GetFlag(FLAGS_steps), 1),
+              carnet::FlagAtLeast("learning_starts", absl::GetFlag(FLAGS_learning_starts), 0),
+              carnet::FlagAtLeast("obs_dim", absl::GetFlag(FLAGS_obs_dim), 1),
+              carnet::FlagInRange("threads", absl::GetFlag(FLAGS_threads), 1, 256),
+              carnet::FlagOneOf("storage", absl::GetFlag(FLAGS_storage), {"uint8", "float16", "float32"})});
   using carnet::rl::ChainTask;
   carnet::SetTorchThreads(absl::GetFlag(FLAGS_threads));
   const int steps = absl::GetFlag(FLAGS_steps);

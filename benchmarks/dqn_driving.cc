@@ -8,14 +8,15 @@
 // part, measured in process CPU time (wall time on this shared machine
 // mostly measures the other tenants) and wall time.
 #include <time.h>
+#include <torch/torch.h>
 
 #include <chrono>
 #include <cstdio>
 
-#include <torch/torch.h>
-
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
+#include "baselines/world_models/world_model.h"
+#include "core/flag_checks.h"
 #include "core/pt_file.h"
 #include "core/torch_runtime.h"
 #include "envs/driving_env.h"
@@ -23,7 +24,6 @@
 #include "models/architecture.h"
 #include "models/carnet.h"
 #include "models/state_dict.h"
-#include "baselines/world_models/world_model.h"
 #include "nlohmann/json.hpp"
 #include "rl/dqn_agent.h"
 #include "rl/driving_backbone.h"
@@ -54,6 +54,12 @@ int Fail(const absl::Status& s) {
 
 int main(int argc, char** argv) {
   absl::ParseCommandLine(argc, argv);
+  carnet::ExitOnFlagErrors("dqn_driving",
+                           {carnet::FlagOneOf("backbone", absl::GetFlag(FLAGS_backbone), {"carnet", "world_models"}),
+                            carnet::FlagNonEmpty("architecture", absl::GetFlag(FLAGS_architecture)),
+                            carnet::FlagAtLeast("steps", absl::GetFlag(FLAGS_steps), 1),
+                            carnet::FlagAtLeast("learning_starts", absl::GetFlag(FLAGS_learning_starts), 0),
+                            carnet::FlagInRange("threads", absl::GetFlag(FLAGS_threads), 1, 256)});
   namespace rl = carnet::rl;
   carnet::SetTorchThreads(absl::GetFlag(FLAGS_threads));
   carnet::SeedTorch(1);

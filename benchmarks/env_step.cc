@@ -13,6 +13,7 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/strings/str_split.h"
+#include "core/flag_checks.h"
 #include "envs/driving_env.h"
 #include "nlohmann/json.hpp"
 
@@ -75,6 +76,12 @@ double TimeSteps(carnet::envs::DrivingEnv& env, int warmup, int steps, uint64_t 
 
 int main(int argc, char** argv) {
   absl::ParseCommandLine(argc, argv);
+  carnet::ExitOnFlagErrors("env_step", {carnet::FlagAtLeast("steps", absl::GetFlag(FLAGS_steps), 1),
+                                        carnet::FlagAtLeast("warmup", absl::GetFlag(FLAGS_warmup), 0),
+                                        carnet::FlagInRange("size", absl::GetFlag(FLAGS_size), 16, 4096),
+                                        carnet::FlagNonEmpty("cameras", absl::GetFlag(FLAGS_cameras)),
+                                        carnet::FlagNonEmpty("town", absl::GetFlag(FLAGS_town)),
+                                        carnet::FlagNonEmpty("appearance", absl::GetFlag(FLAGS_appearance))});
   carnet::envs::EnvConfig config;
   config.town = absl::GetFlag(FLAGS_town);
   config.appearance = absl::GetFlag(FLAGS_appearance);

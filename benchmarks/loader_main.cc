@@ -20,6 +20,7 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/strings/str_cat.h"
+#include "core/flag_checks.h"
 #include "core/progress.h"
 #include "data/dataset.h"
 #include "data/loader.h"
@@ -82,6 +83,16 @@ int Fail(const absl::Status& s) {
 
 int main(int argc, char** argv) {
   std::vector<char*> args = absl::ParseCommandLine(argc, argv);
+  carnet::ExitOnFlagErrors("loader",
+                           {carnet::FlagAtLeast("batch_size", absl::GetFlag(FLAGS_batch_size), 1),
+                            carnet::FlagInRange("threads", absl::GetFlag(FLAGS_threads), 1, 256),
+                            carnet::FlagAtLeast("prefetch", absl::GetFlag(FLAGS_prefetch), 1),
+                            carnet::FlagAtLeast("frames", absl::GetFlag(FLAGS_frames), 1),
+                            carnet::FlagAtLeast("delta", absl::GetFlag(FLAGS_delta), 1),
+                            carnet::FlagInRange("size", absl::GetFlag(FLAGS_size), 0, 4096),
+                            carnet::FlagAtLeast("batches", absl::GetFlag(FLAGS_batches), 1),
+                            carnet::FlagNonEmpty("camera", absl::GetFlag(FLAGS_camera)),
+                            carnet::FlagAtLeast("synthetic_steps", absl::GetFlag(FLAGS_synthetic_steps), 1)});
   std::string dir;
   bool synthetic = false;
   if (args.size() >= 2) {

@@ -5,11 +5,12 @@
 // is the median over --reps timed calls after one warm-up call, as wall time
 // (*_ms) and as this process's CPU time, all threads (*_cpu_ms): on a shared,
 // oversubscribed machine the CPU time is the steadier figure.
+#include "losses/ms_ssim.h"
+
+#include <ATen/Parallel.h>
 #include <malloc.h>
 #include <stdlib.h>
 #include <sys/resource.h>
-
-#include <ATen/Parallel.h>
 #include <torch/torch.h>
 
 #include <algorithm>
@@ -21,8 +22,8 @@
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
+#include "core/flag_checks.h"
 #include "core/torch_runtime.h"
-#include "losses/ms_ssim.h"
 #include "nlohmann/json.hpp"
 
 ABSL_FLAG(int, n, 40, "images per call (e.g. 8 windows x 5 frames)");
@@ -95,13 +96,14 @@ double LoadAverage() {
 
 int main(int argc, char** argv) {
   absl::ParseCommandLine(argc, argv);
+  carnet::ExitOnFlagErrors("ms_ssim",
+                           {carnet::FlagAtLeast("n", absl::GetFlag(FLAGS_n), 1),
+                            carnet::FlagInRange("size", absl::GetFlag(FLAGS_size), 11, 4096),
+                            carnet::FlagInRange("threads", absl::GetFlag(FLAGS_threads), 1, 256),
+                            carnet::FlagInRange("levels", absl::GetFlag(FLAGS_levels), 0, 5),
+                            carnet::FlagAtLeast("reps", absl::GetFlag(FLAGS_reps), 1),
+                            carnet::FlagAtLeast("reference_reps", absl::GetFlag(FLAGS_reference_reps), 1)});
   const int n = absl::GetFlag(FLAGS_n), size = absl::GetFlag(FLAGS_size);
-  if (n < 1 || size < 11 || absl::GetFlag(FLAGS_reps) < 1 ||
-      absl::GetFlag(FLAGS_reference_reps) < 1) {
-    std::fprintf(stderr, "ms_ssim benchmark: --n=%d, --size=%d, --reps and --reference_reps must be "
-                 "positive (size >= 11)\n", n, size);
-    return 1;
-  }
   if (absl::GetFlag(FLAGS_keep_freed_memory)) {
     mallopt(M_MMAP_THRESHOLD, 32 << 20);
     mallopt(M_TRIM_THRESHOLD, 1 << 30);

@@ -29,6 +29,7 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/strings/str_cat.h"
+#include "core/flag_checks.h"
 #include "core/torch_runtime.h"
 #include "losses/ms_ssim.h"
 #include "models/architecture.h"
@@ -241,5 +242,14 @@ int Run() {
 int main(int argc, char** argv) {
   carnet::ReexecWithPassiveOmpWait(argv);
   absl::ParseCommandLine(argc, argv);
+  carnet::ExitOnFlagErrors("train_step",
+                           {carnet::FlagAtLeast("batch", absl::GetFlag(FLAGS_batch), 1),
+                            carnet::FlagAtLeast("steps", absl::GetFlag(FLAGS_steps), 1),
+                            carnet::FlagAtLeast("warmup", absl::GetFlag(FLAGS_warmup), 0),
+                            carnet::FlagInRange("threads", absl::GetFlag(FLAGS_threads), 1, 256),
+                            carnet::FlagOneOf("size", std::to_string(absl::GetFlag(FLAGS_size)), {"256", "64"}),
+                            carnet::FlagAtLeast("latent", absl::GetFlag(FLAGS_latent), 1),
+                            carnet::FlagOneOf("recurrent", absl::GetFlag(FLAGS_recurrent), {"gru", "lstm"}),
+                            carnet::FlagAtLeast("inference_frames", absl::GetFlag(FLAGS_inference_frames), 0)});
   return Run();
 }

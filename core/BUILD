@@ -192,6 +192,9 @@ carnet_cc_library(
     deps = [":build_stamp"],
 )
 
+# The flag tests' shell helper (tools/binary_flags_test.sh, benchmarks/flags_test.sh).
+exports_files(["expect_refusal.sh"])
+
 # The mutation fuzzer behind every carnet_fuzz_target (readers of outside input).
 carnet_cc_library(
     name = "fuzzing",

@@ -416,7 +416,8 @@ bool Mutator::MutateJson(std::string& text) {
       break;
     case 5:  // a number nudged, a string turned into a number and back
       if (node.is_number_integer()) {
-        node = node.get<int64_t>() + static_cast<int64_t>(Below(5)) - 2;
+        // In uint64 arithmetic: wraps at the int64 limits instead of overflowing.
+        node = static_cast<int64_t>(static_cast<uint64_t>(node.get<int64_t>()) + Below(5) - 2);
       } else if (node.is_number()) {
         node = node.get<double>() * (Below(2) ? -1.0 : 1e6);
       } else if (node.is_string()) {
@@ -500,14 +501,14 @@ std::string ErrorSignature(const absl::Status& status) {
 int FuzzMain(int argc, char** argv, const Target& target) {
   absl::ParseCommandLine(argc, argv);
   const std::string program = absl::StrCat(target.name, "_fuzz");
-  ExitOnFlagErrors(program.c_str(), {FlagAtLeast("--iterations", absl::GetFlag(FLAGS_iterations), 0),
-                                     FlagFiniteInRange("--seconds", absl::GetFlag(FLAGS_seconds), 0, 1e7),
-                                     FlagFiniteInRange("--timeout_s", absl::GetFlag(FLAGS_timeout_s), 0, 1e5),
-                                     FlagAtLeast("--max_bytes", absl::GetFlag(FLAGS_max_bytes), 1)});
+  ExitOnFlagErrors(program.c_str(), {FlagAtLeast("iterations", absl::GetFlag(FLAGS_iterations), 0),
+                                     FlagFiniteInRange("seconds", absl::GetFlag(FLAGS_seconds), 0, 1e7),
+                                     FlagFiniteInRange("timeout_s", absl::GetFlag(FLAGS_timeout_s), 0, 1e5),
+                                     FlagAtLeast("max_bytes", absl::GetFlag(FLAGS_max_bytes), 1)});
 
   if (!absl::GetFlag(FLAGS_unpack).empty() || !absl::GetFlag(FLAGS_pack).empty()) {
     const std::string to = FromCallerDirectory(absl::GetFlag(FLAGS_to));
-    if (absl::Status st = FlagNonEmpty("--to", to); !st.ok()) {
+    if (absl::Status st = FlagNonEmpty("to", to); !st.ok()) {
       std::fprintf(stderr, "%s: %s\n", program.c_str(), std::string(st.message()).c_str());
       return 2;
     }

@@ -112,8 +112,8 @@ absl::Status CheckPickleLengths(const uint8_t* p, size_t size, const std::string
 // (found by //core:pt_file_fuzz).
 absl::Status CheckWithinStorage(const at::Tensor& t, const std::string& key, const std::string& path) {
   if (!t.defined() || t.numel() == 0) return absl::OkStatus();
-  if (!t.has_storage() || t.storage_offset() < 0) {
-    return absl::DataLossError(absl::StrCat(path, ": tensor '", key, "' has no storage or a negative offset"));
+  if (!t.has_storage() || t.storage().data() == nullptr || t.storage_offset() < 0) {
+    return absl::DataLossError(absl::StrCat(path, ": tensor '", key, "' has no storage data or a negative offset"));
   }
   // The last element's index + 1, in elements, with overflow refused.
   uint64_t extent = static_cast<uint64_t>(t.storage_offset()) + 1;

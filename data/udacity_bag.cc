@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <set>
@@ -95,6 +96,90 @@ absl::StatusOr<cv::Mat> DecodeImage(const RosFields& f, const std::string& topic
   return out;
 }
 
+// rosbag_storage allocates whatever a record's length fields claim (4 GB
+// for a corrupt header length; slow, and under AddressSanitizer very slow),
+// so the top-level records are walked first: every header and data length
+// must fit in the file, every header field in its header, and a compressed
+// chunk may claim at most kMaxChunkBytes. Uncompressed chunks are walked
+// inside too. (Records inside compressed chunks are left to the child below.)
+constexpr uint64_t kMaxChunkBytes = uint64_t{1} << 30;
+
+uint32_t Le32(const char* p) {
+  uint32_t v = 0;
+  for (int i = 0; i < 4; ++i) v |= static_cast<uint32_t>(static_cast<uint8_t>(p[i])) << (8 * i);
+  return v;
+}
+
+// The records in [begin, end) of `in`; `depth` 0 is the file, 1 a chunk.
+absl::Status ScanRecords(std::istream& in, uint64_t begin, uint64_t end, const std::string& where, int depth) {
+  uint64_t at = begin;
+  char word[4];
+  while (at < end) {
+    const uint64_t record_at = at;
+    auto fail = [&](const std::string& what) {
+      return absl::DataLossError(absl::StrCat(where, ": corrupt bag: the ", depth == 0 ? "record" : "chunk record",
+                                              " at byte ", record_at, " ", what));
+    };
+    auto read_u32 = [&](uint32_t* v) {
+      if (end - at < 4 || !in.seekg(static_cast<std::streamoff>(at)) || !in.read(word, 4)) return false;
+      *v = Le32(word);
+      at += 4;
+      return true;
+    };
+    uint32_t header_len = 0, data_len = 0;
+    if (!read_u32(&header_len)) return fail("is cut short");
+    if (header_len > end - at) return fail(absl::StrCat("claims a ", header_len, "-byte header, ", end - at, " remain"));
+    std::string header(header_len, '\0');
+    if (!in.read(header.data(), header_len)) return fail("has an unreadable header");
+    at += header_len;
+    std::map<std::string, std::string> fields;
+    for (size_t f = 0; f < header.size();) {
+      if (header.size() - f < 4) return fail("has a header field cut short");
+      const uint32_t field_len = Le32(header.data() + f);
+      f += 4;
+      if (field_len > header.size() - f) return fail(absl::StrCat("has a ", field_len, "-byte header field"));
+      const std::string field = header.substr(f, field_len);
+      const size_t eq = field.find('=');
+      if (eq == std::string::npos) return fail("has a header field without '='");
+      fields[field.substr(0, eq)] = field.substr(eq + 1);
+      f += field_len;
+    }
+    if (!read_u32(&data_len)) return fail("has no data length");
+    if (data_len > end - at) return fail(absl::StrCat("claims ", data_len, " bytes of data, ", end - at, " remain"));
+    const auto op = fields.find("op");
+    if (depth == 0 && op != fields.end() && op->second == std::string(1, '\x05')) {  // a chunk
+      const auto size = fields.find("size");
+      if (size == fields.end() || size->second.size() != 4) return fail("is a chunk without a 4-byte size");
+      const uint32_t claimed = Le32(size->second.data());
+      if (claimed > kMaxChunkBytes) return fail(absl::StrCat("is a chunk claiming ", claimed, " bytes"));
+      const auto compression = fields.find("compression");
+      if (compression != fields.end() && compression->second == "none") {
+        if (claimed != data_len) {
+          return fail(absl::StrCat("is an uncompressed chunk of ", data_len, " bytes claiming ", claimed));
+        }
+        RETURN_IF_ERROR(ScanRecords(in, at, at + data_len, where, depth + 1));
+      }
+    }
+    at += data_len;
+  }
+  return absl::OkStatus();
+}
+
+absl::Status ScanBag(const std::string& bag_path) {
+  std::ifstream in(bag_path, std::ios::binary);
+  if (!in) return absl::NotFoundError(absl::StrCat("cannot open bag ", bag_path));
+  in.seekg(0, std::ios::end);
+  const uint64_t size = static_cast<uint64_t>(in.tellg());
+  constexpr char kVersion[] = "#ROSBAG V2.0\n";
+  const size_t version_len = sizeof(kVersion) - 1;
+  std::string version(version_len, '\0');
+  in.seekg(0);
+  if (!in.read(version.data(), version_len) || version != kVersion) {
+    return absl::DataLossError(absl::StrCat(bag_path, ": not a version 2.0 rosbag (no \"#ROSBAG V2.0\" line)"));
+  }
+  return ScanRecords(in, version_len, size, bag_path, 0);
+}
+
 // Debian's rosbag_storage trusts the offsets and lengths inside a bag: a
 // corrupt index or chunk makes it read out of bounds and crash (found by
 // //data:udacity_bag_fuzz). So a child process first reads every message
@@ -142,6 +227,7 @@ absl::Status ImportUdacityBag(const std::string& bag_path, const std::string& lo
   if (options.cameras.empty() || options.cameras[0] != "center") {
     return absl::InvalidArgumentError("udacity bag: the first camera must be \"center\" (the reference)");
   }
+  RETURN_IF_ERROR(ScanBag(bag_path));
   rosbag::Bag bag;
   try {
     bag.open(bag_path, rosbag::bagmode::Read);

@@ -66,6 +66,7 @@ sh_test(
     size = "small",
     srcs = ["binary_flags_test.sh"],
     data = [
+        "//core:expect_refusal.sh",
         ":check_parity",
         "//baselines/world_models:dream",
         "//data:import_udacity",

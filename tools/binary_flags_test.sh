@@ -3,19 +3,7 @@
 # empty required paths, unknown names) with exit status 2 and a message
 # naming the flag and the value, before it writes anything.
 set -uo pipefail
-failures=0
-# expect_refusal "<message part>" binary args...
-expect_refusal() {
-  local want="$1"; shift
-  local out rc
-  out=$("$@" 2>&1 >/dev/null); rc=$?
-  if [ "$rc" -ne 2 ] || ! grep -qF -- "$want" <<<"$out"; then
-    echo "FAIL: $* -> exit $rc, stderr: $out (wanted exit 2 and \"$want\")"
-    failures=$((failures + 1))
-  else
-    echo "ok: $* -> $want"
-  fi
-}
+source core/expect_refusal.sh
 t="$TEST_TMPDIR"
 expect_refusal "--steps=0: must be at least 1" envs/record --out="$t/r" --steps=0
 expect_refusal "--size=0: must be in [16, 4096]" envs/record --out="$t/r" --size=0
