@@ -78,6 +78,50 @@ carnet_cc_test(
     ],
 )
 
+# Finished stages stored once by content and reused by every run with the
+# same stage prefix; torch-free.
+carnet_cc_library(
+    name = "stage_store",
+    srcs = ["stage_store.cc"],
+    hdrs = ["stage_store.h"],
+    deps = [
+        "//core:atomic_file",
+        "//core:status_macros",
+        "@absl",
+        "@nlohmann_json",
+        "@xxhash",
+    ],
+)
+
+carnet_cc_test(
+    name = "stage_store_test",
+    srcs = ["stage_store_test.cc"],
+    deps = [
+        ":stage_store",
+        "//core:atomic_file",
+        "@absl",
+    ],
+)
+
+# Runs sharing stages through the store: trained once, the same numbers,
+# retrained on any key change, a SIGKILL'd shared stage resumed by its next user.
+carnet_cc_test(
+    name = "shared_stages_test",
+    size = "medium",
+    srcs = ["shared_stages_test.cc"],
+    data = [":run"],
+    deps = [
+        ":engine",
+        ":run_child",
+        ":spec",
+        ":stage",
+        ":toy_stage",
+        "//core:atomic_file",
+        "@absl",
+        "@nlohmann_json",
+    ],
+)
+
 carnet_cc_library(
     name = "engine",
     srcs = ["engine.cc"],
@@ -87,6 +131,7 @@ carnet_cc_library(
         "//core:build_stamp",
         ":spec",
         ":stage",
+        ":stage_store",
         "//core:atomic_file",
         "//core:progress",
         "//core:seeding",

@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -20,6 +21,7 @@
 #include "core/torch_runtime.h"
 #include "models/fast_layers.h"
 #include "train/run_dir.h"
+#include "train/stage_store.h"
 
 namespace carnet::train {
 namespace {
@@ -151,12 +153,23 @@ Json MetricsJson(const PassMetrics& m) {
   return j;
 }
 
+// Where a stage trains: in its run directory, or in a shared stage entry
+// (train/stage_store.h), whose checkpoints carry the stage's key instead of
+// the run's spec hash.
+struct StageFiles {
+  std::string last, final, artifacts_dir, owner_hash;
+};
+
+StageFiles RunStageFiles(const RunSpec& run, const RunDirectory& dir, size_t index, const StageSpec& spec) {
+  return {dir.CheckpointFile(absl::StrCat(index, "_", spec.name, ".last.pt")),
+          dir.CheckpointFile(absl::StrCat(index, "_", spec.name, ".final.pt")), dir.path(), run.Hash()};
+}
+
 class StageTrainer {
  public:
-  StageTrainer(const RunSpec& run, const StageSpec& spec, int index, Stage& stage, uint64_t torch_seed, c10::Device device, RunDirectory& dir, const EngineOptions& options,
-               std::vector<Json> earlier_rows)
-      : run_(run),
-        spec_(spec),
+  StageTrainer(const StageSpec& spec, StageFiles files, Stage& stage, uint64_t torch_seed, c10::Device device,
+               RunDirectory& dir, const EngineOptions& options, std::vector<Json> earlier_rows)
+      : spec_(spec),
         stage_(stage),
         model_(stage.model()),
         torch_seed_(torch_seed),
@@ -164,8 +177,10 @@ class StageTrainer {
         dir_(dir),
         options_(options),
         earlier_rows_(std::move(earlier_rows)),
-        last_path_(dir.CheckpointFile(absl::StrCat(index, "_", spec.name, ".last.pt"))),
-        final_path_(dir.CheckpointFile(absl::StrCat(index, "_", spec.name, ".final.pt"))) {}
+        last_path_(files.last),
+        final_path_(files.final),
+        artifacts_dir_(files.artifacts_dir),
+        owner_hash_(files.owner_hash) {}
 
   // Trains (or resumes) the stage and leaves final.pt (best weights, the
   // stage's result entry, its metric rows). The model holds the best
@@ -204,7 +219,6 @@ class StageTrainer {
     return absl::StrCat("stage \"", spec_.name, "\" (", spec_.kind, "), epoch ", epoch, ", step ", step);
   }
 
-  const RunSpec& run_;
   const StageSpec& spec_;
   Stage& stage_;
   std::shared_ptr<torch::nn::Module> model_;
@@ -213,7 +227,7 @@ class StageTrainer {
   RunDirectory& dir_;
   const EngineOptions& options_;
   std::vector<Json> earlier_rows_;
-  std::string last_path_, final_path_;
+  std::string last_path_, final_path_, artifacts_dir_, owner_hash_;
   std::vector<std::string> frozen_;
   std::vector<at::Tensor> trainable_;
   TensorDict frozen_snapshot_;
@@ -326,13 +340,13 @@ absl::Status StageTrainer::WriteCheckpoint(int epoch) {
   archive.write("optimizer", optimizer);
   archive.write("torch_rng", TorchRngState(), /*is_buffer=*/true);
   archive.write("schedule", c10::IValue(ScheduleJson().dump()));
-  archive.write("spec_hash", c10::IValue(run_.Hash()));
+  archive.write("spec_hash", c10::IValue(owner_hash_));
   return WriteWithHook(last_path_, ArchiveBytes(archive), options_, absl::StrCat("checkpoint:", spec_.name, ":", epoch));
 }
 
 absl::Status StageTrainer::LoadCheckpoint() {
   ASSIGN_OR_RETURN(auto archive, OpenArchive(last_path_, device_));
-  if (ReadString(archive, "spec_hash") != run_.Hash()) {
+  if (ReadString(archive, "spec_hash") != owner_hash_) {
     return absl::FailedPreconditionError(absl::StrCat(last_path_, ": written by another spec"));
   }
   RETURN_IF_ERROR(LoadModuleState(*model_, ReadDict(archive, "model"), "", last_path_));
@@ -441,7 +455,7 @@ absl::Status StageTrainer::Run() {
   {
     model_->eval();
     torch::NoGradGuard no_grad;
-    RETURN_IF_ERROR(stage_.WriteArtifacts(dir_.path()));
+    RETURN_IF_ERROR(stage_.WriteArtifacts(artifacts_dir_));
   }
   Json result{{"name", spec_.name},
               {"kind", spec_.kind},
@@ -454,7 +468,7 @@ absl::Status StageTrainer::Run() {
   WriteDict(archive, "best", best_state_);
   archive.write("result", c10::IValue(result.dump()));
   archive.write("rows", c10::IValue(Json(schedule_.rows).dump()));
-  archive.write("spec_hash", c10::IValue(run_.Hash()));
+  archive.write("spec_hash", c10::IValue(owner_hash_));
   RETURN_IF_ERROR(WriteWithHook(final_path_, ArchiveBytes(archive), options_, "final:" + spec_.name));
   std::remove(last_path_.c_str());
   return absl::OkStatus();
@@ -479,9 +493,11 @@ struct FinishedStage {
   std::vector<Json> rows;
 };
 
-absl::StatusOr<FinishedStage> LoadFinal(const std::string& path, const RunSpec& spec) {
+// `owners`: the run's spec hash and the stage's key (a shared stage's final.pt).
+absl::StatusOr<FinishedStage> LoadFinal(const std::string& path, const std::vector<std::string>& owners) {
   ASSIGN_OR_RETURN(auto archive, OpenArchive(path, c10::Device(c10::DeviceType::CPU)));
-  if (ReadString(archive, "spec_hash") != spec.Hash()) {
+  const std::string owner = ReadString(archive, "spec_hash");
+  if (std::find(owners.begin(), owners.end(), owner) == owners.end()) {
     return absl::FailedPreconditionError(absl::StrCat(path, ": written by another spec"));
   }
   FinishedStage f;
@@ -489,6 +505,39 @@ absl::StatusOr<FinishedStage> LoadFinal(const std::string& path, const RunSpec& 
   f.best = ReadDict(archive, "best");
   f.rows = Json::parse(ReadString(archive, "rows")).get<std::vector<Json>>();
   return f;
+}
+
+// Stage `s` from the shared store: trained in its entry, under the entry's
+// lock, unless another run has finished it (a killed trainer's checkpoint is
+// resumed by whoever takes the lock next); then linked into this run. True
+// when this process trained it.
+absl::StatusOr<bool> TrainShared(const StageEntry& entry, const Json& key_document, const StageSpec& s, Stage& stage,
+                                 uint64_t torch_seed, c10::Device device, RunDirectory& dir,
+                                 const EngineOptions& options, const std::vector<Json>& rows,
+                                 const std::string& run_final) {
+  bool trained = false;
+  if (!entry.Finished()) {
+    ASSIGN_OR_RETURN(auto lock, entry.Acquire(key_document));
+    if (!entry.Finished()) {
+      StageFiles files{entry.last_path(), entry.final_path(), entry.artifacts_dir(), entry.key()};
+      StageTrainer trainer(s, files, stage, torch_seed, device, dir, options, rows);
+      RETURN_IF_ERROR(trainer.Run());
+      trained = true;
+    }
+  }
+  RETURN_IF_ERROR(entry.CopyArtifactsTo(dir.path()));
+  RETURN_IF_ERROR(entry.LinkFinalTo(run_final));
+  return trained;
+}
+
+// run.json's "shared_stages": which stored entry each shared stage came from.
+absl::Status RecordSharedStage(const RunDirectory& dir, const std::string& stage, const StageEntry& entry,
+                               bool trained) {
+  ASSIGN_OR_RETURN(std::string text, ReadFile(dir.File("run.json")));
+  Json record = Json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (!record.is_object()) return absl::DataLossError(absl::StrCat(dir.File("run.json"), ": not a JSON object"));
+  record["shared_stages"][stage] = Json{{"key", entry.key()}, {"entry", entry.path()}, {"trained", trained}};
+  return WriteFileAtomically(dir.File("run.json"), record.dump(2) + "\n");
 }
 
 // The kind of the stage named `name` (init_from names an earlier stage).
@@ -564,6 +613,15 @@ absl::StatusOr<RunOutcome> RunTraining(const RunSpec& spec, const StageRegistry&
                                      absl::StrCat("stage \"", s.name, "\" init_from \"", s.init_from, "\"")));
   }
 
+  // Each stage's key: what its outputs depend on (train/stage_store.h).
+  std::vector<Json> key_documents;
+  std::vector<std::string> keys;
+  for (size_t i = 0; i < spec.stages.size(); ++i) {
+    ASSIGN_OR_RETURN(Json doc, StageKeyDocument(spec.resolved, i));
+    keys.push_back(StageKey(doc));
+    key_documents.push_back(std::move(doc));
+  }
+
   ASSIGN_OR_RETURN(std::unique_ptr<RunDirectory> dir, RunDirectory::Open(outcome.run_dir));
   RETURN_IF_ERROR(dir->RemoveStaleTemporaries());
   const std::string spec_text = spec.resolved.dump(2) + "\n";
@@ -601,26 +659,30 @@ absl::StatusOr<RunOutcome> RunTraining(const RunSpec& spec, const StageRegistry&
   for (size_t i = 0; i < spec.stages.size(); ++i) {
     const StageSpec& s = spec.stages[i];
     Stage& stage = *stages[i];
-    const std::string final_path = dir->CheckpointFile(absl::StrCat(i, "_", s.name, ".final.pt"));
-    if (FileExists(final_path)) {
-      ASSIGN_OR_RETURN(FinishedStage f, LoadFinal(final_path, spec));
-      std::remove(dir->CheckpointFile(absl::StrCat(i, "_", s.name, ".last.pt")).c_str());
-      RETURN_IF_ERROR(LoadModuleState(*stage.model(), f.best, "", final_path));
-      finished_weights[s.name] = std::move(f.best);
-      rows.insert(rows.end(), f.rows.begin(), f.rows.end());
-      stage_results.push_back(std::move(f.result));
-      continue;
+    const StageFiles files = RunStageFiles(spec, *dir, i, s);
+    if (FileExists(files.final)) {
+      std::remove(files.last.c_str());  // a kill between final.pt and this removal
+    } else {
+      if (!s.init_from.empty()) {
+        RETURN_IF_ERROR(LoadModuleState(*stage.model(), finished_weights.at(s.init_from),
+                                        stage.warm_start_prefix(SourceKind(spec, s.init_from)),
+                                        absl::StrCat("stage \"", s.name, "\" init_from \"", s.init_from, "\"")));
+      }
+      const uint64_t torch_seed = seeds.Seed("stage/" + s.name + "/torch");
+      if (options.stage_store.empty()) {
+        StageTrainer trainer(s, files, stage, torch_seed, device, *dir, options, rows);
+        RETURN_IF_ERROR(trainer.Run());
+      } else {
+        const StageEntry entry(options.stage_store, s.kind, keys[i]);
+        ASSIGN_OR_RETURN(bool trained, TrainShared(entry, key_documents[i], s, stage, torch_seed, device, *dir,
+                                                   options, rows, files.final));
+        RETURN_IF_ERROR(RecordSharedStage(*dir, s.name, entry, trained));
+      }
     }
-    if (!s.init_from.empty()) {
-      RETURN_IF_ERROR(LoadModuleState(*stage.model(), finished_weights.at(s.init_from),
-                                      stage.warm_start_prefix(SourceKind(spec, s.init_from)),
-                                      absl::StrCat("stage \"", s.name, "\" init_from \"", s.init_from, "\"")));
-    }
-    StageTrainer trainer(spec, s, static_cast<int>(i), stage, seeds.Seed("stage/" + s.name + "/torch"), device, *dir, options, rows);
-    RETURN_IF_ERROR(trainer.Run());
-    // Read back what was written, so a resumed run and an uninterrupted one
+    // Read back what was written, so resumed, reused and uninterrupted runs
     // assemble result.json from the same bytes.
-    ASSIGN_OR_RETURN(FinishedStage f, LoadFinal(final_path, spec));
+    ASSIGN_OR_RETURN(FinishedStage f, LoadFinal(files.final, {spec.Hash(), keys[i]}));
+    RETURN_IF_ERROR(LoadModuleState(*stage.model(), f.best, "", files.final));
     finished_weights[s.name] = std::move(f.best);
     rows.insert(rows.end(), f.rows.begin(), f.rows.end());
     stage_results.push_back(std::move(f.result));

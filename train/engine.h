@@ -17,6 +17,14 @@
 // uninterrupted run's (CPU, same thread count). A run whose result.json
 // exists is not run again.
 //
+// Shared stages (EngineOptions::stage_store): a stage whose key (its
+// resolved spec and everything before it, train/stage_store.h) is stored is
+// not trained again; its final.pt is hard-linked into the run and its
+// artifacts copied, so the run reads and reports exactly as if it had
+// trained it. A stage not stored yet trains in the store under a lock, so
+// two runs needing it train it once and a killed trainer's checkpoint is
+// resumed by whichever run takes the lock next.
+//
 // Stopping on request (EngineOptions::stop, set from a SIGTERM handler by
 // //train:run): the engine finishes the optimiser step it is in and returns
 // Cancelled; the checkpoint on disk is the last finished epoch's (written
@@ -46,6 +54,10 @@ struct EngineOptions {
   std::function<void(const std::string& point)> fault_hook;
   // When set and true: stop at the next step boundary with Cancelled.
   const std::atomic<bool>* stop = nullptr;
+  // Empty: every stage trains in the run directory. Else the shared stage
+  // store (train/stage_store.h): a stage whose key is stored there is reused,
+  // one that is not is trained there (under its lock) for every later run.
+  std::string stage_store;
 };
 
 struct RunOutcome {

@@ -21,6 +21,8 @@
 
 ABSL_FLAG(std::string, spec, "", "run spec (JSON), see train/spec.h");
 ABSL_FLAG(std::string, out, "runs", "directory that holds the run directories");
+ABSL_FLAG(std::string, stage_store, "",
+          "a directory of stages shared between runs (train/stage_store.h); empty: train every stage here");
 ABSL_FLAG(std::string, kill_at, "",
           "fault injection for tests: SIGKILL this process at the named point (see train/engine.h)");
 
@@ -44,6 +46,7 @@ int main(int argc, char** argv) {
   carnet::train::EngineOptions options;
   options.out_dir = absl::GetFlag(FLAGS_out);
   options.stop = stop;
+  options.stage_store = absl::GetFlag(FLAGS_stage_store);
   const std::string kill_at = absl::GetFlag(FLAGS_kill_at);
   if (!kill_at.empty()) {
     options.fault_hook = [kill_at](const std::string& point) {

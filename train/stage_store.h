@@ -1,0 +1,89 @@
+// Finished stages shared between runs, by content. A stage's outputs (its
+// best weights and result in final.pt, its metric rows, the artifacts it
+// writes: sample strips, splits.json) depend only on what its key hashes, so
+// every run whose stages 0..i resolve to the same key reuses them instead of
+// training them again:
+//
+//   <root>/<kind>-<key>/
+//     key.json        the document the key hashes (StageKeyDocument), to read
+//     lock            flock()ed by the process training the stage (holds its pid)
+//     checkpoints/    last.pt while it trains (resumable by any user), final.pt after
+//     artifacts/      what the stage wrote into its run directory, copied into each user's
+//
+// A run directory keeps a hard link to final.pt (so it reads as before) and
+// records the key in run.json ("shared_stages").
+#ifndef CARNET_TRAIN_STAGE_STORE_H_
+#define CARNET_TRAIN_STAGE_STORE_H_
+
+#include <cstddef>
+#include <memory>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "nlohmann/json.hpp"
+
+namespace carnet::train {
+
+using Json = nlohmann::json;
+
+// Bump when the numerics of any stage change (a loss, an initialisation, the
+// loader's order, the schedule): every stored stage is then trained again.
+inline constexpr int kStageCodeVersion = 1;
+
+// What stage `index` of the resolved run spec `resolved` depends on: the
+// spec without its "name" and with only stages 0..index (model, data, seed,
+// threads, fast_layers, device and those stages' resolved specs), every
+// "dataset" string replaced by the content hash of what it names
+// (DatasetContentHash, so the same data under two paths is one key), and
+// kStageCodeVersion.
+absl::StatusOr<Json> StageKeyDocument(const Json& resolved, size_t index);
+// 16 hex digits of XXH64 over the key document's canonical dump.
+std::string StageKey(const Json& key_document);
+
+// "manifest:<xxh64 of manifest.json>" for a dataset directory (the manifest
+// holds every shard's checksum), "file:<xxh64 of its bytes>" for a file
+// (the toy stages' .pt datasets), "" for "" (no dataset).
+absl::StatusOr<std::string> DatasetContentHash(const std::string& path);
+
+// One stored stage.
+class StageEntry {
+ public:
+  StageEntry(const std::string& root, const std::string& kind, const std::string& key);
+
+  const std::string& key() const { return key_; }
+  const std::string& path() const { return path_; }
+  std::string final_path() const { return path_ + "/checkpoints/final.pt"; }
+  std::string last_path() const { return path_ + "/checkpoints/last.pt"; }
+  std::string artifacts_dir() const { return path_ + "/artifacts"; }
+  // final.pt is written last (atomically), so its presence means "finished".
+  bool Finished() const;
+
+  // Held while a process trains the entry; closing releases the flock (also
+  // when the process dies, so a killed trainer's entry is taken over).
+  class Lock {
+   public:
+    explicit Lock(int fd) : fd_(fd) {}
+    ~Lock();
+    Lock(const Lock&) = delete;
+    Lock& operator=(const Lock&) = delete;
+
+   private:
+    int fd_;
+  };
+  // Creates the entry (and key.json) if needed and takes its lock, waiting
+  // while another process holds it (after printing who); then removes the
+  // temporaries a killed writer left.
+  absl::StatusOr<std::unique_ptr<Lock>> Acquire(const Json& key_document) const;
+
+  // Copies artifacts/ into `run_dir` (each file written atomically).
+  absl::Status CopyArtifactsTo(const std::string& run_dir) const;
+  // Makes `target` a hard link to final.pt (a copy across filesystems).
+  absl::Status LinkFinalTo(const std::string& target) const;
+
+ private:
+  std::string key_, path_;
+};
+
+}  // namespace carnet::train
+
+#endif  // CARNET_TRAIN_STAGE_STORE_H_
