@@ -202,6 +202,19 @@ EXPERIMENTS = [
     data = [":runner"],
 ) for name in EXPERIMENTS]
 
+# `bazel run //experiments:suite -- --profile=smoke|cpu|paper [--out=DIR]
+#  [--jobs=N] [--no_reuse] [--plan_only]`: every experiment above and params
+# as one graph (shared stages trained once), one progress line, CLAIMS.md.
+sh_binary(
+    name = "suite",
+    srcs = ["run_experiment.sh"],
+    args = ["--suite"],
+    data = [
+        ":runner",
+        "//tools:param_count",
+    ],
+)
+
 # `bazel run //experiments:status -- --experiment=NAME [--profile=P] [--out=DIR]`:
 # each run's state (finished / running / pending / failed / new), one table.
 sh_binary(

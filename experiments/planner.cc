@@ -45,63 +45,54 @@ std::string JsonHash(const Json& j) {
   return absl::StrCat(absl::Hex(XXH64(canonical.data(), canonical.size(), 0), absl::kZeroPad16));
 }
 
-uint64_t RepeatSeed(uint64_t experiment_seed, int repeat) {
-  return DeriveSeed(experiment_seed, absl::StrCat("repeat", repeat));
+uint64_t RepeatSeed(uint64_t seed, int repeat) {
+  return DeriveSeed(seed, absl::StrCat("repeat", repeat));
 }
 
 Json Plan::RecordJson() const { return reports::ExperimentRecordJson(record, tables, figures); }
 
-absl::StatusOr<Plan> MakePlan(const Json& spec, const std::string& origin, const PlanOptions& options) {
-  JsonFields f(spec, origin);
-  RETURN_IF_ERROR(f.Check({"experiment", "title", "description", "seed", "seeds", "datasets", "external_dataset",
-                           "base", "pipelines", "variants", "profiles", "tables", "figures", "dqn"}));
-  Plan plan;
-  plan.profile = options.profile;
-  ASSIGN_OR_RETURN(plan.experiment, f.String("experiment"));
-  ASSIGN_OR_RETURN(std::string title, f.String("title"));
-  ASSIGN_OR_RETURN(uint64_t experiment_seed, f.Uint("seed"));
-  ASSIGN_OR_RETURN(int64_t spec_seeds, f.Int("seeds", kDefaultSeeds));
-  ASSIGN_OR_RETURN(std::string external, f.String("external_dataset", ""));
-  ASSIGN_OR_RETURN(Json base, f.Object("base"));
-  ASSIGN_OR_RETURN(Json pipelines, f.Object("pipelines"));
-  ASSIGN_OR_RETURN(Json profiles, f.Object("profiles"));
-  ASSIGN_OR_RETURN(Json datasets, f.Object("datasets"));
-  ASSIGN_OR_RETURN(Json dqn_base, f.Object("dqn"));
-  if (base.contains("stages") || base.contains("seed")) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(f.Path("base"), ": must not set \"stages\" or \"seed\" (pipelines and repeats do)"));
-  }
+namespace {
 
-  // The profile.
-  if (!profiles.contains(options.profile)) {
+// The spec's profile `name`, its keys checked.
+struct Profile {
+  std::string path;  // for errors, "<origin>.profiles.<name>"
+  std::string description;
+  int seeds = 0;
+  Json datasets, run, stages, variants, dqn;
+};
+
+absl::StatusOr<Profile> ParseProfile(const JsonFields& f, const Json& profiles, const std::string& name,
+                                     int64_t spec_seeds, int seeds_flag) {
+  if (!profiles.contains(name)) {
     std::vector<std::string> names;
     for (const auto& p : profiles.items()) names.push_back(p.key());
-    return absl::InvalidArgumentError(absl::StrCat(origin, ": no profile '", options.profile,
-                                                   "' (profiles: ", absl::StrJoin(names, ", "), ")"));
+    return absl::InvalidArgumentError(absl::StrCat(f.where(), ": no profile '", name, "' (profiles: ",
+                                                   absl::StrJoin(names, ", "), ")"));
   }
-  const std::string ppath = f.Path("profiles." + options.profile);
-  const Json& profile = profiles[options.profile];
-  JsonFields pf(profile, ppath);
+  Profile p;
+  p.path = f.Path("profiles." + name);
+  JsonFields pf(profiles[name], p.path);
   RETURN_IF_ERROR(pf.Check({"description", "seeds", "datasets", "run", "stages", "variants", "dqn"}));
-  ASSIGN_OR_RETURN(std::string profile_description, pf.String("description"));
+  ASSIGN_OR_RETURN(p.description, pf.String("description"));
   ASSIGN_OR_RETURN(int64_t profile_seeds, pf.Int("seeds", spec_seeds));
-  ASSIGN_OR_RETURN(Json profile_datasets, pf.Object("datasets"));
-  ASSIGN_OR_RETURN(Json profile_run, pf.Object("run"));
-  ASSIGN_OR_RETURN(Json profile_stages, pf.Object("stages"));
-  ASSIGN_OR_RETURN(Json profile_variants, pf.Object("variants"));
-  ASSIGN_OR_RETURN(Json profile_dqn, pf.Object("dqn"));
-  if (dqn_base.empty() && !profile_dqn.empty()) {
-    return absl::InvalidArgumentError(absl::StrCat(ppath, ".dqn: the spec has no \"dqn\" step to patch"));
-  }
-  const int seeds = options.seeds > 0 ? options.seeds : static_cast<int>(profile_seeds);
-  if (seeds < 1) return absl::InvalidArgumentError(absl::StrCat(ppath, ".seeds: must be >= 1, got ", seeds));
+  ASSIGN_OR_RETURN(p.datasets, pf.Object("datasets"));
+  ASSIGN_OR_RETURN(p.run, pf.Object("run"));
+  ASSIGN_OR_RETURN(p.stages, pf.Object("stages"));
+  ASSIGN_OR_RETURN(p.variants, pf.Object("variants"));
+  ASSIGN_OR_RETURN(p.dqn, pf.Object("dqn"));
+  p.seeds = seeds_flag > 0 ? seeds_flag : static_cast<int>(profile_seeds);
+  if (p.seeds < 1) return absl::InvalidArgumentError(absl::StrCat(p.path, ".seeds: must be >= 1, got ", p.seeds));
+  return p;
+}
 
-  // Datasets: recipe (+ profile patch) -> hash -> directory.
-  std::map<std::string, std::string> dataset_dirs;
-  std::vector<std::string> data_lines;
-  for (const auto& item : profile_datasets.items()) {
+// Each dataset recipe (with the profile's patch) -> its hash -> its directory;
+// `lines` describes them for the record's context.
+absl::StatusOr<std::vector<DatasetPlan>> PlanDatasets(const JsonFields& f, const Json& datasets,
+                                                      const std::string& external, const Profile& profile,
+                                                      const PlanOptions& options, std::vector<std::string>* lines) {
+  for (const auto& item : profile.datasets.items()) {
     if (!datasets.contains(item.key())) {
-      return absl::InvalidArgumentError(absl::StrCat(ppath, ".datasets.", item.key(), ": not a dataset of the spec"));
+      return absl::InvalidArgumentError(absl::StrCat(profile.path, ".datasets.", item.key(), ": not a dataset of the spec"));
     }
   }
   if (!external.empty() && !datasets.contains(external)) {
@@ -109,8 +100,9 @@ absl::StatusOr<Plan> MakePlan(const Json& spec, const std::string& origin, const
   }
   if (!options.external_dataset.empty() && external.empty()) {
     return absl::InvalidArgumentError(
-        absl::StrCat(origin, ": this experiment takes no --dataset (it has no \"external_dataset\")"));
+        absl::StrCat(f.where(), ": this experiment takes no --dataset (it has no \"external_dataset\")"));
   }
+  std::vector<DatasetPlan> plans;
   for (const auto& item : datasets.items()) {
     const std::string dpath = f.Path("datasets." + item.key());
     JsonFields df(item.value(), dpath);
@@ -123,8 +115,8 @@ absl::StatusOr<Plan> MakePlan(const Json& spec, const std::string& origin, const
     }
     ASSIGN_OR_RETURN(d.description, df.String("description", d.tool));
     ASSIGN_OR_RETURN(d.args, df.Object("args"));
-    if (profile_datasets.contains(d.name)) {
-      JsonFields patch(profile_datasets[d.name], ppath + ".datasets." + d.name);
+    if (profile.datasets.contains(d.name)) {
+      JsonFields patch(profile.datasets[d.name], profile.path + ".datasets." + d.name);
       RETURN_IF_ERROR(patch.Check({"args"}));
       ASSIGN_OR_RETURN(Json args_patch, patch.Object("args"));
       d.args.merge_patch(args_patch);
@@ -138,118 +130,215 @@ absl::StatusOr<Plan> MakePlan(const Json& spec, const std::string& origin, const
     } else {
       d.dir = absl::StrCat(options.data_root, "/", d.tool, "-", d.hash);
     }
-    dataset_dirs[d.name] = d.dir;
-    data_lines.push_back(absl::StrCat(d.name, " = ", d.description, d.external ? "" : absl::StrCat(" (recipe ", d.hash, ")")));
-    plan.datasets.push_back(std::move(d));
+    lines->push_back(absl::StrCat(d.name, " = ", d.description, d.external ? "" : absl::StrCat(" (recipe ", d.hash, ")")));
+    plans.push_back(std::move(d));
   }
+  return plans;
+}
 
-  // Variants.
+// Every pipeline is a non-empty list of stages with a kind, and the profile
+// patches only kinds some pipeline has.
+absl::Status CheckPipelines(const JsonFields& f, const Json& pipelines, const Profile& profile) {
   std::set<std::string> known_kinds;
   for (const auto& p : pipelines.items()) {
+    const std::string where = f.Path("pipelines." + p.key());
     if (!p.value().is_array() || p.value().empty()) {
-      return absl::InvalidArgumentError(absl::StrCat(f.Path("pipelines." + p.key()), ": expected a list of stages"));
+      return absl::InvalidArgumentError(absl::StrCat(where, ": expected a list of stages"));
     }
     for (const Json& stage : p.value()) {
-      RETURN_IF_ERROR(CheckObject(stage, f.Path("pipelines." + p.key())));
+      RETURN_IF_ERROR(CheckObject(stage, where));
       if (!stage.contains("kind") || !stage["kind"].is_string()) {
-        return absl::InvalidArgumentError(absl::StrCat(f.Path("pipelines." + p.key()), ": a stage has no \"kind\""));
+        return absl::InvalidArgumentError(absl::StrCat(where, ": a stage has no \"kind\""));
       }
       known_kinds.insert(stage["kind"].get<std::string>());
     }
   }
-  for (const auto& item : profile_stages.items()) {
+  for (const auto& item : profile.stages.items()) {
     if (item.key() != "*" && known_kinds.count(item.key()) == 0) {
-      return absl::InvalidArgumentError(absl::StrCat(ppath, ".stages.", item.key(), ": no pipeline has this stage kind"));
+      return absl::InvalidArgumentError(
+          absl::StrCat(profile.path, ".stages.", item.key(), ": no pipeline has this stage kind"));
     }
-    RETURN_IF_ERROR(CheckObject(item.value(), absl::StrCat(ppath, ".stages.", item.key())));
+    RETURN_IF_ERROR(CheckObject(item.value(), absl::StrCat(profile.path, ".stages.", item.key())));
   }
+  return absl::OkStatus();
+}
+
+// One variant with its patches applied: what every repeat of it shares.
+struct Variant {
+  reports::VariantInfo info;
+  Json run_patches = Json::array();  // the variant's "run", then the profile's for it
+  Json stages;                       // the pipeline with the variant's and the profile's stage patches
+  Json dqn;                          // null: no DQN step
+};
+
+// The DQN step of a variant: the spec's, then the profile's and the
+// variant's patches; its stage must be in the pipeline.
+absl::StatusOr<Json> VariantDqn(const Json& dqn_base, const Profile& profile, const Json& variant_dqn,
+                                const Json& pipeline_stages, const std::string& pipeline, const std::string& vpath) {
+  if (dqn_base.empty()) {
+    if (!variant_dqn.empty()) {
+      return absl::InvalidArgumentError(absl::StrCat(vpath, ".dqn: the spec has no \"dqn\" step to patch"));
+    }
+    return Json();
+  }
+  Json dqn = dqn_base;
+  dqn.merge_patch(profile.dqn);
+  dqn.merge_patch(variant_dqn);
+  JsonFields df(dqn, vpath + ".dqn");
+  RETURN_IF_ERROR(df.Check({"stage", "config"}));
+  ASSIGN_OR_RETURN(std::string dqn_stage, df.String("stage"));
+  ASSIGN_OR_RETURN(Json dqn_config, df.Object("config"));
+  bool found = false;
+  for (const Json& stage : pipeline_stages) found = found || stage.value("name", "") == dqn_stage;
+  if (!found) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(vpath, ".dqn.stage: pipeline '", pipeline, "' has no stage named '", dqn_stage, "'"));
+  }
+  return dqn;
+}
+
+// The pipeline's stages with the variant's per-kind patches, then the
+// profile's "*" and per-kind ones (so a profile's caps win).
+absl::StatusOr<Json> VariantStages(const Json& pipeline_stages, const Json& variant_stages, const Profile& profile,
+                                   const std::string& pipeline, const std::string& vpath) {
+  for (const auto& item : variant_stages.items()) {
+    bool used = false;
+    for (const Json& stage : pipeline_stages) used = used || stage["kind"] == item.key();
+    if (!used) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(vpath, ".stages.", item.key(), ": pipeline '", pipeline, "' has no stage of this kind"));
+    }
+  }
+  Json stages = Json::array();
+  for (Json stage : pipeline_stages) {
+    const std::string kind = stage["kind"].get<std::string>();
+    if (variant_stages.contains(kind)) stage.merge_patch(variant_stages[kind]);
+    if (profile.stages.contains("*")) stage.merge_patch(profile.stages["*"]);
+    if (profile.stages.contains(kind)) stage.merge_patch(profile.stages[kind]);
+    stages.push_back(stage);
+  }
+  return stages;
+}
+
+absl::StatusOr<Variant> ParseVariant(const Json& v, const std::string& vpath, const Json& pipelines,
+                                     const Json& dqn_base, const Profile& profile) {
+  JsonFields vf(v, vpath);
+  RETURN_IF_ERROR(vf.Check({"id", "model", "paper_model", "pipeline", "run", "stages", "dqn"}));
+  Variant out;
+  ASSIGN_OR_RETURN(out.info.id, vf.String("id"));
+  ASSIGN_OR_RETURN(out.info.model, vf.String("model"));
+  ASSIGN_OR_RETURN(out.info.paper_model, vf.String("paper_model", ""));
+  ASSIGN_OR_RETURN(std::string pipeline, vf.String("pipeline"));
+  ASSIGN_OR_RETURN(Json variant_run, vf.Object("run"));
+  ASSIGN_OR_RETURN(Json variant_stages, vf.Object("stages"));
+  ASSIGN_OR_RETURN(Json variant_dqn, vf.Object("dqn"));
+  if (!pipelines.contains(pipeline)) {
+    return absl::InvalidArgumentError(absl::StrCat(vpath, ".pipeline: no pipeline '", pipeline, "'"));
+  }
+  const Json& pipeline_stages = pipelines[pipeline];
+  ASSIGN_OR_RETURN(out.dqn, VariantDqn(dqn_base, profile, variant_dqn, pipeline_stages, pipeline, vpath));
+  ASSIGN_OR_RETURN(out.stages, VariantStages(pipeline_stages, variant_stages, profile, pipeline, vpath));
+  Json profile_variant_run = Json::object();
+  if (profile.variants.contains(out.info.id)) {
+    JsonFields pv(profile.variants[out.info.id], profile.path + ".variants." + out.info.id);
+    RETURN_IF_ERROR(pv.Check({"run"}));
+    ASSIGN_OR_RETURN(profile_variant_run, pv.Object("run"));
+  }
+  out.run_patches = Json::array({variant_run, profile_variant_run});
+  return out;
+}
+
+// Per stage i: the hash of the run document without its name and with
+// stages 0..i (what train/stage_store.h keys exactly, after resolving).
+std::vector<std::string> StageIds(const Json& document) {
+  std::vector<std::string> ids;
+  Json prefix = document;
+  prefix.erase("name");
+  prefix["stages"] = Json::array();
+  for (const Json& stage : document["stages"]) {
+    prefix["stages"].push_back(stage);
+    ids.push_back(JsonHash(prefix));
+  }
+  return ids;
+}
+
+// Repeat `repeat` of `variant`: base, the profile's "run", the variant's
+// patches; its seed, stages and datasets.
+absl::StatusOr<PlannedRun> PlanRun(const std::string& experiment, const Variant& variant, int repeat,
+                                   uint64_t seed, const Json& base, const Profile& profile,
+                                   const std::map<std::string, std::string>& dataset_dirs, const std::string& vpath) {
+  PlannedRun run;
+  run.variant = variant.info.id;
+  run.repeat = repeat;
+  run.seed = RepeatSeed(seed, repeat);
+  Json doc = base;
+  doc.merge_patch(profile.run);
+  for (const Json& patch : variant.run_patches) doc.merge_patch(patch);
+  doc["name"] = absl::StrCat(experiment, "-", variant.info.id, "-s", repeat);
+  doc["seed"] = run.seed;
+  doc["stages"] = variant.stages;
+  RETURN_IF_ERROR(SubstituteDatasets(doc, dataset_dirs, vpath));
+  run.document = std::move(doc);
+  run.stage_ids = StageIds(run.document);
+  if (!variant.dqn.is_null()) {
+    run.dqn = variant.dqn;
+    run.dqn["config"]["seed"] = run.seed;
+  }
+  run.hash = run.dqn.is_null() ? JsonHash(run.document) : JsonHash({{"run", run.document}, {"dqn", run.dqn}});
+  run.dir = absl::StrCat("runs/", variant.info.id, "/s", repeat, "-", run.hash.substr(0, 8));
+  return run;
+}
+
+}  // namespace
+
+absl::StatusOr<Plan> MakePlan(const Json& spec, const std::string& origin, const PlanOptions& options) {
+  JsonFields f(spec, origin);
+  RETURN_IF_ERROR(f.Check({"experiment", "title", "description", "seed", "seeds", "datasets", "external_dataset",
+                           "base", "pipelines", "variants", "profiles", "tables", "figures", "dqn"}));
+  Plan plan;
+  plan.profile = options.profile;
+  ASSIGN_OR_RETURN(plan.experiment, f.String("experiment"));
+  ASSIGN_OR_RETURN(std::string title, f.String("title"));
+  ASSIGN_OR_RETURN(uint64_t seed, f.Uint("seed"));
+  ASSIGN_OR_RETURN(int64_t spec_seeds, f.Int("seeds", kDefaultSeeds));
+  ASSIGN_OR_RETURN(std::string external, f.String("external_dataset", ""));
+  ASSIGN_OR_RETURN(Json base, f.Object("base"));
+  ASSIGN_OR_RETURN(Json pipelines, f.Object("pipelines"));
+  ASSIGN_OR_RETURN(Json profiles, f.Object("profiles"));
+  ASSIGN_OR_RETURN(Json datasets, f.Object("datasets"));
+  ASSIGN_OR_RETURN(Json dqn_base, f.Object("dqn"));
+  if (base.contains("stages") || base.contains("seed")) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(f.Path("base"), ": must not set \"stages\" or \"seed\" (pipelines and repeats do)"));
+  }
+  ASSIGN_OR_RETURN(Profile profile, ParseProfile(f, profiles, options.profile, spec_seeds, options.seeds));
+  if (dqn_base.empty() && !profile.dqn.empty()) {
+    return absl::InvalidArgumentError(absl::StrCat(profile.path, ".dqn: the spec has no \"dqn\" step to patch"));
+  }
+  std::vector<std::string> data_lines;
+  ASSIGN_OR_RETURN(plan.datasets, PlanDatasets(f, datasets, external, profile, options, &data_lines));
+  std::map<std::string, std::string> dataset_dirs;
+  for (const DatasetPlan& d : plan.datasets) dataset_dirs[d.name] = d.dir;
+  RETURN_IF_ERROR(CheckPipelines(f, pipelines, profile));
+
   ASSIGN_OR_RETURN(auto variants, f.Array("variants"));
   std::set<std::string> variant_ids;
   for (const auto& [v, vpath] : variants) {
-    JsonFields vf(*v, vpath);
-    RETURN_IF_ERROR(vf.Check({"id", "model", "paper_model", "pipeline", "run", "stages", "dqn"}));
-    reports::VariantInfo info;
-    ASSIGN_OR_RETURN(info.id, vf.String("id"));
-    ASSIGN_OR_RETURN(info.model, vf.String("model"));
-    ASSIGN_OR_RETURN(info.paper_model, vf.String("paper_model", ""));
-    ASSIGN_OR_RETURN(std::string pipeline, vf.String("pipeline"));
-    ASSIGN_OR_RETURN(Json variant_run, vf.Object("run"));
-    ASSIGN_OR_RETURN(Json variant_stages, vf.Object("stages"));
-    ASSIGN_OR_RETURN(Json variant_dqn, vf.Object("dqn"));
-    Json dqn = Json();  // null: no DQN step
-    if (!dqn_base.empty()) {
-      dqn = dqn_base;
-      dqn.merge_patch(profile_dqn);
-      dqn.merge_patch(variant_dqn);
-      JsonFields df(dqn, vpath + ".dqn");
-      RETURN_IF_ERROR(df.Check({"stage", "config"}));
-      ASSIGN_OR_RETURN(std::string dqn_stage, df.String("stage"));
-      ASSIGN_OR_RETURN(Json dqn_config, df.Object("config"));
-      bool found = false;
-      for (const Json& stage : pipelines[pipeline]) found = found || stage.value("name", "") == dqn_stage;
-      if (!found) {
-        return absl::InvalidArgumentError(
-            absl::StrCat(vpath, ".dqn.stage: pipeline '", pipeline, "' has no stage named '", dqn_stage, "'"));
-      }
-    } else if (!variant_dqn.empty()) {
-      return absl::InvalidArgumentError(absl::StrCat(vpath, ".dqn: the spec has no \"dqn\" step to patch"));
+    ASSIGN_OR_RETURN(Variant variant, ParseVariant(*v, vpath, pipelines, dqn_base, profile));
+    if (!variant_ids.insert(variant.info.id).second) {
+      return absl::InvalidArgumentError(absl::StrCat(vpath, ".id: duplicate variant '", variant.info.id, "'"));
     }
-    if (!variant_ids.insert(info.id).second) {
-      return absl::InvalidArgumentError(absl::StrCat(vpath, ".id: duplicate variant '", info.id, "'"));
-    }
-    if (!pipelines.contains(pipeline)) {
-      return absl::InvalidArgumentError(absl::StrCat(vpath, ".pipeline: no pipeline '", pipeline, "'"));
-    }
-    Json profile_variant_run = Json::object();
-    if (profile_variants.contains(info.id)) {
-      JsonFields pv(profile_variants[info.id], ppath + ".variants." + info.id);
-      RETURN_IF_ERROR(pv.Check({"run"}));
-      ASSIGN_OR_RETURN(profile_variant_run, pv.Object("run"));
-    }
-    Json stages = Json::array();
-    for (const auto& item : variant_stages.items()) {
-      bool used = false;
-      for (const Json& stage : pipelines[pipeline]) used = used || stage["kind"] == item.key();
-      if (!used) {
-        return absl::InvalidArgumentError(
-            absl::StrCat(vpath, ".stages.", item.key(), ": pipeline '", pipeline, "' has no stage of this kind"));
-      }
-    }
-    for (Json stage : pipelines[pipeline]) {
-      const std::string kind = stage["kind"].get<std::string>();
-      if (variant_stages.contains(kind)) stage.merge_patch(variant_stages[kind]);
-      if (profile_stages.contains("*")) stage.merge_patch(profile_stages["*"]);
-      if (profile_stages.contains(kind)) stage.merge_patch(profile_stages[kind]);
-      stages.push_back(stage);
-    }
-    for (int repeat = 0; repeat < seeds; ++repeat) {
-      PlannedRun run;
-      run.variant = info.id;
-      run.repeat = repeat;
-      run.seed = RepeatSeed(experiment_seed, repeat);
-      Json doc = base;
-      doc.merge_patch(profile_run);
-      doc.merge_patch(variant_run);
-      doc.merge_patch(profile_variant_run);
-      doc["name"] = absl::StrCat(plan.experiment, "-", info.id, "-s", repeat);
-      doc["seed"] = run.seed;
-      doc["stages"] = stages;
-      RETURN_IF_ERROR(SubstituteDatasets(doc, dataset_dirs, vpath));
-      run.document = std::move(doc);
-      if (!dqn.is_null()) {
-        run.dqn = dqn;
-        run.dqn["config"]["seed"] = run.seed;
-      }
-      run.hash = run.dqn.is_null() ? JsonHash(run.document) : JsonHash({{"run", run.document}, {"dqn", run.dqn}});
-      run.dir = absl::StrCat("runs/", info.id, "/s", repeat, "-", run.hash.substr(0, 8));
+    for (int repeat = 0; repeat < profile.seeds; ++repeat) {
+      ASSIGN_OR_RETURN(PlannedRun run,
+                       PlanRun(plan.experiment, variant, repeat, seed, base, profile, dataset_dirs, vpath));
       plan.record.runs.push_back({run.variant, run.seed, run.dir});
       plan.runs.push_back(std::move(run));
     }
-    plan.record.variants.push_back(info);
+    plan.record.variants.push_back(variant.info);
   }
-  for (const auto& item : profile_variants.items()) {
+  for (const auto& item : profile.variants.items()) {
     if (variant_ids.count(item.key()) == 0) {
-      return absl::InvalidArgumentError(absl::StrCat(ppath, ".variants.", item.key(), ": not a variant of the spec"));
+      return absl::InvalidArgumentError(absl::StrCat(profile.path, ".variants.", item.key(), ": not a variant of the spec"));
     }
   }
 
@@ -259,8 +348,8 @@ absl::StatusOr<Plan> MakePlan(const Json& spec, const std::string& origin, const
   plan.record.experiment = plan.experiment;
   plan.record.title = title;
   plan.record.profile = options.profile;
-  plan.record.context = absl::StrCat(profile_description, " Data: ", absl::StrJoin(data_lines, "; "), ". ", seeds,
-                                     " seeds derived from experiment seed ", experiment_seed, ".");
+  plan.record.context = absl::StrCat(profile.description, " Data: ", absl::StrJoin(data_lines, "; "), ". ",
+                                     profile.seeds, " seeds derived from seed ", seed, ".");
   ASSIGN_OR_RETURN(plan.record, reports::ParseExperimentRecord(plan.RecordJson(), origin));
   return plan;
 }

@@ -1,7 +1,7 @@
 // Experiment specs as data (experiments/specs/<name>.json) and their expansion
 // into datasets and training runs, without running anything:
 //
-//   {"experiment": "imitation_sim", "title": "...", "seed": 1001, "seeds": 5,
+//   {"experiment": "imitation_sim", "title": "...", "seed": 6001, "seeds": 5,
 //    "datasets": {"sim": {"tool": "simulator", "description": "...", "args": {...}}},
 //    "external_dataset": "sim"?,   // the dataset --dataset=DIR replaces
 //    "base": {run spec without stages, e.g. "model": {...}, "data": {"dataset": "$sim"}},
@@ -23,9 +23,13 @@
 // A run document is `base`, then the profile's "run", the variant's "run" and
 // the profile's patch for that variant (JSON merge patches, RFC 7386); its
 // "stages" are the variant's pipeline with the variant's per-kind patches,
-// then the profile's "*" and per-kind patches (so a profile's caps win); "seed" is repeat i's seed and every string "$<dataset>" is
-// that dataset's directory. Repeat i's seed is DeriveSeed(experiment seed,
-// "repeat<i>"), so asking for more seeds keeps the first ones (and their runs).
+// then the profile's "*" and per-kind patches (so a profile's caps win);
+// "seed" is repeat i's seed and every string "$<dataset>" is that dataset's
+// directory. Repeat i's seed is DeriveSeed(seed, "repeat<i>"), so asking for
+// more seeds keeps the first ones (and their runs). The shipped specs take
+// "seed" from specs/_common.json, the suite's seed: repeat i has the same
+// seed in every experiment, so the same pipeline in two experiments is the
+// same run (and its stages are trained once, train/stage_store.h).
 #ifndef CARNET_EXPERIMENTS_PLANNER_H_
 #define CARNET_EXPERIMENTS_PLANNER_H_
 
@@ -61,6 +65,10 @@ struct PlannedRun {
   Json document;     // the run spec handed to the training engine
   Json dqn;          // null, or the DQN step after it: {"stage", "config"} (spec key "dqn")
   std::string hash;  // 16 hex digits over `document` (and `dqn` when there is one)
+  // Per stage i: a hash of `document` without its name and with stages 0..i.
+  // Runs with equal ids share that stage (train/stage_store.h keys it from
+  // the resolved spec and the dataset's content; this is the planner's view).
+  std::vector<std::string> stage_ids;
   std::string dir;   // relative to the output directory: runs/<variant>/s<repeat>-<hash 8>
 };
 
@@ -96,7 +104,7 @@ absl::StatusOr<Plan> MakePlan(const Json& spec, const std::string& origin, const
 absl::StatusOr<Plan> MakePlanFromFile(const std::string& path, const PlanOptions& options);
 
 // Repeat i's seed.
-uint64_t RepeatSeed(uint64_t experiment_seed, int repeat);
+uint64_t RepeatSeed(uint64_t seed, int repeat);
 
 }  // namespace carnet::experiments
 

@@ -166,6 +166,29 @@ TEST(PlannerTest, HashesAreStableAndMoreSeedsKeepTheFirstRuns) {
   EXPECT_EQ(JsonHash(Json::parse("{}")).size(), 16u);
 }
 
+TEST(PlannerTest, TheSamePipelineInTwoExperimentsIsTheSameRun) {
+  for (const char* profile : {"smoke", "cpu"}) {
+    auto sim = MakePlanFromFile("experiments/specs/imitation_sim.json", Options(profile));
+    auto latent = MakePlanFromFile("experiments/specs/ablation_latent.json", Options(profile));
+    auto rnn = MakePlanFromFile("experiments/specs/ablation_rnn.json", Options(profile));
+    ASSERT_TRUE(sim.ok() && latent.ok() && rnn.ok());
+    for (int repeat = 0; repeat < 2; ++repeat) {
+      const PlannedRun& a = Find(*sim, "carnet128", repeat);
+      const PlannedRun& b = Find(*latent, "carnet128", repeat);
+      EXPECT_EQ(a.seed, b.seed);
+      EXPECT_EQ(a.seed, RepeatSeed(6001, repeat));  // specs/_common.json's suite seed
+      EXPECT_EQ(a.stage_ids, b.stage_ids) << profile;
+      EXPECT_EQ(a.stage_ids.size(), 3u);
+      // Another seed, another architecture: other stages.
+      EXPECT_NE(a.stage_ids[0], Find(*sim, "carnet128", 1 - repeat).stage_ids[0]);
+      EXPECT_NE(a.stage_ids[0], Find(*latent, "carnet256", repeat).stage_ids[0]);
+      // The GRU variant of ablation_rnn only sets the default rnn, so it differs
+      // here and the engine's key (over the resolved spec) joins them.
+      EXPECT_EQ(Find(*rnn, "gru", repeat).seed, a.seed);
+    }
+  }
+}
+
 TEST(PlannerTest, ExternalDatasetReplacesTheRecipeAndTheContextSaysSo) {
   auto stand_in = MakePlanFromFile("experiments/specs/imitation_real.json", Options("smoke"));
   ASSERT_TRUE(stand_in.ok()) << stand_in.status();
@@ -207,7 +230,7 @@ TEST(PlannerTest, ProfileStagePatchesWinOverVariantStagePatches) {
   EXPECT_EQ(plan->runs[0].document["stages"][0]["epochs"], 2);
   EXPECT_EQ(plan->runs[0].document["stages"][0]["max_train_batches"], 1);
   EXPECT_EQ(plan->record.context, "D. Data: d = synthetic (recipe " + plan->datasets[0].hash +
-                                      "). 5 seeds derived from experiment seed 3.");
+                                      "). 5 seeds derived from seed 3.");
 }
 
 TEST(PlannerTest, SpecErrorsNameTheFileAndKey) {

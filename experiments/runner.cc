@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <csignal>
@@ -12,6 +13,7 @@
 #include <deque>
 #include <filesystem>
 #include <map>
+#include <set>
 
 #include "absl/strings/match.h"
 #include "experiments/slurm_scripts.h"
@@ -98,8 +100,10 @@ absl::StatusOr<std::vector<std::string>> TrainCommand(const PlannedRun& run, con
   const std::string dir = RunDir(options, run);
   RETURN_IF_ERROR(MakeDirs(dir));
   RETURN_IF_ERROR(WriteFileAtomically(dir + "/run_spec.json", run.document.dump(2) + "\n"));
-  return std::vector<std::string>{options.train_binary, absl::StrCat("--spec=", dir, "/run_spec.json"),
-                                  absl::StrCat("--out=", dir)};
+  std::vector<std::string> argv = {options.train_binary, absl::StrCat("--spec=", dir, "/run_spec.json"),
+                                   absl::StrCat("--out=", dir)};
+  if (!options.stage_store.empty()) argv.push_back(absl::StrCat("--stage_store=", options.stage_store));
+  return argv;
 }
 
 // Writes the DQN config and returns //rl:train_dqn's command line on the
@@ -185,76 +189,189 @@ absl::Status WriteRecord(const Plan& plan, const std::string& out_dir) {
   return WriteFileAtomically(absl::StrCat(out_dir, "/", reports::kExperimentRecordFile), plan.RecordJson().dump(2) + "\n");
 }
 
+namespace {
+
+// Runs with a stage not introduced by an earlier run first, those sharing
+// the most-used stages before the others; then the runs that only reuse
+// (by the time they start, what they reuse is mostly trained).
+std::vector<WorkItem> SharedStagesFirst(std::vector<WorkItem> items) {
+  std::map<std::string, int> users;
+  for (const WorkItem& w : items) {
+    for (const std::string& id : w.run->stage_ids) ++users[id];
+  }
+  std::set<std::string> introduced;
+  std::vector<std::pair<int, WorkItem>> trainers;
+  std::vector<WorkItem> followers;
+  for (WorkItem& w : items) {
+    int most = 0;
+    for (const std::string& id : w.run->stage_ids) {
+      if (introduced.insert(id).second) most = std::max(most, users[id]);
+    }
+    if (most > 0) {
+      trainers.emplace_back(most, std::move(w));
+    } else {
+      followers.push_back(std::move(w));
+    }
+  }
+  std::stable_sort(trainers.begin(), trainers.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<WorkItem> ordered;
+  for (auto& t : trainers) ordered.push_back(std::move(t.second));
+  for (WorkItem& f : followers) ordered.push_back(std::move(f));
+  return ordered;
+}
+
+}  // namespace
+
+int DistinctStages(const std::vector<const Plan*>& plans) {
+  std::set<std::string> ids;
+  for (const Plan* plan : plans) {
+    for (const PlannedRun& run : plan->runs) ids.insert(run.stage_ids.begin(), run.stage_ids.end());
+  }
+  return static_cast<int>(ids.size());
+}
+
+std::vector<std::string> StageLedger::TrainedTwice() const {
+  std::vector<std::string> keys;
+  for (const auto& [key, runs] : trained_by) {
+    if (runs.size() > 1) keys.push_back(key);
+  }
+  return keys;
+}
+
+std::string StageLedger::Describe() const {
+  int here = 0;
+  for (const auto& [key, by] : trained_by) here += by.empty() ? 0 : 1;
+  const std::vector<std::string> twice = TrainedTwice();
+  return absl::StrCat(users.size(), " distinct stages: ", here, " trained by these runs, ",
+                      users.size() - here, " taken from the store as earlier runs left it",
+                      twice.empty() ? "; none trained twice" : absl::StrCat("; TRAINED TWICE: ", absl::StrJoin(twice, ", ")));
+}
+
+Json StageLedger::ToJson() const {
+  Json j = Json::object();
+  for (const auto& [key, n] : users) {
+    auto it = trained_by.find(key);
+    j[key] = Json{{"users", n}, {"trained_by", it == trained_by.end() ? Json::array() : Json(it->second)}};
+  }
+  return j;
+}
+
+absl::StatusOr<StageLedger> ReadStageLedger(const std::vector<WorkItem>& items) {
+  StageLedger ledger;
+  for (const WorkItem& w : items) {
+    if (StateOf(w.out_dir, *w.run) != RunState::kFinished) continue;
+    const std::string dir = absl::StrCat(w.out_dir, "/", w.run->dir);
+    ASSIGN_OR_RETURN(Json outcome, reports::ReadJsonFile(absl::StrCat(dir, "/", reports::kOutcomeFile)));
+    const std::string train_dir =
+        absl::StrCat(w.out_dir, "/", outcome.value("train_run_dir", outcome.value("run_dir", std::string())));
+    ASSIGN_OR_RETURN(Json record, reports::ReadJsonFile(train_dir + "/run.json"));
+    if (!record.contains("shared_stages")) continue;
+    for (const auto& item : record["shared_stages"].items()) {
+      const std::string key = absl::StrCat(item.key(), ":", item.value().value("key", std::string()));
+      ++ledger.users[key];
+      auto& by = ledger.trained_by[key];
+      if (item.value().value("trained", false)) by.push_back(train_dir);
+    }
+  }
+  return ledger;
+}
+
 absl::StatusOr<ExecutionSummary> ExecuteRuns(const Plan& plan, const RunnerOptions& options) {
   RETURN_IF_ERROR(WriteRecord(plan, options.out_dir));
+  std::vector<WorkItem> items;
+  for (const PlannedRun& run : plan.runs) items.push_back({&run, options.out_dir});
+  return ExecuteWork(std::move(items), options, absl::StrCat(plan.experiment, "/", plan.profile, " runs"));
+}
+
+absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const RunnerOptions& common,
+                                             const std::string& label) {
   ExecutionSummary summary;
-  std::deque<const PlannedRun*> pending;
-  for (const PlannedRun& run : plan.runs) {
-    if (StateOf(options.out_dir, run) == RunState::kFinished) {
+  std::vector<WorkItem> unfinished;
+  for (WorkItem& w : items) {
+    if (StateOf(w.out_dir, *w.run) == RunState::kFinished) {
       ++summary.reused;
     } else {
-      pending.push_back(&run);
+      unfinished.push_back(std::move(w));
     }
   }
-  if (pending.empty()) return summary;
-  if (options.train_binary.empty() || !Exists(options.train_binary)) {
-    return absl::FailedPreconditionError(absl::StrCat("training binary not found: '", options.train_binary, "'"));
+  if (unfinished.empty()) return summary;
+  if (common.train_binary.empty() || !Exists(common.train_binary)) {
+    return absl::FailedPreconditionError(absl::StrCat("training binary not found: '", common.train_binary, "'"));
   }
-  for (const PlannedRun* run : pending) {
-    if (!run->dqn.is_null() && (options.dqn_binary.empty() || !Exists(options.dqn_binary))) {
+  for (const WorkItem& w : unfinished) {
+    if (!w.run->dqn.is_null() && (common.dqn_binary.empty() || !Exists(common.dqn_binary))) {
       return absl::FailedPreconditionError(
-          absl::StrCat(run->dir, " has a DQN step but the DQN binary was not found: '", options.dqn_binary, "'"));
+          absl::StrCat(w.run->dir, " has a DQN step but the DQN binary was not found: '", common.dqn_binary, "'"));
     }
   }
-  Progress progress(absl::StrCat(plan.experiment, "/", plan.profile, " runs"), static_cast<int64_t>(pending.size()),
-                    "runs", 30.0);
+  std::deque<WorkItem> pending;
+  for (WorkItem& w : SharedStagesFirst(std::move(unfinished))) pending.push_back(std::move(w));
+  Progress progress(label, static_cast<int64_t>(pending.size()), "runs", 30.0);
   // A run's process: its training, or then its DQN step on `train_dir`.
   struct Job {
-    const PlannedRun* run;
+    WorkItem item;
+    RunnerOptions options;  // `common` with this run's output directory
     bool dqn = false;
-    std::string train_dir;  // relative to out_dir
+    std::string train_dir;  // relative to the output directory
   };
   std::map<pid_t, Job> running;
+  // A run is not started while a running training shares one of its
+  // stages: it would only wait on that stage's lock, holding a slot.
+  auto blocked = [&](const WorkItem& w) {
+    for (const auto& [pid, job] : running) {
+      if (job.dqn) continue;
+      for (const std::string& id : w.run->stage_ids) {
+        const auto& ids = job.item.run->stage_ids;
+        if (std::find(ids.begin(), ids.end(), id) != ids.end()) return true;
+      }
+    }
+    return false;
+  };
   int done = 0;
-  const int jobs = std::max(1, options.jobs);
-  auto log_of = [&](const PlannedRun& run) { return absl::StrCat(options.out_dir, "/", run.dir, "/train.log"); };
+  const int jobs = std::max(1, common.jobs);
   while (!pending.empty() || !running.empty()) {
-    while (!pending.empty() && static_cast<int>(running.size()) < jobs) {
-      const PlannedRun& run = *pending.front();
-      pending.pop_front();
-      ASSIGN_OR_RETURN(std::vector<std::string> command, TrainCommand(run, options));
-      auto pid = Spawn(command, log_of(run));
+    while (static_cast<int>(running.size()) < jobs) {
+      auto next = std::find_if(pending.begin(), pending.end(), [&](const WorkItem& w) { return !blocked(w); });
+      if (next == pending.end()) break;
+      Job job{*next, common, false, ""};
+      pending.erase(next);
+      job.options.out_dir = job.item.out_dir;
+      ASSIGN_OR_RETURN(std::vector<std::string> command, TrainCommand(*job.item.run, job.options));
+      auto pid = Spawn(command, LogOf(job.options, *job.item.run));
       if (!pid.ok()) return pid.status();
-      running[*pid] = Job{&run, false, ""};
+      running[*pid] = std::move(job);
     }
     int status = 0;
     const pid_t pid = wait(&status);
     if (pid < 0) return absl::InternalError("wait() failed with runs outstanding");
     auto it = running.find(pid);
     if (it == running.end()) continue;
-    const Job job = it->second;
-    const PlannedRun& run = *job.run;
+    Job job = std::move(it->second);
     running.erase(it);
-    const std::string log = log_of(run);
+    const PlannedRun& run = *job.item.run;
+    const std::string log = LogOf(job.options, run);
+    const std::string where = absl::StrCat(job.options.out_dir, "/", run.dir);
     if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
-      summary.failures.push_back(absl::StrCat(run.dir, job.dqn ? ": DQN failed (" : ": training failed (",
+      summary.failures.push_back(absl::StrCat(where, job.dqn ? ": DQN failed (" : ": training failed (",
                                               WIFEXITED(status) ? absl::StrCat("exit ", WEXITSTATUS(status))
                                                                 : absl::StrCat("signal ", WTERMSIG(status)),
                                               "), see ", log));
     } else if (job.dqn) {
-      RETURN_IF_ERROR(WriteOutcome(run, job.train_dir, options));
+      RETURN_IF_ERROR(WriteOutcome(run, job.train_dir, job.options));
       ++summary.trained;
-    } else if (auto rel = FinishedDirFromLog(log, options.out_dir); !rel.ok()) {
-      summary.failures.push_back(absl::StrCat(run.dir, ": ", rel.status().message()));
+    } else if (auto rel = FinishedDirFromLog(log, job.options.out_dir); !rel.ok()) {
+      summary.failures.push_back(absl::StrCat(where, ": ", rel.status().message()));
     } else if (!run.dqn.is_null()) {
       // The DQN step on the finished training run; it resumes by itself.
-      ASSIGN_OR_RETURN(std::vector<std::string> command, DqnCommand(run, *rel, options));
-      auto pid = Spawn(command, log);
-      if (!pid.ok()) return pid.status();
-      running[*pid] = Job{&run, true, *rel};
+      ASSIGN_OR_RETURN(std::vector<std::string> command, DqnCommand(run, *rel, job.options));
+      auto dqn_pid = Spawn(command, log);
+      if (!dqn_pid.ok()) return dqn_pid.status();
+      job.dqn = true;
+      job.train_dir = *rel;
+      running[*dqn_pid] = std::move(job);
       continue;
     } else {
-      RETURN_IF_ERROR(WriteOutcome(run, *rel, options));
+      RETURN_IF_ERROR(WriteOutcome(run, *rel, job.options));
       ++summary.trained;
     }
     ++done;

@@ -35,6 +35,10 @@ struct RunnerOptions {
   std::string dqn_binary;                    // //rl:train_dqn, for runs with a DQN step (PlannedRun::dqn)
   std::map<std::string, std::string> tools;  // data tool -> binary, e.g. "synthetic" -> .../data/make_synthetic
   std::string bin_dir;                       // the staged binaries of a Slurm job, for its record; empty locally
+  // //train:run --stage_store: stages shared between runs by content
+  // (train/stage_store.h), <data_root>/stages; empty (--no_reuse): each run
+  // trains all its stages.
+  std::string stage_store;
 };
 
 // The command line a data tool gets: --out=<dir> then --<key>=<value> for
@@ -64,6 +68,35 @@ struct ExecutionSummary {
 
 // Writes experiment.json, then runs what is not finished.
 absl::StatusOr<ExecutionSummary> ExecuteRuns(const Plan& plan, const RunnerOptions& options);
+
+// A planned run and the output directory of its experiment.
+struct WorkItem {
+  const PlannedRun* run;
+  std::string out_dir;
+};
+// Runs the unfinished `items` (of one or several experiments), `options.jobs`
+// at a time, as one pool with one progress line: runs that introduce a
+// shared stage first, and no run while a running one trains a stage it
+// shares (it would wait on that stage's lock). options.out_dir is ignored.
+absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const RunnerOptions& options,
+                                             const std::string& label);
+
+// The number of distinct stages of the plans' runs (by PlannedRun::stage_ids).
+int DistinctStages(const std::vector<const Plan*>& plans);
+
+// Which shared stage (train/stage_store.h key) the finished runs of `items`
+// took from the store and which run trained it, from their run.json
+// "shared_stages".
+struct StageLedger {
+  std::map<std::string, std::vector<std::string>> trained_by;  // key -> training run dirs that trained it
+  std::map<std::string, int> users;                            // key -> runs that used it
+  // "<n> distinct stages in <m> runs: <t> trained here, <p> from the store before; <list of keys trained twice>".
+  std::string Describe() const;
+  // Keys trained by more than one run (a reuse that failed).
+  std::vector<std::string> TrainedTwice() const;
+  Json ToJson() const;
+};
+absl::StatusOr<StageLedger> ReadStageLedger(const std::vector<WorkItem>& items);
 
 // Writes <out>/experiment.json atomically.
 absl::Status WriteRecord(const Plan& plan, const std::string& out_dir);

@@ -19,6 +19,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -48,7 +49,15 @@ ABSL_FLAG(int, seeds, 0, "number of seeded repeats (default: the profile's, else
 ABSL_FLAG(int, jobs, 1, "training runs at a time (with --launcher=slurm: the array's throttle %N)");
 ABSL_FLAG(std::string, dataset, "", "a dataset directory replacing the experiment's external dataset (e.g. Udacity)");
 ABSL_FLAG(std::string, data_root, "", "where recipe datasets are kept (default <workspace>/reports/runs/datasets)");
-ABSL_FLAG(bool, plan_only, false, "print the plan (runs and their state) and stop");
+ABSL_FLAG(bool, plan_only, false, "print the plan (runs and their state, distinct stages) and stop");
+ABSL_FLAG(bool, suite, false,
+          "every experiment as one graph: shared stages trained once, one progress line, "
+          "<out>/<experiment>/ and <out>/CLAIMS.md (default out: reports/runs/suite/<profile>)");
+ABSL_FLAG(std::string, suite_specs, "", "--suite: the directory of experiment specs (default: the shipped ones)");
+ABSL_FLAG(std::vector<std::string>, suite_experiments, {},
+          "--suite: the experiments (default: every paper experiment)");
+ABSL_FLAG(bool, no_reuse, false,
+          "train every stage of every run in its run directory instead of sharing stages through <data_root>/stages");
 ABSL_FLAG(bool, render, true, "render tables and figures at the end");
 ABSL_FLAG(std::string, launcher, "local", "local (child processes, --jobs at a time) or slurm (sbatch jobs)");
 ABSL_FLAG(bool, wait, false, "slurm: wait until the submitted jobs have ended, then print the status");
@@ -265,6 +274,7 @@ int Submit(const std::string& spec_path, const ex::Plan& plan, const ex::PlanOpt
                      absl::StrCat("--out=", options.out_dir), absl::StrCat("--data_root=", plan_options.data_root),
                      absl::StrCat("--bin_dir=", *bin)};
   if (plan_options.seeds > 0) sub.runner_args.push_back(absl::StrCat("--seeds=", plan_options.seeds));
+  if (options.stage_store.empty()) sub.runner_args.push_back("--no_reuse");
   if (!plan_options.external_dataset.empty()) {
     sub.runner_args.push_back(absl::StrCat("--dataset=", plan_options.external_dataset));
   }
@@ -304,6 +314,108 @@ int Submit(const std::string& spec_path, const ex::Plan& plan, const ex::PlanOpt
   return unfinished == 0 && absl::StartsWith(render_state, "COMPLETED") ? 0 : 1;
 }
 
+// The experiments of the suite, in the order their outputs are listed.
+const std::vector<std::string>& SuiteExperiments() {
+  static const auto* names = new std::vector<std::string>{
+      "imitation_sim", "ablation_latent", "ablation_rnn", "ablation_loss", "imitation_real", "sim_to_real", "rl_reward"};
+  return *names;
+}
+
+// "<stages of all runs> stages in <runs> runs, <distinct> distinct".
+std::string StageCount(const std::vector<const ex::Plan*>& plans) {
+  size_t runs = 0, stages = 0;
+  for (const ex::Plan* p : plans) {
+    for (const ex::PlannedRun& r : p->runs) ++runs, stages += r.stage_ids.size();
+  }
+  return absl::StrCat(stages, " stages in ", runs, " runs, ", ex::DistinctStages(plans), " distinct");
+}
+
+// --suite: every experiment planned together, trained as one pool (shared
+// stages first, each trained once through the stage store), rendered into
+// <out>/<experiment>/ with <out>/CLAIMS.md over all of them.
+int RunSuite(const std::string& runfiles, const ex::PlanOptions& plan_options, ex::RunnerOptions options) {
+  const std::string out = FromWorkspace(absl::GetFlag(FLAGS_out).empty()
+                                            ? absl::StrCat("reports/runs/suite/", plan_options.profile)
+                                            : absl::GetFlag(FLAGS_out));
+  const std::string specs = absl::GetFlag(FLAGS_suite_specs).empty() ? runfiles + "/experiments/specs"
+                                                                      : FromWorkspace(absl::GetFlag(FLAGS_suite_specs));
+  std::vector<std::string> names = absl::GetFlag(FLAGS_suite_experiments);
+  if (names.empty()) names = SuiteExperiments();
+  std::vector<ex::Plan> plans;
+  for (const std::string& name : names) {
+    const std::string path = absl::StrCat(specs, "/", name, ".json");
+    auto spec = ex::LoadSpec(path);
+    if (!spec.ok()) return Fail(spec.status());
+    ex::PlanOptions o = plan_options;
+    if (!spec->contains("external_dataset")) o.external_dataset.clear();  // --dataset is for those that take one
+    auto plan = ex::MakePlan(*spec, path, o);
+    if (!plan.ok()) return Fail(plan.status());
+    plans.push_back(std::move(*plan));
+  }
+  std::vector<const ex::Plan*> all;
+  std::vector<ex::WorkItem> items;
+  for (const ex::Plan& p : plans) {
+    all.push_back(&p);
+    for (const ex::PlannedRun& run : p.runs) items.push_back({&run, absl::StrCat(out, "/", p.experiment)});
+  }
+  std::printf("suite, profile %s: %zu experiments, %s, in %s (build %s)\n", plan_options.profile.c_str(),
+              plans.size(), StageCount(all).c_str(), out.c_str(), carnet::ThisBuild().Describe().c_str());
+  if (absl::GetFlag(FLAGS_plan_only)) {
+    for (const ex::Plan& p : plans) {
+      std::printf("  %-16s %s\n", p.experiment.c_str(), StageCount({&p}).c_str());
+      for (const ex::PlannedRun& run : p.runs) {
+        std::printf("    %-20s %-11s %s\n", run.variant.c_str(),
+                    ex::RunStateName(ex::StateOf(absl::StrCat(out, "/", p.experiment), run)), run.dir.c_str());
+      }
+    }
+    return 0;
+  }
+  // Datasets first (each recipe once), then every run in one pool.
+  std::set<std::string> built;
+  for (const ex::Plan& p : plans) {
+    if (absl::Status s = ex::WriteRecord(p, absl::StrCat(out, "/", p.experiment)); !s.ok()) return Fail(s);
+    for (const ex::DatasetPlan& d : p.datasets) {
+      if (!built.insert(d.dir).second) continue;
+      if (absl::Status s = ex::BuildDataset(d, options); !s.ok()) return Fail(s);
+    }
+  }
+  auto summary = ex::ExecuteWork(items, options, absl::StrCat("suite/", plan_options.profile, " runs"));
+  if (!summary.ok()) return Fail(summary.status());
+  std::printf("runs: %d trained, %d reused, %zu failed\n", summary->trained, summary->reused, summary->failures.size());
+  for (const std::string& f : summary->failures) std::fprintf(stderr, "failed: %s\n", f.c_str());
+  int rc = summary->failures.empty() ? 0 : 1;
+  auto ledger = ex::ReadStageLedger(items);
+  if (!ledger.ok()) return Fail(ledger.status());
+  std::printf("shared stages: %s\n", ledger->Describe().c_str());
+  if (absl::Status s = carnet::WriteFileAtomically(out + "/stages.json", ledger->ToJson().dump(2) + "\n"); !s.ok()) {
+    return Fail(s);
+  }
+  if (!ledger->TrainedTwice().empty()) rc = 1;
+  // The parameter counts (no training), then every experiment and CLAIMS.md.
+  const std::string param_count = runfiles + "/tools/param_count";
+  if (fs::exists(param_count)) {
+    const std::string command = absl::StrCat(ex::ShellWord(param_count), " --out=", ex::ShellWord(out + "/params"),
+                                             " > ", ex::ShellWord(out + "/params.log"), " 2>&1");
+    if (std::system(command.c_str()) != 0) {
+      std::fprintf(stderr, "error: //tools:param_count failed, see %s/params.log\n", out.c_str());
+      rc = 1;
+    }
+  }
+  if (!absl::GetFlag(FLAGS_render)) return rc;
+  auto published = carnet::reports::LoadPublished(runfiles + "/" + carnet::reports::kDefaultPublishedPath);
+  if (!published.ok()) return Fail(published.status());
+  auto tree = carnet::reports::RenderTree(out, *published);
+  if (!tree.ok()) return Fail(tree.status());
+  for (size_t i = 0; i < tree->experiments.size(); ++i) {
+    for (const std::string& e : tree->rendered[i].figure_errors) {
+      std::fprintf(stderr, "error: %s: figure %s\n", tree->experiments[i].c_str(), e.c_str());
+      rc = 1;
+    }
+  }
+  std::printf("rendered %zu experiments: %s/CLAIMS.md\n", tree->experiments.size(), out.c_str());
+  return rc;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -316,40 +428,53 @@ int main(int argc, char** argv) {
                                       carnet::FlagOneOf("launcher", absl::GetFlag(FLAGS_launcher), {"local", "slurm"})});
   const std::string bin_dir = absl::GetFlag(FLAGS_bin_dir);
   const std::string runfiles = bin_dir.empty() ? RunfilesRoot(argv[0]) : bin_dir;
-  std::string spec_path = absl::GetFlag(FLAGS_spec);
-  const std::string experiment = absl::GetFlag(FLAGS_experiment);
-  if (spec_path.empty()) {
-    if (experiment.empty()) {
-      std::fprintf(stderr, "usage: runner --experiment=NAME [--profile=smoke|cpu|paper] [--out=DIR] [--seeds=N] "
-                           "[--jobs=N] [--dataset=DIR] [--launcher=local|slurm [--wait]] [--status]\n");
-      return 2;
-    }
-    spec_path = absl::StrCat(runfiles, "/experiments/specs/", experiment, ".json");
-  } else {
-    spec_path = FromWorkspace(spec_path);
-  }
-
   ex::PlanOptions plan_options;
   plan_options.profile = absl::GetFlag(FLAGS_profile);
   plan_options.seeds = absl::GetFlag(FLAGS_seeds);
   plan_options.data_root = FromWorkspace(
       absl::GetFlag(FLAGS_data_root).empty() ? "reports/runs/datasets" : absl::GetFlag(FLAGS_data_root));
   if (!absl::GetFlag(FLAGS_dataset).empty()) plan_options.external_dataset = FromWorkspace(absl::GetFlag(FLAGS_dataset));
-  auto plan = ex::MakePlanFromFile(spec_path, plan_options);
-  if (!plan.ok()) return Fail(plan.status());
 
   ex::RunnerOptions options;
-  options.out_dir = FromWorkspace(absl::GetFlag(FLAGS_out).empty()
-                                      ? absl::StrCat("reports/runs/", plan->experiment, "/", plan->profile)
-                                      : absl::GetFlag(FLAGS_out));
   options.jobs = absl::GetFlag(FLAGS_jobs);
   options.train_binary = runfiles + "/train/run";
   options.dqn_binary = runfiles + "/rl/train_dqn";
   options.tools = {{"simulator", runfiles + "/envs/record"}, {"synthetic", runfiles + "/data/make_synthetic"}};
   options.bin_dir = bin_dir;
+  if (!absl::GetFlag(FLAGS_no_reuse)) options.stage_store = plan_options.data_root + "/stages";
+
+  if (absl::GetFlag(FLAGS_suite)) {
+    if (absl::GetFlag(FLAGS_launcher) != "local" || absl::GetFlag(FLAGS_status) || !absl::GetFlag(FLAGS_task).empty()) {
+      return Fail(absl::InvalidArgumentError(
+          "--suite runs locally; on Slurm submit the experiments one by one (they share stages through "
+          "<data_root>/stages all the same)"));
+    }
+    return RunSuite(runfiles, plan_options, options);
+  }
+
+  std::string spec_path = absl::GetFlag(FLAGS_spec);
+  const std::string experiment = absl::GetFlag(FLAGS_experiment);
+  if (spec_path.empty()) {
+    if (experiment.empty()) {
+      std::fprintf(stderr, "usage: runner --experiment=NAME|--suite [--profile=smoke|cpu|paper] [--out=DIR] [--seeds=N] "
+                           "[--jobs=N] [--dataset=DIR] [--no_reuse] [--launcher=local|slurm [--wait]] [--status]\n");
+      return 2;
+    }
+    spec_path = absl::StrCat(runfiles, "/experiments/specs/", experiment, ".json");
+  } else {
+    spec_path = FromWorkspace(spec_path);
+  }
+  auto plan = ex::MakePlanFromFile(spec_path, plan_options);
+  if (!plan.ok()) return Fail(plan.status());
+  options.out_dir = FromWorkspace(absl::GetFlag(FLAGS_out).empty()
+                                      ? absl::StrCat("reports/runs/", plan->experiment, "/", plan->profile)
+                                      : absl::GetFlag(FLAGS_out));
 
   const std::string task = absl::GetFlag(FLAGS_task);
   if (!task.empty()) return RunTask(task, *plan, options, runfiles);
+  if (absl::GetFlag(FLAGS_plan_only) && absl::GetFlag(FLAGS_launcher) == "local") {
+    std::printf("%s, profile %s: %s\n", plan->experiment.c_str(), plan->profile.c_str(), StageCount({&*plan}).c_str());
+  }
 
   // The training binaries beside it come from the same bazel build, so they carry this stamp too.
   std::printf("%s, profile %s: %zu runs in %s (build %s)\n", plan->experiment.c_str(), plan->profile.c_str(),

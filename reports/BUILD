@@ -155,11 +155,34 @@ carnet_cc_test(
     deps = [":claims_summary"],
 )
 
+# CLAIMS.md's first section: one line per claim of published.json.
+carnet_cc_library(
+    name = "claims_index",
+    srcs = ["claims_index.cc"],
+    hdrs = ["claims_index.h"],
+    deps = [
+        ":claims_summary",
+        "//core:atomic_file",
+        "//core:status_macros",
+        "@absl",
+    ],
+)
+
+carnet_cc_test(
+    name = "claims_index_test",
+    srcs = ["claims_index_test.cc"],
+    deps = [
+        ":claims_index",
+        "//core:atomic_file",
+    ],
+)
+
 carnet_cc_library(
     name = "render_lib",
     srcs = ["render.cc"],
     hdrs = ["render.h"],
     deps = [
+        ":claims_index",
         ":claims_summary",
         ":provenance_lib",
         ":experiment_record",

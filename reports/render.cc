@@ -10,6 +10,7 @@
 #include "absl/strings/str_join.h"
 #include "core/atomic_file.h"
 #include "core/status_macros.h"
+#include "reports/claims_index.h"
 #include "reports/experiment_record.h"
 #include "reports/provenance.h"
 #include "reports/run_dir.h"
@@ -267,11 +268,14 @@ absl::StatusOr<TreeSummary> RenderTree(const std::string& tree_dir, const Publis
     tree.rendered.push_back(std::move(s));
   }
   ASSIGN_OR_RETURN(std::string summary, ClaimsSummaryMarkdown(claims, "this tree"));
+  // The parameter ratio is answered by //tools:param_count, in params/.
+  ASSIGN_OR_RETURN(std::vector<OutsideClaim> outside, ReadParamClaims(absl::StrCat(tree_dir, "/params"), "params"));
   const std::string md =
       absl::StrCat("# Paper claims across the experiments of this tree\n\n",
                    "Written by `bazel run //reports:render -- --tree=<this directory>` from the experiments below "
                    "and their run directories alone.\n\n",
-                   index, "\n", summary.empty() ? "No table of these experiments tests a paper claim.\n" : summary);
+                   index, "\n", ClaimsIndexMarkdown(published.claims, claims, outside),
+                   summary.empty() ? "No table of these experiments tests a paper claim.\n" : summary);
   RETURN_IF_ERROR(WriteFileAtomically(absl::StrCat(tree_dir, "/CLAIMS.md"), md));
   return tree;
 }

@@ -1,0 +1,74 @@
+#include "reports/claims_index.h"
+
+#include <cstdlib>
+#include <string>
+
+#include "core/atomic_file.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+
+namespace carnet::reports {
+namespace {
+
+using ::testing::HasSubstr;
+
+SummaryEntry Entry(const std::string& claim, const std::string& part, const std::string& experiment,
+                   const std::string& table, double diff) {
+  SummaryEntry e;
+  e.experiment = experiment;
+  e.result.test.claim = claim;
+  e.result.test.part = part;
+  e.result.table = table;
+  e.result.a_model = "A";
+  e.result.b_model = "B";
+  e.result.unit = "points";
+  e.result.label = "not reproduced";
+  e.result.comparison.tested = true;
+  e.result.comparison.test.diff = diff;
+  e.result.comparison.ci95 = {diff - 1, diff + 1};
+  return e;
+}
+
+TEST(ClaimsIndexTest, OneLinePerClaimInThePapersOrder) {
+  const std::vector<std::string> claims = {"c1", "c2", "c3", "c4"};
+  const std::vector<SummaryEntry> entries = {
+      Entry("c2", "", "imitation_sim", "t_val", 1.5), Entry("c2", "", "imitation_sim", "t_test", 2.5),
+      Entry("c1", "", "ablation_latent", "lat", -0.25), Entry("c4", "GRU", "ablation_rnn", "rnn", 3),
+      Entry("c4", "MS-SSIM", "ablation_loss", "loss", 4)};
+  const std::string md = ClaimsIndexMarkdown(claims, entries, {{"c3", "params", "params/tables/params.md", "2.61x", "reproduced"}});
+  const std::vector<std::string> lines = [&] {
+    std::vector<std::string> out;
+    size_t start = 0;
+    for (size_t end; (end = md.find('\n', start)) != std::string::npos; start = end + 1) {
+      if (md.compare(start, 2, "| ") == 0 && md.compare(start, 3, "| #") != 0) out.push_back(md.substr(start, end - start));
+    }
+    return out;
+  }();
+  ASSERT_EQ(lines.size(), 4u) << md;
+  EXPECT_EQ(lines[0], "| 1 | c1 | [ablation_latent / lat](ablation_latent/tables/lat.md) | A - B = -0.25 points, "
+                      "95% CI [-1.25, +0.75] | not reproduced |");
+  EXPECT_THAT(lines[1], HasSubstr("[imitation_sim / t_val](imitation_sim/tables/t_val.md) (and 1 more test below)"));
+  EXPECT_THAT(lines[2], HasSubstr("| 3 | c3 | [params](params/tables/params.md) | 2.61x | reproduced |"));
+  EXPECT_THAT(lines[3], HasSubstr("GRU: [ablation_rnn / rnn]"));
+  EXPECT_THAT(lines[3], HasSubstr("MS-SSIM: A - B = +4.00 points"));
+  EXPECT_THAT(ClaimsIndexMarkdown({"c9"}, {}, {}), HasSubstr("| 1 | c9 | not tested by these experiments |  | untested |"));
+}
+
+TEST(ClaimsIndexTest, ReadsTheParameterClaim) {
+  const char* t = std::getenv("TEST_TMPDIR");
+  const std::string dir = std::string(t != nullptr ? t : "/tmp") + "/params";
+  EXPECT_TRUE(ReadParamClaims(dir, "params")->empty());
+  ASSERT_TRUE(MakeDirs(dir + "/tables").ok());
+  ASSERT_TRUE(WriteFileAtomically(dir + "/tables/params_claims.csv",
+                                  "claim,verdict,ours,paper,detail\n\"CARNet has fewer\",reproduced,2.6100,2.5,\"a, b\"\n")
+                  .ok());
+  auto claims = ReadParamClaims(dir, "params");
+  ASSERT_TRUE(claims.ok()) << claims.status();
+  ASSERT_EQ(claims->size(), 1u);
+  EXPECT_EQ((*claims)[0].claim, "CARNet has fewer");
+  EXPECT_EQ((*claims)[0].verdict, "reproduced");
+  EXPECT_THAT((*claims)[0].effect, HasSubstr("2.6100x"));
+}
+
+}  // namespace
+}  // namespace carnet::reports
