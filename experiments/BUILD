@@ -19,6 +19,7 @@ carnet_cc_library(
         "//reports:experiment_record",
         "//reports:json_fields",
         "//reports:run_dir",
+        "//train:spec",
         "@absl",
         "@nlohmann_json",
         "@xxhash",
@@ -149,6 +150,23 @@ sh_test(
         "testdata/toy_experiment.json",
         ":runner",
     ],
+)
+
+# --suite on two toy experiments sharing a run and a stage: each distinct
+# stage trained once, the same numbers in both, --no_reuse byte-identical.
+sh_test(
+    name = "suite_e2e_test",
+    size = "medium",
+    srcs = ["suite_e2e_test.sh"],
+    data = [
+        ":runner",
+        ":suite_testdata",
+    ],
+)
+
+filegroup(
+    name = "suite_testdata",
+    srcs = glob(["testdata/suite/*.json"]),
 )
 
 # --launcher=slurm on a running cluster (ci/slurm_up; .ci/run starts one).

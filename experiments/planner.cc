@@ -9,6 +9,7 @@
 #include "core/status_macros.h"
 #include "reports/json_fields.h"
 #include "reports/run_dir.h"
+#include "train/spec.h"
 #include "xxhash.h"
 
 namespace carnet::experiments {
@@ -249,10 +250,14 @@ absl::StatusOr<Variant> ParseVariant(const Json& v, const std::string& vpath, co
 }
 
 // Per stage i: the hash of the run document without its name and with
-// stages 0..i (what train/stage_store.h keys exactly, after resolving).
+// stages 0..i, all but the stages resolved against the engine's defaults
+// (so a variant spelling out a default is the same run); train/stage_store.h
+// keys the fully resolved spec and the dataset's content.
 std::vector<std::string> StageIds(const Json& document) {
   std::vector<std::string> ids;
   Json prefix = document;
+  prefix.erase("stages");
+  if (auto resolved = train::ResolveAgainst(prefix, train::RunDefaults(), "plan"); resolved.ok()) prefix = *resolved;
   prefix.erase("name");
   prefix["stages"] = Json::array();
   for (const Json& stage : document["stages"]) {

@@ -182,9 +182,9 @@ TEST(PlannerTest, TheSamePipelineInTwoExperimentsIsTheSameRun) {
       // Another seed, another architecture: other stages.
       EXPECT_NE(a.stage_ids[0], Find(*sim, "carnet128", 1 - repeat).stage_ids[0]);
       EXPECT_NE(a.stage_ids[0], Find(*latent, "carnet256", repeat).stage_ids[0]);
-      // The GRU variant of ablation_rnn only sets the default rnn, so it differs
-      // here and the engine's key (over the resolved spec) joins them.
-      EXPECT_EQ(Find(*rnn, "gru", repeat).seed, a.seed);
+      // ablation_rnn's GRU variant spells out the default rnn: the same run.
+      EXPECT_EQ(Find(*rnn, "gru", repeat).stage_ids, a.stage_ids);
+      EXPECT_NE(Find(*rnn, "lstm", repeat).stage_ids[0], a.stage_ids[0]);
     }
   }
 }
