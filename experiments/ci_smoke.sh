@@ -1,38 +1,37 @@
 #!/usr/bin/env bash
 # Every experiment at the smoke profile, as CI runs them after the tests
-# (.ci/run calls ci/smoke; ci/smoke can exec this). Fails when an experiment
-# fails or one of its tables is missing or empty; rendering itself refuses
-# malformed inputs (a variant without finished runs, a run without the
-# table's metric). Output: reports/runs/<experiment>/smoke in the workspace.
+# (.ci/run calls ci/smoke; ci/smoke execs this): one //experiments:suite
+# run, so a pipeline several experiments share is trained once. Fails when
+# the suite fails, a stage was trained twice (the suite checks its run
+# records), an experiment's table is missing or empty, or CLAIMS.md lacks
+# one line per claim of published.json; rendering itself refuses malformed
+# inputs (a variant without finished runs, a run without the table's
+# metric). Output: reports/runs/suite/smoke in the workspace.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bazel_cmd=(bazel ${CARNET_BAZEL_STARTUP:-} run --jobs=2)
+out="reports/runs/suite/smoke"
+log="$(mktemp)"
+trap 'rm -f "$log"' EXIT
 status=0
+echo "=== suite (smoke)"
+if ! bazel ${CARNET_BAZEL_STARTUP:-} run --jobs=2 //experiments:suite -- --profile=smoke --jobs=2 2>&1 | tee "$log"; then
+  echo "FAILED: suite" >&2
+  status=1
+fi
+grep -q "^shared stages: .*none trained twice" "$log" || { echo "FAILED: suite: a stage was trained twice" >&2; status=1; }
+shopt -s nullglob
 for experiment in imitation_sim ablation_latent ablation_rnn ablation_loss imitation_real sim_to_real rl_reward; do
-  echo "=== $experiment (smoke)"
-  if ! "${bazel_cmd[@]}" "//experiments:$experiment" -- --profile=smoke --jobs=2; then
-    echo "FAILED: $experiment" >&2
-    status=1
-    continue
-  fi
-  out="reports/runs/$experiment/smoke"
-  shopt -s nullglob
-  tables=("$out"/tables/*.md)
-  [[ ${#tables[@]} -gt 0 ]] || { echo "FAILED: $experiment: no tables in $out/tables" >&2; status=1; }
+  tables=("$out/$experiment"/tables/*.md)
+  [[ ${#tables[@]} -gt 0 ]] || { echo "FAILED: $experiment: no tables in $out/$experiment/tables" >&2; status=1; }
   for md in "${tables[@]}"; do
     for f in "$md" "${md%.md}.tex" "${md%.md}.csv" "${md%.md}_claims.csv"; do
       [[ -s "$f" ]] || { echo "FAILED: $experiment: missing or empty $f" >&2; status=1; }
     done
   done
 done
-echo "=== params"
-if bazel ${CARNET_BAZEL_STARTUP:-} run --jobs=2 //experiments:params; then
-  for f in reports/runs/params/tables/params.md reports/runs/params/tables/params.csv \
-           reports/runs/params/tables/params_claims.csv; do
-    [[ -s "$f" ]] || { echo "FAILED: params: missing or empty $f" >&2; status=1; }
-  done
-else
-  echo "FAILED: params" >&2
-  status=1
-fi
+for f in "$out"/params/tables/params.md "$out"/params/tables/params.csv "$out"/params/tables/params_claims.csv; do
+  [[ -s "$f" ]] || { echo "FAILED: params: missing or empty $f" >&2; status=1; }
+done
+claims=$(grep -c '^| [0-9]' "$out/CLAIMS.md" 2>/dev/null || true)
+[[ "$claims" == 9 ]] || { echo "FAILED: $out/CLAIMS.md has $claims claim lines, not 9" >&2; status=1; }
 exit $status

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <map>
+#include <set>
 #include <tuple>
 
 #include "absl/strings/str_cat.h"
@@ -33,10 +34,25 @@ absl::StatusOr<ClaimResult> Pool(const std::vector<const SummaryEntry*>& group, 
   ClaimResult pooled = group.front()->result;
   bool all_paired = true;
   std::vector<double> a, b;
+  for (const SummaryEntry* e : group) all_paired = all_paired && e->result.comparison.paired;
+  // A run two experiments share (the same seed and stages, trained once by
+  // the suite, train/stage_store.h) gives both the same values: it is one
+  // observation, counted once (a pair of values when paired, else an
+  // experiment's whole sample).
+  std::set<std::pair<double, double>> pairs;
+  std::set<std::pair<std::vector<double>, std::vector<double>>> samples;
   for (const SummaryEntry* e : group) {
-    all_paired = all_paired && e->result.comparison.paired;
-    a.insert(a.end(), e->result.comparison.a.begin(), e->result.comparison.a.end());
-    b.insert(b.end(), e->result.comparison.b.begin(), e->result.comparison.b.end());
+    const Comparison& c = e->result.comparison;
+    if (all_paired) {
+      for (size_t i = 0; i < c.a.size() && i < c.b.size(); ++i) {
+        if (!pairs.insert({c.a[i], c.b[i]}).second) continue;
+        a.push_back(c.a[i]);
+        b.push_back(c.b[i]);
+      }
+    } else if (samples.insert({c.a, c.b}).second) {
+      a.insert(a.end(), c.a.begin(), c.a.end());
+      b.insert(b.end(), c.b.begin(), c.b.end());
+    }
   }
   if (all_paired) {
     ASSIGN_OR_RETURN(pooled.comparison, ComparePaired(a, b, seed, alpha));
@@ -121,7 +137,8 @@ absl::StatusOr<std::string> ClaimsSummaryMarkdown(const std::vector<SummaryEntry
                     ". The pooled estimate takes the runs of all ", group.size(),
                     " experiments together as one sample (",
                     pooled.comparison.paired ? "their per-seed differences" : "each model's values",
-                    "); it is not in the Holm family, which already holds each experiment's test.\n");
+                    ", a run they share counted once); it is not in the Holm family, which already holds each "
+                    "experiment's test.\n");
   }
   return md;
 }

@@ -79,6 +79,19 @@ TEST(ClaimsSummaryTest, HolmOverTheFamilyAndPoolingOfARepeatedComparison) {
   EXPECT_NE(md->find("paired t = 2.81, df = 9, p = 0.0204"), std::string::npos) << *md;
 }
 
+TEST(ClaimsSummaryTest, ARunTwoExperimentsShareIsPooledOnce) {
+  // exp_b ran exp_a's runs (suite-wide seeds, stages trained once): the
+  // pooled sample is exp_a's 5 differences, not 10 copies of them.
+  const std::vector<SummaryEntry> entries = {Entry("exp_a", kBeats, ClaimKind::kGreater, kHigh, kLow),
+                                             Entry("exp_b", kBeats, ClaimKind::kGreater, kHigh, kLow)};
+  auto md = ClaimsSummaryMarkdown(entries, "this tree");
+  ASSERT_TRUE(md.ok()) << md.status();
+  const size_t pooled = md->find("**Pooled, ");
+  ASSERT_NE(pooled, std::string::npos) << *md;
+  EXPECT_NE(md->find("paired by seed (5 seeds;", pooled), std::string::npos) << md->substr(pooled);
+  EXPECT_NE(md->find("a run they share counted once", pooled), std::string::npos) << md->substr(pooled);
+}
+
 TEST(ClaimsSummaryTest, SaysWhenAVerdictWouldNotSurviveHolm) {
   // 0.0049266 alone survives; with four more tests at p = 0.6455 it becomes
   // 0.0049266 x 5 = 0.0246, still < 0.05; with ten of them (11 tests) 0.0542: not after Holm.

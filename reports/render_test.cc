@@ -166,10 +166,18 @@ TEST(RenderTest, ATreeGetsOneClaimsPageWithPooling) {
   EXPECT_NE(claims.find("- [again/cpu](again/cpu/README.md): 5 of 6 planned runs finished"), std::string::npos) << claims;
   EXPECT_NE(claims.find("Holm's adjustment is over the 2 assessed tests of this tree"), std::string::npos) << claims;
   EXPECT_NE(claims.find("is tested in 2 experiments: again/cpu (reproduced: "), std::string::npos) << claims;
-  EXPECT_NE(claims.find("**Pooled, reproduced**: CARNet (latent size = 128) - World Models = +6.00 points, unpaired "
-                        "(n = 6 and 4, not the same seeds)"),
+  // The two experiments hold the same runs' values: pooled once, not twice.
+  EXPECT_NE(claims.find("CARNet (latent size = 128) - World Models = +6.00 points, unpaired (n = 3 and 2, not the same "
+                        "seeds)"),
             std::string::npos)
       << claims;
+  // It opens with one line per claim of published.json.
+  EXPECT_NE(claims.find("## The paper's claims"), std::string::npos) << claims;
+  EXPECT_NE(claims.find("| 1 | CARNet-128 beats World Models on simulated imitation accuracy (about +6 points) | "
+                        "[again/cpu / "),
+            std::string::npos)
+      << claims;
+  EXPECT_NE(claims.find("| 9 | GRU overfits less than LSTM"), std::string::npos) << claims;
   EXPECT_TRUE(ReadFile(a + "/README.md").ok());
   EXPECT_FALSE(RenderTree(tree + "/nowhere", *published).ok());
 }

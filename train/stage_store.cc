@@ -95,6 +95,7 @@ StageEntry::Lock::~Lock() { ::close(fd_); }
 
 absl::StatusOr<std::unique_ptr<StageEntry::Lock>> StageEntry::Acquire(const Json& key_document) const {
   RETURN_IF_ERROR(MakeDirs(path_ + "/checkpoints"));
+  RETURN_IF_ERROR(MakeDirs(artifacts_dir()));  // stages write into it as into a run directory
   const std::string lock_path = path_ + "/lock";
   const int fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd < 0) return absl::InternalError(absl::StrCat("cannot open ", lock_path, ": ", std::strerror(errno)));
