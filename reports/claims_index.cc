@@ -45,7 +45,8 @@ std::string Cell(std::string s) {
 std::string Effect(const ClaimResult& r) {
   const Comparison& c = r.comparison;
   const int d = r.decimals;
-  std::string out = absl::StrFormat("%+.*f %s", d, c.test.diff, r.unit);
+  std::string out = absl::StrFormat("%+.*f", d, c.test.diff);
+  if (!r.unit.empty()) absl::StrAppend(&out, " ", r.unit);
   if (!c.tested || !std::isfinite(c.test.diff)) return absl::StrCat(out, " (no interval: too few runs)");
   const bool no_gain = r.test.kind == ClaimKind::kNoGain;
   const Interval& ci = no_gain ? c.ci90 : c.ci95;
