@@ -51,7 +51,9 @@ absl::StatusOr<RunSpec> Spec(const std::string& text) {
 
 absl::StatusOr<RunOutcome> Train(const std::string& text, const std::string& out) {
   ASSIGN_OR_RETURN(RunSpec spec, Spec(text));
-  return RunTraining(spec, BuiltinStages(), EngineOptions{out, {}});
+  EngineOptions options;
+  options.out_dir = out;
+  return RunTraining(spec, BuiltinStages(), options);
 }
 
 // Spec text with $DATA replaced by `dataset`.
