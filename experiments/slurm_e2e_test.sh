@@ -7,9 +7,10 @@
 #      task is cancelled (scancel) while it trains; the render job names it;
 #      the same command again submits only that run; the tables equal the
 #      local launcher's byte for byte;
-#   2. a training task gets SIGTERM mid-training: it stops with its
-#      checkpoint, requeues itself, resumes, and its result.json equals the
-#      uninterrupted local run's.
+#   2. a training task gets SIGTERM mid-training, inside a stage it trains
+#      in the stage store (emptied first, so nothing is reused): it stops with
+#      its checkpoint, requeues itself, resumes, and its result.json equals
+#      the uninterrupted local run's (trained with --no_reuse).
 # Without a cluster that answers, it says so and passes (skipped).
 set -euo pipefail
 if ! timeout 10 sinfo -h >/dev/null 2>&1; then
@@ -70,13 +71,16 @@ grep -q "slurm: 0 dataset job(s), 1 training run(s)" "$t/a2.log" || fail "the re
 grep -q '^#SBATCH --array=1%2$' "$t/a/slurm/train.sbatch" || fail "the rerun's array holds task 1 only"
 echo "phase 1 (submit, cancel, rerun): $((SECONDS - start)) s"
 
-# The local launcher on the same plan and datasets: the reference.
-"$runner" --spec="$spec" --data_root="$data" --jobs=2 --out="$t/local" > "$t/local.log" 2>&1 \
+# The local launcher on the same plan and datasets, every stage trained in
+# its run directory: the reference.
+"$runner" --spec="$spec" --data_root="$data" --jobs=2 --no_reuse --out="$t/local" > "$t/local.log" 2>&1 \
   || { cat "$t/local.log"; fail "local launcher"; }
 diff -r "$t/local/tables" "$t/a/tables" || fail "slurm tables differ from the local launcher's"
 
 # 2. SIGTERM to a training task: checkpoint, requeue, resume, same result.
+# The store is emptied, so phase 2 trains its stages (in the store) again.
 start=$SECONDS
+rm -rf "$data/stages"
 "$runner" "${slurm[@]}" --out="$t/b" > "$t/b1.log" 2>&1 || { cat "$t/b1.log"; fail "submit b"; }
 train=$(job_of train "$t/b1.log"); render=$(job_of render "$t/b1.log")
 wait_training "$t/b" 0

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # imitation_sim at smoke (--seeds=1: 4 runs) through --launcher=slurm --wait
-# on a running cluster (ci/slurm_up), then through the local launcher on the
-# same datasets: the tables must be byte-identical. Also checks that the
+# on a running cluster (ci/slurm_up), its stages trained in the stage store
+# by the array tasks, then through the local launcher on the same datasets
+# with every stage trained again in its run directory (--no_reuse): the
+# tables must be byte-identical. Also checks that the
 # scripts and scontrol show the dataset job, the array with its throttle and
 # the render job with their dependencies. Skipped (passes) without a cluster.
 set -euo pipefail
@@ -30,9 +32,10 @@ grep -q '^submit render --dependency=afterany:\$dataset_sim:\$train$' "$s/submit
 scontrol show job "$train" | grep -q "ArrayTaskThrottle=2" || fail "scontrol: throttle 2"
 scontrol show job "$render" | grep -q "JobState=COMPLETED" || fail "scontrol: the render job completed"
 [[ ! -s "$s/unfinished.txt" ]] || fail "unfinished runs: $(cat "$s/unfinished.txt")"
+[[ $(grep -l '"trained": true' "$t"/slurm/runs/*/*/*/run.json | wc -l) -eq 4 ]] || fail "the tasks trained in the store"
 
 start=$SECONDS
-"$runner" "${common[@]}" --out="$t/local" > "$t/local.log" 2>&1 || { cat "$t/local.log"; fail "local launcher"; }
+"$runner" "${common[@]}" --no_reuse --out="$t/local" > "$t/local.log" 2>&1 || { cat "$t/local.log"; fail "local launcher"; }
 echo "local launcher: $((SECONDS - start)) s"
 grep -q "runs: 4 trained, 0 reused, 0 failed" "$t/local.log" || { cat "$t/local.log"; fail "4 runs trained locally"; }
 diff -r "$t/local/tables" "$t/slurm/tables" || fail "tables differ between the launchers"
