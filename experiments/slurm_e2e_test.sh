@@ -52,10 +52,10 @@ for f in submit.sh dataset_synth.sbatch train.sbatch render.sbatch spec.json run
   [[ -s "$t/a/slurm/$f" ]] || fail "missing slurm/$f"
 done
 grep -q '^#SBATCH --array=0-3%2$' "$t/a/slurm/train.sbatch" || fail "array of 4 runs, throttle 2"
-scontrol show job "$train" | grep -q "ArrayTaskThrottle=2" || fail "scontrol: throttle 2"
-scontrol show job "$train" | grep -q "Dependency=afterok:${ds}" || fail "scontrol: train afterok dataset"
-scontrol show job "$render" | grep -q "Dependency=afterany:${ds}" || fail "scontrol: render afterany"
-scontrol show job "$render" | grep -q "afterany:${train}_\*" || fail "scontrol: render afterany on the array"
+grep -q "ArrayTaskThrottle=2" <<< "$(scontrol show job "$train")" || fail "scontrol: throttle 2"
+grep -q "Dependency=afterok:${ds}" <<< "$(scontrol show job "$train")" || fail "scontrol: train afterok dataset"
+grep -q "Dependency=afterany:${ds}" <<< "$(scontrol show job "$render")" || fail "scontrol: render afterany"
+grep -q "afterany:${train}_\*" <<< "$(scontrol show job "$render")" || fail "scontrol: render afterany on the array"
 wait_training "$t/a" 1
 scancel "${train}_1"
 wait_gone "$render" 300
@@ -96,7 +96,7 @@ for _ in $(seq 120); do
   grep -q "Reason=BeginTime" <<< "$info" && scontrol update JobId="${train}_0" StartTime=now 2>/dev/null
   sleep 0.5
 done
-scontrol show job "${train}_0" | grep -q "Restarts=1" || fail "task 0 was not requeued"
+grep -q "Restarts=1" <<< "$(scontrol show job "${train}_0")" || fail "task 0 was not requeued"
 wait_gone "$render" 300
 run0="$(awk '$1 == 0 {print $4}' "$t/b/slurm/runs.txt")"
 grep -q "stopped on request" "$t/b/$run0/train.log" || fail "the engine stopped on SIGTERM"

@@ -29,8 +29,8 @@ grep -q '^#SBATCH --array=0-3%2$' "$s/train.sbatch" || fail "train.sbatch: 4 run
 grep -q '^submit train --dependency=afterok:\$dataset_sim$' "$s/submit.sh" || fail "submit.sh: train afterok dataset"
 grep -q '^submit render --dependency=afterany:\$dataset_sim:\$train$' "$s/submit.sh" || fail "submit.sh: render afterany"
 # Ended jobs stay in scontrol for MinJobAge (300 s on the CI cluster).
-scontrol show job "$train" | grep -q "ArrayTaskThrottle=2" || fail "scontrol: throttle 2"
-scontrol show job "$render" | grep -q "JobState=COMPLETED" || fail "scontrol: the render job completed"
+grep -q "ArrayTaskThrottle=2" <<< "$(scontrol show job "$train")" || fail "scontrol: throttle 2"
+grep -q "JobState=COMPLETED" <<< "$(scontrol show job "$render")" || fail "scontrol: the render job completed"
 [[ ! -s "$s/unfinished.txt" ]] || fail "unfinished runs: $(cat "$s/unfinished.txt")"
 [[ $(grep -l '"trained": true' "$t"/slurm/runs/*/*/*/run.json | wc -l) -eq 4 ]] || fail "the tasks trained in the store"
 
