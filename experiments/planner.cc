@@ -190,7 +190,9 @@ absl::StatusOr<Json> VariantDqn(const Json& dqn_base, const Profile& profile, co
   ASSIGN_OR_RETURN(std::string dqn_stage, df.String("stage"));
   ASSIGN_OR_RETURN(Json dqn_config, df.Object("config"));
   bool found = false;
-  for (const Json& stage : pipeline_stages) found = found || stage.value("name", "") == dqn_stage;
+  for (const Json& stage : pipeline_stages) {
+    found = found || (stage.contains("name") && stage["name"].is_string() && stage["name"] == dqn_stage);
+  }
   if (!found) {
     return absl::InvalidArgumentError(
         absl::StrCat(vpath, ".dqn.stage: pipeline '", pipeline, "' has no stage named '", dqn_stage, "'"));
