@@ -19,6 +19,7 @@ carnet_cc_library(
         "//reports:experiment_record",
         "//reports:json_fields",
         "//reports:run_dir",
+        "//train:spec",
         "@absl",
         "@nlohmann_json",
         "@xxhash",
@@ -151,6 +152,23 @@ sh_test(
     ],
 )
 
+# --suite on two toy experiments sharing a run and a stage: each distinct
+# stage trained once, the same numbers in both, --no_reuse byte-identical.
+sh_test(
+    name = "suite_e2e_test",
+    size = "medium",
+    srcs = ["suite_e2e_test.sh"],
+    data = [
+        ":runner",
+        ":suite_testdata",
+    ],
+)
+
+filegroup(
+    name = "suite_testdata",
+    srcs = glob(["testdata/suite/*.json"]),
+)
+
 # --launcher=slurm on a running cluster (ci/slurm_up; .ci/run starts one).
 # Without a cluster that answers they print SKIP and pass. "local": the jobs
 # run outside any sandbox and write into the test's directory; "exclusive":
@@ -201,6 +219,19 @@ EXPERIMENTS = [
     args = ["--experiment=" + name],
     data = [":runner"],
 ) for name in EXPERIMENTS]
+
+# `bazel run //experiments:suite -- --profile=smoke|cpu|paper [--out=DIR]
+#  [--jobs=N] [--no_reuse] [--plan_only]`: every experiment above and params
+# as one graph (shared stages trained once), one progress line, CLAIMS.md.
+sh_binary(
+    name = "suite",
+    srcs = ["run_experiment.sh"],
+    args = ["--suite"],
+    data = [
+        ":runner",
+        "//tools:param_count",
+    ],
+)
 
 # `bazel run //experiments:status -- --experiment=NAME [--profile=P] [--out=DIR]`:
 # each run's state (finished / running / pending / failed / new), one table.

@@ -7,9 +7,10 @@
 #      task is cancelled (scancel) while it trains; the render job names it;
 #      the same command again submits only that run; the tables equal the
 #      local launcher's byte for byte;
-#   2. a training task gets SIGTERM mid-training: it stops with its
-#      checkpoint, requeues itself, resumes, and its result.json equals the
-#      uninterrupted local run's.
+#   2. a training task gets SIGTERM mid-training, inside a stage it trains
+#      in the stage store (emptied first, so nothing is reused): it stops with
+#      its checkpoint, requeues itself, resumes, and its result.json equals
+#      the uninterrupted local run's (trained with --no_reuse).
 # Without a cluster that answers, it says so and passes (skipped).
 set -euo pipefail
 if ! timeout 10 sinfo -h >/dev/null 2>&1; then
@@ -51,10 +52,10 @@ for f in submit.sh dataset_synth.sbatch train.sbatch render.sbatch spec.json run
   [[ -s "$t/a/slurm/$f" ]] || fail "missing slurm/$f"
 done
 grep -q '^#SBATCH --array=0-3%2$' "$t/a/slurm/train.sbatch" || fail "array of 4 runs, throttle 2"
-scontrol show job "$train" | grep -q "ArrayTaskThrottle=2" || fail "scontrol: throttle 2"
-scontrol show job "$train" | grep -q "Dependency=afterok:${ds}" || fail "scontrol: train afterok dataset"
-scontrol show job "$render" | grep -q "Dependency=afterany:${ds}" || fail "scontrol: render afterany"
-scontrol show job "$render" | grep -q "afterany:${train}_\*" || fail "scontrol: render afterany on the array"
+grep -q "ArrayTaskThrottle=2" <<< "$(scontrol show job "$train")" || fail "scontrol: throttle 2"
+grep -q "Dependency=afterok:${ds}" <<< "$(scontrol show job "$train")" || fail "scontrol: train afterok dataset"
+grep -q "Dependency=afterany:${ds}" <<< "$(scontrol show job "$render")" || fail "scontrol: render afterany"
+grep -q "afterany:${train}_\*" <<< "$(scontrol show job "$render")" || fail "scontrol: render afterany on the array"
 wait_training "$t/a" 1
 scancel "${train}_1"
 wait_gone "$render" 300
@@ -70,13 +71,16 @@ grep -q "slurm: 0 dataset job(s), 1 training run(s)" "$t/a2.log" || fail "the re
 grep -q '^#SBATCH --array=1%2$' "$t/a/slurm/train.sbatch" || fail "the rerun's array holds task 1 only"
 echo "phase 1 (submit, cancel, rerun): $((SECONDS - start)) s"
 
-# The local launcher on the same plan and datasets: the reference.
-"$runner" --spec="$spec" --data_root="$data" --jobs=2 --out="$t/local" > "$t/local.log" 2>&1 \
+# The local launcher on the same plan and datasets, every stage trained in
+# its run directory: the reference.
+"$runner" --spec="$spec" --data_root="$data" --jobs=2 --no_reuse --out="$t/local" > "$t/local.log" 2>&1 \
   || { cat "$t/local.log"; fail "local launcher"; }
 diff -r "$t/local/tables" "$t/a/tables" || fail "slurm tables differ from the local launcher's"
 
 # 2. SIGTERM to a training task: checkpoint, requeue, resume, same result.
+# The store is emptied, so phase 2 trains its stages (in the store) again.
 start=$SECONDS
+rm -rf "$data/stages"
 "$runner" "${slurm[@]}" --out="$t/b" > "$t/b1.log" 2>&1 || { cat "$t/b1.log"; fail "submit b"; }
 train=$(job_of train "$t/b1.log"); render=$(job_of render "$t/b1.log")
 wait_training "$t/b" 0
@@ -92,7 +96,7 @@ for _ in $(seq 120); do
   grep -q "Reason=BeginTime" <<< "$info" && scontrol update JobId="${train}_0" StartTime=now 2>/dev/null
   sleep 0.5
 done
-scontrol show job "${train}_0" | grep -q "Restarts=1" || fail "task 0 was not requeued"
+grep -q "Restarts=1" <<< "$(scontrol show job "${train}_0")" || fail "task 0 was not requeued"
 wait_gone "$render" 300
 run0="$(awk '$1 == 0 {print $4}' "$t/b/slurm/runs.txt")"
 grep -q "stopped on request" "$t/b/$run0/train.log" || fail "the engine stopped on SIGTERM"
