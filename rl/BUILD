@@ -162,18 +162,71 @@ carnet_cc_library(
     ],
 )
 
+# The DQN config: defaults, parsing, ranges.
+carnet_cc_library(
+    name = "dqn_config",
+    srcs = ["dqn_config.cc"],
+    hdrs = ["dqn_config.h"],
+    deps = [
+        ":dqn_agent",
+        ":driving_backbone",
+        ":frame_window",
+        ":prioritized_replay",
+        "//core:status_macros",
+        "//envs:driving_env",
+        "//train:spec",
+        "@absl",
+        "@nlohmann_json",
+    ],
+)
+
+carnet_cc_test(
+    name = "dqn_config_test",
+    srcs = ["dqn_config_test.cc"],
+    data = ["//experiments:specs"],
+    deps = [
+        ":dqn_config",
+        "//core:atomic_file",
+        "@nlohmann_json",
+    ],
+)
+
+# eval_curve.csv, train_episodes.csv, the metric rows and the episode strip.
+carnet_cc_library(
+    name = "dqn_run_files",
+    srcs = ["dqn_run_files.cc"],
+    hdrs = ["dqn_run_files.h"],
+    deps = [
+        ":evaluation",
+        "@absl",
+        "@nlohmann_json",
+        "@opencv",
+    ],
+)
+
+carnet_cc_test(
+    name = "dqn_run_files_test",
+    srcs = ["dqn_run_files_test.cc"],
+    deps = [
+        ":dqn_run_files",
+        ":evaluation",
+        "@nlohmann_json",
+        "@opencv",
+    ],
+)
+
 carnet_cc_library(
     name = "dqn_training",
     srcs = ["dqn_training.cc"],
     hdrs = ["dqn_training.h"],
     deps = [
         ":dqn_agent",
+        ":dqn_config",
+        ":dqn_run_files",
         ":driving_backbone",
         ":evaluation",
-        ":frame_window",
         ":observation_pipeline",
         "//core:atomic_file",
-        "//core:build_stamp",
         "//core:progress",
         "//core:seeding",
         "//core:status_macros",
@@ -181,11 +234,9 @@ carnet_cc_library(
         "//envs:driving_env",
         "//envs:vehicle",
         "//train:run_dir",
-        "//train:spec",
         "@absl",
         "@libtorch",
         "@nlohmann_json",
-        "@opencv",
     ],
 )
 
@@ -214,6 +265,36 @@ carnet_cc_test(
     ],
 )
 
+# The backbone (kind, model options, weights) of a finished //train:run stage.
+carnet_cc_library(
+    name = "run_backbone",
+    srcs = ["run_backbone.cc"],
+    hdrs = ["run_backbone.h"],
+    deps = [
+        ":driving_backbone",
+        "//core:atomic_file",
+        "//core:pt_file",
+        "//core:status_macros",
+        "//train:engine",
+        "//train:model_spec",
+        "//train:spec",
+        "@absl",
+    ],
+)
+
+carnet_cc_test(
+    name = "run_backbone_test",
+    srcs = ["run_backbone_test.cc"],
+    deps = [
+        ":driving_backbone",
+        ":run_backbone",
+        "//core:atomic_file",
+        "//core:pt_file",
+        "//train:spec",
+        "@libtorch",
+    ],
+)
+
 # DQN on a frozen backbone from a finished //train:run directory (SPEC 4).
 carnet_cc_binary(
     name = "train_dqn",
@@ -226,12 +307,11 @@ carnet_cc_binary(
         "//core:user_path",
         ":dqn_training",
         ":driving_backbone",
+        ":run_backbone",
         "//core:atomic_file",
         "//core:pt_file",
         "//core:status_macros",
         "//models:architecture",
-        "//models:carnet",
-        "//train:engine",
         "@absl",
         "@nlohmann_json",
     ],

@@ -1,9 +1,10 @@
 // DQN training in the driving simulator on a frozen backbone (SPEC 4, paper
-// Table V), as data: a JSON config resolved against DqnTrainingDefaults()
-// (the paper's values; profiles patch them), one run seed from which every
-// stream is derived (all logged in the result), and an output directory:
+// Table V), as data: a config (rl/dqn_config.h), one run seed from which
+// every stream is derived (all logged in the result), and an output
+// directory, with a training run's lifecycle (train/run_dir.h; config.json
+// is its identity file):
 //   config.json         the resolved config and where the backbone came from
-//   run.json            checkout git commit, library versions, threads, host (of the last start);
+//   run.json            checkout git commit, library versions, threads, host (of the first start);
 //                       "builds": the stamps of every binary that trained it
 //   checkpoints/        state.json + agent_<step>.pt, written atomically
 //   eval_curve.csv      one row per evaluation: step, mean reward, terms, length, route completion
@@ -22,40 +23,13 @@
 #include <atomic>
 #include <cstdint>
 #include <string>
-#include <vector>
 
 #include "absl/status/statusor.h"
-#include "envs/driving_env.h"
 #include "nlohmann/json.hpp"
-#include "rl/dqn_agent.h"
+#include "rl/dqn_config.h"
 #include "rl/driving_backbone.h"
-#include "rl/frame_window.h"
 
 namespace carnet::rl {
-
-using Json = nlohmann::json;
-
-struct DqnTrainingConfig {
-  uint64_t seed = 1;
-  int threads = 1;
-  int64_t total_steps = 500000;        // SPEC 4
-  int64_t eval_period = 25000;         // K agent steps between evaluations
-  std::vector<uint64_t> eval_seeds;    // M episodes per evaluation, always these
-  int64_t checkpoint_period = 5000;
-  bool warm_start = false;             // the head starts from the imitation head
-  int strip_frames = 8;
-  FrameWindowConfig window;
-  envs::EnvConfig env;
-  DqnConfig dqn;
-  Json resolved;  // the whole resolved document
-};
-
-// Every key with its default (the paper's scale).
-const Json& DqnTrainingDefaults();
-
-// Resolves `document` against the defaults (unknown keys and wrong types are
-// errors naming `origin` and the key path) and checks the ranges.
-absl::StatusOr<DqnTrainingConfig> ParseDqnTrainingConfig(const Json& document, const std::string& origin);
 
 struct DqnTrainingOptions {
   std::string out_dir;

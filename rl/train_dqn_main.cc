@@ -2,8 +2,8 @@
 // (SPEC 4, paper Table V):
 //   bazel run //rl:train_dqn -- --run_dir=RUN --stage=imitation --config=rl/specs/dqn_smoke.json --out=DIR
 // loads the best weights of a finished stage of a //train:run directory
-// (its spec.json names the architecture; the stage's kind tells CARNet from
-// World Models), or, with --weights=FILE.pt --backbone=carnet|world_models
+// (rl/run_backbone.h: its spec.json names the architecture and model
+// options; the stage's kind tells CARNet from World Models), or, with --weights=FILE.pt --backbone=carnet|world_models
 // --architecture=NAME, a state dict saved with core/pt_file. Started again
 // with the same arguments, a killed run resumes exactly; a finished one is
 // reported without training. Prints the result's headline as one JSON line.
@@ -26,11 +26,10 @@
 #include "core/pt_file.h"
 #include "core/status_macros.h"
 #include "models/architecture.h"
-#include "models/carnet.h"
 #include "nlohmann/json.hpp"
 #include "rl/dqn_training.h"
 #include "rl/driving_backbone.h"
-#include "train/engine.h"
+#include "rl/run_backbone.h"
 #include "core/user_path.h"
 
 ABSL_FLAG(std::string, config, "", "DQN config (JSON, see rl/dqn_training.h); empty: the paper's defaults");
@@ -52,19 +51,6 @@ absl::StatusOr<Json> ReadJson(const std::string& path) {
   Json j = Json::parse(text, nullptr, false);
   if (j.is_discarded()) return absl::InvalidArgumentError(absl::StrCat(path, ": not valid JSON"));
   return j;
-}
-
-absl::StatusOr<carnet::rl::BackboneKind> KindOfStage(const Json& spec, const std::string& stage,
-                                                     const std::string& origin) {
-  for (const Json& s : spec.at("stages")) {
-    if (s.value("name", "") != stage) continue;
-    const std::string kind = s.value("kind", "");
-    if (kind.rfind("wm_", 0) == 0) return carnet::rl::BackboneKind::kWorldModels;
-    if (kind == "carnet_joint" || kind == "imitation") return carnet::rl::BackboneKind::kCarnet;
-    return absl::InvalidArgumentError(absl::StrCat(origin, ": stage \"", stage, "\" has kind \"", kind,
-                                                   "\", which holds no driving backbone"));
-  }
-  return absl::NotFoundError(absl::StrCat(origin, ": no stage named \"", stage, "\""));
 }
 
 absl::Status Run(const std::atomic<bool>* stop) {
@@ -91,23 +77,12 @@ absl::Status Run(const std::atomic<bool>* stop) {
   const std::string weights_path = carnet::FromCallerDirectory(absl::GetFlag(FLAGS_weights));
   if (run_dir.empty() == weights_path.empty()) return absl::InvalidArgumentError("give one of --run_dir, --weights");
   if (!run_dir.empty()) {
-    const std::string spec_path = run_dir + "/spec.json";
-    ASSIGN_OR_RETURN(const Json spec, ReadJson(spec_path));
     const std::string stage = absl::GetFlag(FLAGS_stage);
-    ASSIGN_OR_RETURN(const carnet::rl::BackboneKind kind, KindOfStage(spec, stage, spec_path));
-    if (backbone_name.empty()) backbone_name = carnet::rl::BackboneKindName(kind);
-    const Json& model = spec.at("model");
-    if (architecture.empty()) architecture = model.value("architecture", "");
-    // The backbone must have been trained with the conditioning DQN feeds it.
-    const char* needs = kind == carnet::rl::BackboneKind::kCarnet ? "sensors" : "actions";
-    if (model.contains(needs) && !model.at(needs).get<bool>()) {
-      return absl::FailedPreconditionError(absl::StrCat(spec_path, ": model.", needs, " is false, but DQN conditions ",
-                                                        carnet::rl::BackboneKindName(kind), " on ", needs, " (SPEC 4)"));
-    }
-    if (model.value("rnn", "gru") == "lstm") backbone_options.recurrent = carnet::models::RecurrentKind::kLstm;
-    backbone_options.wm_rnn_hidden = model.value("wm_rnn_hidden", backbone_options.wm_rnn_hidden);
-    backbone_options.wm_gaussians = model.value("wm_gaussians", backbone_options.wm_gaussians);
-    ASSIGN_OR_RETURN(weights, carnet::train::LoadFinishedStageWeights(run_dir, stage));
+    ASSIGN_OR_RETURN(carnet::rl::RunBackbone found, carnet::rl::LoadRunBackbone(run_dir, stage));
+    if (backbone_name.empty()) backbone_name = carnet::rl::BackboneKindName(found.kind);
+    if (architecture.empty()) architecture = found.architecture;
+    backbone_options = found.options;
+    weights = std::move(found.weights);
     source = {{"run_dir", run_dir}, {"stage", stage}};
   } else {
     ASSIGN_OR_RETURN(weights, carnet::LoadTensorDict(weights_path));

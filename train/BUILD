@@ -84,7 +84,6 @@ carnet_cc_library(
     hdrs = ["engine.h"],
     deps = [
         ":run_dir",
-        "//core:build_stamp",
         ":spec",
         ":stage",
         "//core:atomic_file",

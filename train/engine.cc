@@ -13,7 +13,6 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/atomic_file.h"
-#include "core/build_stamp.h"
 #include "core/progress.h"
 #include "core/seeding.h"
 #include "core/status_macros.h"
@@ -529,13 +528,13 @@ absl::StatusOr<RunOutcome> RunTraining(const RunSpec& spec, const StageRegistry&
                                        const EngineOptions& options) {
   RunOutcome outcome;
   outcome.run_dir = options.out_dir + "/" + spec.RunName();
-  const std::string result_path = outcome.run_dir + "/result.json";
-  if (FileExists(result_path)) {
-    ASSIGN_OR_RETURN(std::string text, ReadFile(result_path));
+  const RunIdentity identity{"spec.json", spec.resolved.dump(2) + "\n"};
+  ASSIGN_OR_RETURN(std::optional<Json> finished, ReadFinishedResult(outcome.run_dir, identity));
+  if (finished.has_value()) {
     outcome.already_finished = true;
-    outcome.result = Json::parse(text);
+    outcome.result = std::move(*finished);
     if (outcome.result.value("spec_hash", "") != spec.Hash()) {
-      return absl::FailedPreconditionError(absl::StrCat(result_path, " belongs to another spec"));
+      return absl::FailedPreconditionError(absl::StrCat(outcome.run_dir, "/result.json belongs to another spec"));
     }
     return outcome;
   }
@@ -564,37 +563,15 @@ absl::StatusOr<RunOutcome> RunTraining(const RunSpec& spec, const StageRegistry&
                                      absl::StrCat("stage \"", s.name, "\" init_from \"", s.init_from, "\"")));
   }
 
-  ASSIGN_OR_RETURN(std::unique_ptr<RunDirectory> dir, RunDirectory::Open(outcome.run_dir));
-  RETURN_IF_ERROR(dir->RemoveStaleTemporaries());
-  const std::string spec_text = spec.resolved.dump(2) + "\n";
-  if (FileExists(dir->File("spec.json"))) {
-    ASSIGN_OR_RETURN(std::string existing, ReadFile(dir->File("spec.json")));
-    if (existing != spec_text) {
-      return absl::FailedPreconditionError(absl::StrCat(dir->File("spec.json"), " differs from this run's spec"));
-    }
-  } else {
-    RETURN_IF_ERROR(WriteFileAtomically(dir->File("spec.json"), spec_text));
-  }
+  ASSIGN_OR_RETURN(std::unique_ptr<RunDirectory> dir, RunDirectory::Start(outcome.run_dir, identity));
   for (const StageSpec& s : spec.stages) seeds.Seed("stage/" + s.name + "/torch");  // logged before use
-  if (!FileExists(dir->File("run.json"))) {
-    const GitState git = DescribeGit();
-    Json record{{"run", spec.RunName()}, {"spec_hash", spec.Hash()}, {"seed", spec.seed},
-                {"sub_seeds", seeds.derived()}, {"git_commit", git.commit}, {"git_dirty", git.dirty},
-                {"git_known", git.known}, {"builds", RunBuilds(nullptr, ThisBuild())},
-                {"versions", LibraryVersions()}, {"threads", spec.threads},
-                {"fast_layers", spec.fast_layers}, {"torch_threads", TorchThreads()}, {"host", HostName()}, {"device", spec.device}};
-    RETURN_IF_ERROR(WriteFileAtomically(dir->File("run.json"), record.dump(2) + "\n"));
-  } else {
-    // A resumed run: add this binary's build if another one started it.
-    ASSIGN_OR_RETURN(std::string text, ReadFile(dir->File("run.json")));
-    Json record = Json::parse(text, nullptr, /*allow_exceptions=*/false);
-    if (!record.is_object()) return absl::DataLossError(absl::StrCat(dir->File("run.json"), ": not a JSON object"));
-    const Json builds = RunBuilds(&record, ThisBuild());
-    if (!record.contains("builds") || record["builds"] != builds) {
-      record["builds"] = builds;
-      RETURN_IF_ERROR(WriteFileAtomically(dir->File("run.json"), record.dump(2) + "\n"));
-    }
-  }
+  RETURN_IF_ERROR(dir->WriteRunRecord(Json{{"run", spec.RunName()},
+                                           {"spec_hash", spec.Hash()},
+                                           {"seed", spec.seed},
+                                           {"sub_seeds", seeds.derived()},
+                                           {"threads", spec.threads},
+                                           {"fast_layers", spec.fast_layers},
+                                           {"device", spec.device}}));
 
   std::map<std::string, TensorDict> finished_weights;
   std::vector<Json> rows, stage_results;
@@ -634,7 +611,7 @@ absl::StatusOr<RunOutcome> RunTraining(const RunSpec& spec, const StageRegistry&
                         {"stages", stage_results},
                         {"metrics", Headline(stage_results.back())}};
   if (options.fault_hook) options.fault_hook("result");
-  RETURN_IF_ERROR(WriteFileAtomically(result_path, outcome.result.dump(2) + "\n"));
+  RETURN_IF_ERROR(dir->WriteResult(outcome.result));
   return outcome;
 }
 

@@ -49,7 +49,45 @@ std::string CsvCell(const Json& v) {
   return v.dump();
 }
 
+bool Exists(const std::string& path) { return ::access(path.c_str(), F_OK) == 0; }
+
+absl::StatusOr<Json> ReadJsonObject(const std::string& path) {
+  ASSIGN_OR_RETURN(const std::string text, ReadFile(path));
+  Json j = Json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object()) return absl::DataLossError(absl::StrCat(path, ": not a JSON object"));
+  return j;
+}
+
+// The identity file of `path` holds `identity.text` or is absent (false).
+absl::StatusOr<bool> IdentityMatches(const std::string& path, const RunIdentity& identity) {
+  const std::string file = path + "/" + identity.file;
+  if (!Exists(file)) return false;
+  ASSIGN_OR_RETURN(const std::string existing, ReadFile(file));
+  if (existing != identity.text) {
+    return absl::FailedPreconditionError(
+        absl::StrCat(file, " differs from this run's: the directory holds another run"));
+  }
+  return true;
+}
+
 }  // namespace
+
+absl::StatusOr<std::optional<Json>> ReadFinishedResult(const std::string& path, const RunIdentity& identity) {
+  const std::string result = path + "/result.json";
+  if (!Exists(result)) return std::optional<Json>();
+  RETURN_IF_ERROR(IdentityMatches(path, identity).status());
+  ASSIGN_OR_RETURN(Json j, ReadJsonObject(result));
+  return std::optional<Json>(std::move(j));
+}
+
+absl::StatusOr<std::unique_ptr<RunDirectory>> RunDirectory::Start(const std::string& path,
+                                                                  const RunIdentity& identity) {
+  ASSIGN_OR_RETURN(std::unique_ptr<RunDirectory> dir, Open(path));
+  RETURN_IF_ERROR(dir->RemoveStaleTemporaries());
+  ASSIGN_OR_RETURN(const bool present, IdentityMatches(path, identity));
+  if (!present) RETURN_IF_ERROR(WriteFileAtomically(dir->File(identity.file), identity.text));
+  return dir;
+}
 
 absl::StatusOr<std::unique_ptr<RunDirectory>> RunDirectory::Open(const std::string& path) {
   RETURN_IF_ERROR(MakeDirs(path + "/checkpoints"));
@@ -125,6 +163,32 @@ absl::Status RunDirectory::WriteMetrics(const std::vector<Json>& rows) const {
   for (const Json& row : rows) absl::StrAppend(&jsonl, row.dump(), "\n");
   RETURN_IF_ERROR(WriteFileAtomically(File("metrics.jsonl"), jsonl));
   return WriteFileAtomically(File("metrics.csv"), MetricsCsv(rows));
+}
+
+absl::Status RunDirectory::WriteRunRecord(const Json& fields) const {
+  const std::string file = File("run.json");
+  if (Exists(file)) {
+    // A resumed run: add this binary's build if another one started it.
+    ASSIGN_OR_RETURN(Json record, ReadJsonObject(file));
+    const Json builds = RunBuilds(&record, ThisBuild());
+    if (record.contains("builds") && record["builds"] == builds) return absl::OkStatus();
+    record["builds"] = builds;
+    return WriteFileAtomically(file, record.dump(2) + "\n");
+  }
+  const GitState git = DescribeGit();
+  Json record = fields;
+  record["git_commit"] = git.commit;
+  record["git_dirty"] = git.dirty;
+  record["git_known"] = git.known;
+  record["builds"] = RunBuilds(nullptr, ThisBuild());
+  record["versions"] = LibraryVersions();
+  record["torch_threads"] = TorchThreads();
+  record["host"] = HostName();
+  return WriteFileAtomically(file, record.dump(2) + "\n");
+}
+
+absl::Status RunDirectory::WriteResult(const Json& result) const {
+  return WriteFileAtomically(File("result.json"), result.dump(2) + "\n");
 }
 
 GitState DescribeGit() {

@@ -11,10 +11,14 @@
 //   checkpoints/   atomic checkpoints (see train/engine.h)
 //   result.json    written last, when the run has finished
 //   lock           flock()ed by the process that owns the directory
+// A DQN run directory (rl/dqn_training.h) has the same lifecycle with
+// config.json as its identity file: both go through ReadFinishedResult,
+// RunDirectory::Start, WriteRunRecord and WriteResult below.
 #ifndef CARNET_TRAIN_RUN_DIR_H_
 #define CARNET_TRAIN_RUN_DIR_H_
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,8 +29,27 @@
 
 namespace carnet::train {
 
+// What a directory holds a run of: the file that names the run (spec.json of
+// a training run, config.json of a DQN run) and its exact text. A directory
+// whose file holds another text belongs to another run and is refused.
+struct RunIdentity {
+  std::string file;  // relative to the run directory
+  std::string text;
+};
+
+// result.json of the finished run in `path` (parsed), or nullopt when there
+// is none: a finished run is read back, never trained again. Takes no lock
+// and creates nothing. FailedPrecondition when the identity file exists and
+// holds another run; DataLoss when result.json is not a JSON object.
+absl::StatusOr<std::optional<Json>> ReadFinishedResult(const std::string& path, const RunIdentity& identity);
+
 class RunDirectory {
  public:
+  // How a run starts (or resumes) in `path`: Open, RemoveStaleTemporaries,
+  // then the identity file is written, or, when there, must hold
+  // `identity.text` (FailedPrecondition naming the file otherwise).
+  static absl::StatusOr<std::unique_ptr<RunDirectory>> Start(const std::string& path, const RunIdentity& identity);
+
   // Creates `path` (and checkpoints/) if needed and takes its lock without
   // waiting: while another process holds it this fails with
   // FailedPrecondition naming the directory and that process.
@@ -45,6 +68,16 @@ class RunDirectory {
 
   // Rewrites metrics.csv and metrics.jsonl from all rows so far, atomically.
   absl::Status WriteMetrics(const std::vector<Json>& rows) const;
+
+  // run.json, the provenance of the run's first start: `fields` (the run's
+  // own: seed, sub-seeds, threads, ...) and git_commit, git_dirty, git_known
+  // (DescribeGit), builds (RunBuilds), versions, torch_threads and host. At
+  // a later start only "builds" gains this binary's build (rewritten only
+  // then). Call after the thread count is set.
+  absl::Status WriteRunRecord(const Json& fields) const;
+
+  // result.json, atomically: written last, it marks the run finished.
+  absl::Status WriteResult(const Json& result) const;
 
  private:
   RunDirectory(std::string path, int lock_fd) : path_(std::move(path)), lock_fd_(lock_fd) {}

@@ -94,5 +94,38 @@ TEST(RunDirTest, RunBuildsListsEveryBuildOnce) {
   EXPECT_EQ(builds[1]["git_commit"], "aaa");
 }
 
+TEST(RunDirTest, LifecycleStartsOnceReadsBackTheFinishedResultAndRefusesAnotherRun) {
+  const std::string path = TempDir("lifecycle");
+  const RunIdentity identity{"spec.json", "{\"a\": 1}\n"};
+  auto unfinished = ReadFinishedResult(path, identity);
+  ASSERT_TRUE(unfinished.ok()) << unfinished.status();
+  EXPECT_FALSE(unfinished->has_value());
+  {
+    auto dir = RunDirectory::Start(path, identity);
+    ASSERT_TRUE(dir.ok()) << dir.status();
+    EXPECT_EQ(*ReadFile(path + "/spec.json"), identity.text);
+    ASSERT_TRUE((*dir)->WriteRunRecord(Json{{"seed", 7}}).ok());
+    const Json run = Json::parse(*ReadFile(path + "/run.json"));
+    EXPECT_EQ(run.at("seed"), 7);
+    for (const char* key : {"git_commit", "git_dirty", "git_known", "builds", "versions", "torch_threads", "host"}) {
+      EXPECT_TRUE(run.contains(key)) << key;
+    }
+    // A later start keeps the first start's record (the same build: unchanged).
+    ASSERT_TRUE((*dir)->WriteRunRecord(Json{{"seed", 8}}).ok());
+    EXPECT_EQ(Json::parse(*ReadFile(path + "/run.json")), run);
+    ASSERT_TRUE((*dir)->WriteResult(Json{{"status", "finished"}}).ok());
+  }
+  auto finished = ReadFinishedResult(path, identity);
+  ASSERT_TRUE(finished.ok()) << finished.status();
+  ASSERT_TRUE(finished->has_value());
+  EXPECT_EQ(**finished, Json({{"status", "finished"}}));
+
+  const RunIdentity other{"spec.json", "{\"a\": 2}\n"};
+  EXPECT_EQ(ReadFinishedResult(path, other).status().code(), absl::StatusCode::kFailedPrecondition);
+  const auto refused = RunDirectory::Start(path, other);
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(std::string(refused.status().message()), HasSubstr(path + "/spec.json differs"));
+}
+
 }  // namespace
 }  // namespace carnet::train

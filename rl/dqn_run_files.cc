@@ -1,0 +1,82 @@
+#include "rl/dqn_run_files.h"
+
+#include <algorithm>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "rl/evaluation.h"
+
+namespace carnet::rl {
+
+using Json = nlohmann::json;
+
+std::string CurveCsv(const std::vector<Json>& rows) {
+  std::string out = "agent_step,mean_reward";
+  for (const std::string& n : RewardTermNames()) absl::StrAppend(&out, ",", n);
+  absl::StrAppend(&out, ",mean_length,mean_route_completion\n");
+  for (const Json& r : rows) {
+    absl::StrAppend(&out, r.at("agent_step").get<int64_t>(), ",", absl::StrFormat("%.6f", r.at("mean_reward").get<double>()));
+    for (const std::string& n : RewardTermNames()) {
+      absl::StrAppend(&out, ",", absl::StrFormat("%.6f", r.at("mean_terms").at(n).get<double>()));
+    }
+    absl::StrAppend(&out, ",", absl::StrFormat("%.3f", r.at("mean_length").get<double>()), ",",
+                    absl::StrFormat("%.6f", r.at("mean_route_completion").get<double>()), "\n");
+  }
+  return out;
+}
+
+std::string EpisodesCsv(const std::vector<Json>& rows) {
+  std::string out = "episode,end_step,reward,length,done_reason\n";
+  for (const Json& r : rows) {
+    absl::StrAppend(&out, r.at("episode").get<int64_t>(), ",", r.at("end_step").get<int64_t>(), ",",
+                    absl::StrFormat("%.6f", r.at("reward").get<double>()), ",", r.at("length").get<int64_t>(), ",",
+                    r.at("done_reason").get<std::string>(), "\n");
+  }
+  return out;
+}
+
+absl::StatusOr<std::string> StripPng(const std::vector<std::vector<uint8_t>>& frames, int width, int height,
+                                     int count) {
+  if (frames.empty()) return absl::InvalidArgumentError("eval strip: no frames");
+  count = std::max(1, std::min<int>(count, static_cast<int>(frames.size())));
+  std::vector<cv::Mat> tiles;
+  for (int i = 0; i < count; ++i) {
+    const size_t index = count == 1 ? 0 : i * (frames.size() - 1) / (count - 1);
+    cv::Mat gray(height, width, CV_8UC1, const_cast<uint8_t*>(frames[index].data()));
+    cv::Mat tile;
+    cv::cvtColor(gray, tile, cv::COLOR_GRAY2BGR);
+    cv::putText(tile, absl::StrCat("t=", index), cv::Point(2, 10), cv::FONT_HERSHEY_PLAIN, 0.7,
+                cv::Scalar(0, 255, 255), 1);
+    tiles.push_back(tile);
+    if (i + 1 < count) tiles.push_back(cv::Mat(height, 2, CV_8UC3, cv::Scalar(255, 255, 255)));
+  }
+  cv::Mat strip;
+  cv::hconcat(tiles, strip);
+  std::vector<uint8_t> png;
+  if (!cv::imencode(".png", strip, png)) return absl::InternalError("eval strip: PNG encoding failed");
+  return std::string(png.begin(), png.end());
+}
+
+std::vector<Json> MetricsRows(const std::vector<Json>& curve, double lr) {
+  std::vector<Json> rows;
+  for (const Json& e : curve) {
+    Json row = {{"stage", "dqn"},
+                {"epoch", e.at("agent_step")},
+                {"train_loss", nullptr},
+                {"val_loss", nullptr},
+                {"val_metric", e.at("mean_reward")},
+                {"lr", lr},
+                {"epoch_seconds", nullptr},
+                {"mean_length", e.at("mean_length")},
+                {"mean_route_completion", e.at("mean_route_completion")}};
+    for (const auto& term : e.at("mean_terms").items()) row["reward_" + term.key()] = term.value();
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+}  // namespace carnet::rl
