@@ -17,7 +17,7 @@ carnet_cc_binary(
 # Simulator env steps/s (physics + rendering + observation); one JSON line.
 carnet_cc_binary(
     name = "env_step",
-    srcs = ["env_step.cc"],
+    srcs = ["env_step_main.cc"],
     deps = [
         "//envs:driving_env",
         "@absl",
@@ -28,7 +28,7 @@ carnet_cc_binary(
 # DQN agent steps/s and learner updates/s on the chain task; one JSON line.
 carnet_cc_binary(
     name = "dqn",
-    srcs = ["dqn.cc"],
+    srcs = ["dqn_main.cc"],
     deps = [
         "//core:torch_runtime",
         "//rl:chain_task",
@@ -41,7 +41,7 @@ carnet_cc_binary(
 
 carnet_cc_binary(
     name = "ms_ssim",
-    srcs = ["ms_ssim.cc"],
+    srcs = ["ms_ssim_main.cc"],
     deps = [
         "//core:torch_runtime",
         "//losses:ms_ssim",
@@ -54,7 +54,7 @@ carnet_cc_binary(
 # One CARNet joint training step (forward, loss, backward, Adam); one JSON line.
 carnet_cc_binary(
     name = "train_step",
-    srcs = ["train_step.cc"],
+    srcs = ["train_step_main.cc"],
     deps = [
         "//core:torch_runtime",
         "//losses:ms_ssim",
@@ -72,12 +72,14 @@ carnet_cc_binary(
 # a random backbone; one JSON line.
 carnet_cc_binary(
     name = "dqn_driving",
-    srcs = ["dqn_driving.cc"],
+    srcs = ["dqn_driving_main.cc"],
     data = ["//envs:specs"],
     deps = [
         "//baselines/world_models:world_model",
         "//core:pt_file",
         "//core:torch_runtime",
+        "//data:action_classes",
+        "//data:model_input",
         "//envs:driving_env",
         "//envs:vehicle",
         "//models:architecture",

@@ -191,3 +191,67 @@ carnet_cc_library(
     alwayslink = 1,
     deps = [":build_stamp"],
 )
+
+# The one image-strip writer (samples, evaluation episodes, dreams, figures).
+carnet_cc_library(
+    name = "image_strip",
+    srcs = ["image_strip.cc"],
+    hdrs = ["image_strip.h"],
+    deps = [
+        ":atomic_file",
+        ":status_macros",
+        "@absl",
+        "@libtorch",
+        "@opencv",
+    ],
+)
+
+carnet_cc_test(
+    name = "image_strip_test",
+    srcs = ["image_strip_test.cc"],
+    deps = [
+        ":atomic_file",
+        ":image_strip",
+        ":testing",
+        "@libtorch",
+        "@opencv",
+    ],
+)
+
+# The strict JSON object reader (unknown keys and wrong types name the key path).
+carnet_cc_library(
+    name = "json_fields",
+    srcs = ["json_fields.cc"],
+    hdrs = ["json_fields.h"],
+    deps = [
+        "@absl",
+        "@nlohmann_json",
+    ],
+)
+
+carnet_cc_test(
+    name = "json_fields_test",
+    srcs = ["json_fields_test.cc"],
+    deps = [":json_fields"],
+)
+
+# Test helpers: a temp dir under TEST_TMPDIR, a guard failing on MuJoCo warnings.
+carnet_cc_library(
+    name = "testing",
+    testonly = True,
+    srcs = ["testing.cc"],
+    hdrs = ["testing.h"],
+    deps = [
+        "@gtest",
+        "@mujoco",
+    ],
+)
+
+carnet_cc_test(
+    name = "testing_test",
+    srcs = ["testing_test.cc"],
+    deps = [
+        ":testing",
+        "@mujoco",
+    ],
+)

@@ -142,6 +142,7 @@ carnet_cc_binary(
     name = "verify",
     srcs = ["verify_main.cc"],
     deps = [
+        "//core:user_path",
         "//core:flag_checks",
         ":dataset",
         ":splits",
@@ -156,6 +157,7 @@ carnet_cc_binary(
     name = "make_synthetic",
     srcs = ["make_synthetic_main.cc"],
     deps = [
+        "//core:user_path",
         "//core:flag_checks",
         ":synthetic",
         "@absl",
@@ -174,6 +176,28 @@ sh_test(
     ],
 )
 
+# A step as the models take it (frame resize and scale, sensor vector), for
+# training (the loader) and acting (rl/observation_pipeline) alike.
+carnet_cc_library(
+    name = "model_input",
+    srcs = ["model_input.cc"],
+    hdrs = ["model_input.h"],
+    deps = [
+        "@libtorch",
+        "@opencv",
+    ],
+)
+
+carnet_cc_test(
+    name = "model_input_test",
+    srcs = ["model_input_test.cc"],
+    deps = [
+        ":model_input",
+        "@libtorch",
+        "@opencv",
+    ],
+)
+
 carnet_cc_library(
     name = "loader",
     srcs = ["loader.cc"],
@@ -181,13 +205,13 @@ carnet_cc_library(
     deps = [
         ":action_classes",
         ":dataset",
+        ":model_input",
         ":permutation",
         ":windows",
         "//core:seeding",
         "//core:status_macros",
         "@absl",
         "@libtorch",
-        "@opencv",
     ],
 )
 
@@ -297,6 +321,7 @@ carnet_cc_binary(
     name = "import_udacity",
     srcs = ["import_udacity_main.cc"],
     deps = [
+        "//core:user_path",
         "//core:flag_checks",
         ":dataset_writer",
         ":udacity_bag",

@@ -12,6 +12,7 @@
 #include "absl/flags/parse.h"
 #include "absl/strings/str_split.h"
 #include "core/flag_checks.h"
+#include "core/user_path.h"
 #include "data/udacity_bag.h"
 #include "data/udacity_csv.h"
 #include "nlohmann/json.hpp"
@@ -47,13 +48,14 @@ int main(int argc, char** argv) {
                                        carnet::FlagInRange("size", absl::GetFlag(FLAGS_size), 1, 4096)});
   using namespace carnet::data;
   const std::string bags = absl::GetFlag(FLAGS_bag), dirs = absl::GetFlag(FLAGS_csv_dir);
-  const std::string out = absl::GetFlag(FLAGS_out);
+  const std::string out = carnet::FromCallerDirectory(absl::GetFlag(FLAGS_out));
   if (out.empty() || bags.empty() == dirs.empty()) {
     std::fprintf(stderr, "usage: import_udacity (--bag=A.bag[,B.bag] | --csv_dir=DIR[,DIR2]) --out=DIR\n");
     return 2;
   }
   const bool from_bags = !bags.empty();
-  const std::vector<std::string> inputs = absl::StrSplit(from_bags ? bags : dirs, ',', absl::SkipEmpty());
+  std::vector<std::string> inputs = absl::StrSplit(from_bags ? bags : dirs, ',', absl::SkipEmpty());
+  for (std::string& input : inputs) input = carnet::FromCallerDirectory(input);
   const std::vector<std::string> cameras = absl::StrSplit(absl::GetFlag(FLAGS_cameras), ',', absl::SkipEmpty());
   const int size = absl::GetFlag(FLAGS_size);
   const nlohmann::json details = {{"inputs", inputs},

@@ -12,9 +12,8 @@
 #include "absl/strings/str_cat.h"
 #include "core/seeding.h"
 #include "core/status_macros.h"
+#include "data/model_input.h"
 #include "data/permutation.h"
-#include "opencv2/core.hpp"
-#include "opencv2/imgproc.hpp"
 
 namespace carnet::data {
 namespace {
@@ -54,14 +53,6 @@ class BufferPool : public std::enable_shared_from_this<BufferPool> {
   std::mutex mu_;
   std::vector<float*> free_;
 };
-
-// uint8 -> float in [0, 1] as v / 255.0f (exactly what the reference's
-// x.float() / 255 gives), looked up rather than divided.
-const std::array<float, 256> kByteToUnit = [] {
-  std::array<float, 256> t{};
-  for (int v = 0; v < 256; ++v) t[v] = static_cast<float>(v) / 255.0f;
-  return t;
-}();
 
 }  // namespace
 
@@ -146,13 +137,10 @@ struct Loader::Impl {
         RETURN_IF_ERROR(dataset->ReadSensors(w.log, step, row.data()));
         const uint8_t* src = raw.data();
         if (resize) {
-          cv::Mat in(schema.height, schema.width, CV_8UC1, raw.data());
-          cv::Mat out(height, width, CV_8UC1, small.data());
-          cv::resize(in, out, out.size(), 0, 0, cv::INTER_AREA);
+          ResizeGray(raw.data(), schema.width, schema.height, small.data(), width, height);
           src = small.data();
         }
-        float* dst = frames + (i * t_frames + k) * out_pixels;
-        for (int64_t p = 0; p < out_pixels; ++p) dst[p] = kByteToUnit[src[p]];
+        GrayToUnit(src, out_pixels, frames + (i * t_frames + k) * out_pixels);
         float* srow = sensors_out + (i * t_frames + k) * s_cols;
         for (int64_t c = 0; c < s_cols; ++c) srow[c] = row[sensor_columns[c]];
         if (k == t_frames - 1) labels_out[i] = ActionClass(row[throttle], row[steer], row[brake], options.classes);

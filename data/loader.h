@@ -15,8 +15,8 @@
 // the page cache does not count against the process; the sample list costs
 // 16 bytes per window).
 //
-// Resizing happens here, at load time (OpenCV INTER_AREA on the uint8 frame,
-// then /255): one stored dataset serves the 256x256 and the 64x64 CPU
+// Resizing happens here, at load time (data/model_input.h: OpenCV INTER_AREA
+// on the uint8 frame, then /255, as acting does): one stored dataset serves the 256x256 and the 64x64 CPU
 // profiles, and downscaling costs less than the float conversion it saves. A
 // derived smaller dataset would only pay off when I/O, not CPU, is the limit.
 #ifndef CARNET_DATA_LOADER_H_
@@ -32,6 +32,7 @@
 #include "absl/status/statusor.h"
 #include "data/action_classes.h"
 #include "data/dataset.h"
+#include "data/model_input.h"
 #include "data/windows.h"
 
 namespace carnet::data {
@@ -39,7 +40,7 @@ namespace carnet::data {
 struct LoaderOptions {
   int batch_size = 32;
   WindowSpec window;  // num_frames 1 for the AE's single-frame view
-  std::vector<std::string> sensors = {"throttle", "steer", "brake", "speed"};
+  std::vector<std::string> sensors{kModelSensorNames.begin(), kModelSensorNames.end()};
   ActionClassOptions classes;
   bool shuffle = true;
   uint64_t seed = 0;       // e.g. seeds.Seed("data/loader/train")

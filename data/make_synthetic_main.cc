@@ -7,6 +7,7 @@
 #include "absl/flags/parse.h"
 #include "absl/strings/str_split.h"
 #include "core/flag_checks.h"
+#include "core/user_path.h"
 #include "data/synthetic.h"
 
 ABSL_FLAG(std::string, out, "", "output dataset directory");
@@ -26,7 +27,7 @@ int main(int argc, char** argv) {
                                        carnet::FlagInRange("size", absl::GetFlag(FLAGS_size), 1, 4096),
                                        carnet::FlagNonEmpty("cameras", absl::GetFlag(FLAGS_cameras))});
   carnet::data::SyntheticOptions o;
-  const std::string out = absl::GetFlag(FLAGS_out);
+  const std::string out = carnet::FromCallerDirectory(absl::GetFlag(FLAGS_out));
   o.num_logs = absl::GetFlag(FLAGS_logs);
   o.steps_per_log = absl::GetFlag(FLAGS_steps_per_log);
   o.width = o.height = absl::GetFlag(FLAGS_size);

@@ -13,6 +13,7 @@
 #include "core/flag_checks.h"
 #include "core/progress.h"
 #include "core/seeding.h"
+#include "core/user_path.h"
 #include "data/dataset.h"
 #include "data/splits.h"
 #include "nlohmann/json.hpp"
@@ -76,7 +77,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: verify DIR [--run_seed=N --num_frames=5 --delta=4]\n");
     return 2;
   }
-  const absl::Status status = carnet::data::Verify(args[1]);
+  const absl::Status status = carnet::data::Verify(carnet::FromCallerDirectory(args[1]));
   if (!status.ok()) {
     std::fprintf(stderr, "verify: FAILED: %s\n", std::string(status.message()).c_str());
     return 1;

@@ -43,6 +43,7 @@ carnet_cc_library(
     hdrs = ["town.h"],
     data = [":specs"],
     deps = [
+        "//core:json_fields",
         ":road_graph",
         "//core:atomic_file",
         "//core:status_macros",
@@ -62,6 +63,7 @@ carnet_cc_library(
     srcs = ["vehicle.cc"],
     hdrs = ["vehicle.h"],
     deps = [
+        "//data:action_classes",
         "@absl",
         "@mujoco",
     ],
@@ -84,6 +86,7 @@ carnet_cc_test(
     name = "world_test",
     srcs = ["world_test.cc"],
     deps = [
+        "//core:testing",
         ":offscreen_renderer",
         ":world",
         "@opencv",
@@ -135,6 +138,7 @@ carnet_cc_test(
     srcs = ["driving_env_test.cc"],
     shard_count = 2,
     deps = [
+        "//core:testing",
         ":driving_env",
         ":world",
         "@mujoco",
@@ -146,6 +150,7 @@ carnet_cc_test(
     name = "vehicle_test",
     srcs = ["vehicle_test.cc"],
     deps = [
+        "//core:testing",
         ":vehicle",
         ":world",
     ],
@@ -182,6 +187,7 @@ carnet_cc_test(
     name = "recorder_test",
     srcs = ["recorder_test.cc"],
     deps = [
+        "//core:testing",
         ":recorder",
         "//data:dataset",
     ],
@@ -189,7 +195,7 @@ carnet_cc_test(
 
 carnet_cc_binary(
     name = "record",
-    srcs = ["record.cc"],
+    srcs = ["record_main.cc"],
     deps = [
         "//core:flag_checks",
         "//core:user_path",
@@ -200,7 +206,7 @@ carnet_cc_binary(
 
 carnet_cc_binary(
     name = "snapshot",
-    srcs = ["snapshot.cc"],
+    srcs = ["snapshot_main.cc"],
     deps = [
         "//core:flag_checks",
         "//core:user_path",

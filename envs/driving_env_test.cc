@@ -7,10 +7,14 @@
 
 #include <mujoco/mujoco.h>
 
+#include "core/testing.h"
 #include "gtest/gtest.h"
 
 namespace carnet::envs {
 namespace {
+
+// A MuJoCo warning means the simulation left its valid range: a failure here.
+const auto* const kNoMujocoWarnings = ::testing::AddGlobalTestEnvironment(new FailOnMujocoWarnings);
 
 int SensorIndex(const DrivingEnv& env, const std::string& name) {
   const auto& names = env.sensor_names();

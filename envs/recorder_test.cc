@@ -4,10 +4,14 @@
 #include <vector>
 
 #include "data/dataset.h"
+#include "core/testing.h"
 #include "gtest/gtest.h"
 
 namespace carnet::envs {
 namespace {
+
+// A MuJoCo warning means the simulation left its valid range: a failure here.
+const auto* const kNoMujocoWarnings = ::testing::AddGlobalTestEnvironment(new FailOnMujocoWarnings);
 
 TEST(RecorderTest, StreamsEpisodesThatReplayBitwise) {
   RecordOptions options;
@@ -18,7 +22,7 @@ TEST(RecorderTest, StreamsEpisodesThatReplayBitwise) {
   options.steps = 30;
   options.seed = 9;
   options.progress = false;
-  options.out = std::string(std::getenv("TEST_TMPDIR")) + "/sim_dataset";
+  options.out = TestTempDir("sim_dataset");
   auto summary = RecordDataset(options);
   ASSERT_TRUE(summary.ok()) << summary.status();
   EXPECT_EQ(summary->steps, 30);

@@ -8,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/atomic_file.h"
+#include "core/json_fields.h"
 #include "core/status_macros.h"
 #include "nlohmann/json.hpp"
 
@@ -85,6 +86,12 @@ absl::StatusOr<TownSpec> ParseTownSpec(const std::string& json_text, const std::
   } catch (const std::exception& e) {
     return absl::InvalidArgumentError(absl::StrCat(what, ": not JSON: ", e.what()));
   }
+  // Strict: a misspelt key is an error, not a silent default.
+  RETURN_IF_ERROR(JsonFields(j, what).Check(
+      {"name", "cols", "rows", "block", "lane_width", "sidewalk_width", "intersection_margin", "buildings",
+       "building_min_size", "building_max_size", "building_min_height", "building_max_height", "trees",
+       "traffic_vehicles", "speed_limit_kmh", "light_green_s", "light_yellow_s", "light_all_red_s",
+       "removed_streets", "curved_streets"}));
   TownSpec s;
   RETURN_IF_ERROR(Read(j, "name", what, &s.name, true));
   RETURN_IF_ERROR(Read(j, "cols", what, &s.cols, true));
@@ -107,6 +114,7 @@ absl::StatusOr<TownSpec> ParseTownSpec(const std::string& json_text, const std::
   RETURN_IF_ERROR(Read(j, "removed_streets", what, &s.removed));
   if (j.contains("curved_streets")) {
     for (const json& c : j.at("curved_streets")) {
+      RETURN_IF_ERROR(JsonFields(c, what + ".curved_streets[]").Check({"street", "bend"}));
       CurvedStreet cs;
       std::array<int, 4> ends{};
       RETURN_IF_ERROR(Read(c, "street", what + " curved_streets[]", &ends, true));
@@ -132,6 +140,10 @@ absl::StatusOr<Appearance> ParseAppearance(const std::string& json_text, const s
   } catch (const std::exception& e) {
     return absl::InvalidArgumentError(absl::StrCat(what, ": not JSON: ", e.what()));
   }
+  RETURN_IF_ERROR(JsonFields(j, what).Check(
+      {"name", "sky_top", "sky_horizon", "ground", "road", "marking", "sidewalk", "trunk", "crown", "pole",
+       "light_diffuse", "light_ambient", "headlight_diffuse", "headlight_ambient", "haze_rgb", "light_dir",
+       "buildings", "vehicles", "road_noise", "haze_start", "haze_end", "camera_noise_std", "blur_sigma"}));
   Appearance a;
   RETURN_IF_ERROR(Read(j, "name", what, &a.name, true));
   RETURN_IF_ERROR(ReadColor(j, "sky_top", what, &a.sky_top));
@@ -206,13 +218,15 @@ struct Street {
   bool curved = false;
 };
 
-}  // namespace
+// The town's streets and how many meet at each intersection.
+struct Grid {
+  std::vector<Street> streets;
+  std::vector<int> degree;  // per node
+};
 
-absl::StatusOr<Town> BuildTown(const TownSpec& spec, uint64_t seed) {
-  Town town;
-  town.spec = spec;
-  RoadGraph& g = town.graph;
-  const double half = town.half_road(), R = town.intersection_half();
+// Grid: the intersections (graph nodes) and the streets between grid
+// neighbours, less the removed ones, bent where the spec curves them.
+absl::StatusOr<Grid> LayStreets(const TownSpec& spec, double R, RoadGraph& g) {
   auto node_id = [&](int c, int r) { return r * spec.cols + c; };
   for (int r = 0; r < spec.rows; ++r) {
     for (int c = 0; c < spec.cols; ++c) g.nodes.push_back({c * spec.block, r * spec.block});
@@ -233,8 +247,8 @@ absl::StatusOr<Town> BuildTown(const TownSpec& spec, uint64_t seed) {
     }
     return 0.0;
   };
-  std::vector<Street> streets;
-  std::vector<int> degree(g.nodes.size(), 0);
+  Grid grid;
+  grid.degree.assign(g.nodes.size(), 0);
   for (int r = 0; r < spec.rows; ++r) {
     for (int c = 0; c < spec.cols; ++c) {
       for (const auto& [dc, dr] : {std::pair<int, int>{1, 0}, {0, 1}}) {
@@ -258,36 +272,51 @@ absl::StatusOr<Town> BuildTown(const TownSpec& spec, uint64_t seed) {
           if ((p - A).Norm() >= R && (p - B).Norm() >= R) st.trimmed.push_back(p);
         }
         st.trimmed = Resample(st.trimmed, 1.0);
-        ++degree[st.a];
-        ++degree[st.b];
-        streets.push_back(std::move(st));
+        ++grid.degree[st.a];
+        ++grid.degree[st.b];
+        grid.streets.push_back(std::move(st));
       }
     }
   }
-  for (size_t v = 0; v < degree.size(); ++v) {
-    if (degree[v] == 1) {
+  for (size_t v = 0; v < grid.degree.size(); ++v) {
+    if (grid.degree[v] == 1) {
       return absl::InvalidArgumentError(absl::StrCat("town ", spec.name, ": intersection ", v,
                                                      " is a dead end (removed_streets)"));
     }
   }
-  // Street lanes: forward (a -> b) then backward.
-  for (size_t k = 0; k < streets.size(); ++k) {
-    const Street& st = streets[k];
+  return grid;
+}
+
+// Street lanes: forward (a -> b) then backward, per street.
+void AddStreetLanes(const Grid& grid, double half, RoadGraph& g) {
+  for (size_t k = 0; k < grid.streets.size(); ++k) {
+    const Street& st = grid.streets[k];
     g.lanes.push_back(MakeLane(OffsetRight(st.trimmed, half / 2), k, st.a, st.b));
     std::vector<Vec2> rev(st.trimmed.rbegin(), st.trimmed.rend());
     g.lanes.push_back(MakeLane(OffsetRight(rev, half / 2), k, st.b, st.a));
   }
-  const int num_street_lanes = static_cast<int>(g.lanes.size());
-  // Traffic lights at intersections of three or more streets.
-  std::vector<int> light_of_node(g.nodes.size(), -1);
-  for (size_t v = 0; v < g.nodes.size(); ++v) {
-    if (degree[v] < 3) continue;
+}
+
+// Traffic lights at intersections of three or more streets: the light of
+// each node (-1: none).
+std::vector<int> AddLights(const Grid& grid, Town& town) {
+  std::vector<int> light_of_node(grid.degree.size(), -1);
+  for (size_t v = 0; v < grid.degree.size(); ++v) {
+    if (grid.degree[v] < 3) continue;
     light_of_node[v] = static_cast<int>(town.lights.size());
     TrafficLightLayout light;
     light.node = static_cast<int>(v);
     town.lights.push_back(light);
   }
-  // Connectors.
+  return light_of_node;
+}
+
+// Connectors: a quadratic Bezier from each street lane's end into every
+// lane of another street leaving that intersection; lanes into a lit
+// intersection join its light, grouped by direction.
+void AddConnectors(const std::vector<int>& light_of_node, Town& town) {
+  RoadGraph& g = town.graph;
+  const int num_street_lanes = static_cast<int>(g.lanes.size());
   for (int i = 0; i < num_street_lanes; ++i) {
     const int v = g.lanes[i].to_node;
     for (int o = 0; o < num_street_lanes; ++o) {
@@ -323,25 +352,39 @@ absl::StatusOr<Town> BuildTown(const TownSpec& spec, uint64_t seed) {
       light.groups.push_back(in.light_group);
     }
   }
+}
 
-  // Static geometry.
-  auto add = [&](SegClass cls, const char* type, const char* material, double x, double y,
-                 double z, double yaw, double sx, double sy, double sz, bool solid) {
-    StaticGeom s;
-    s.cls = cls;
-    s.type = type;
-    s.material = material;
-    s.x = x; s.y = y; s.z = z; s.yaw = yaw;
-    s.sx = sx; s.sy = sy; s.sz = sz;
-    s.solid = solid;
-    town.geoms.push_back(s);
-    return &town.geoms.back();
-  };
+struct Pose {
+  double x = 0, y = 0, z = 0, yaw = 0;
+};
+struct Extent {
+  double sx = 0, sy = 0, sz = 0;  // MuJoCo size
+};
+
+// One static geom of the town; the returned reference is valid until the next.
+StaticGeom& AddGeom(Town& town, SegClass cls, const char* type, const char* material, const Pose& at,
+                    const Extent& size, bool solid) {
+  StaticGeom s;
+  s.cls = cls;
+  s.type = type;
+  s.material = material;
+  s.x = at.x; s.y = at.y; s.z = at.z; s.yaw = at.yaw;
+  s.sx = size.sx; s.sy = size.sy; s.sz = size.sz;
+  s.solid = solid;
+  town.geoms.push_back(s);
+  return town.geoms.back();
+}
+
+// Static geometry: intersection squares, then per street its asphalt in
+// pieces (4 m on curves), edge and centre markings and sidewalks.
+void AddRoadSurfaces(const Grid& grid, double half, double R, Town& town) {
+  const RoadGraph& g = town.graph;
+  const TownSpec& spec = town.spec;
   for (size_t v = 0; v < g.nodes.size(); ++v) {
-    if (degree[v] == 0) continue;
-    add(kClassRoad, "box", "road", g.nodes[v].x, g.nodes[v].y, 0.01, 0, R, R, 0.01, false);
+    if (grid.degree[v] == 0) continue;
+    AddGeom(town, kClassRoad, "box", "road", {g.nodes[v].x, g.nodes[v].y, 0.01, 0}, {R, R, 0.01}, false);
   }
-  for (const Street& st : streets) {
+  for (const Street& st : grid.streets) {
     const std::vector<double> s = ArcLengths(st.trimmed);
     const double total = s.back();
     const double piece = st.curved ? 4.0 : total;
@@ -357,20 +400,24 @@ absl::StatusOr<Town> BuildTown(const TownSpec& spec, uint64_t seed) {
       const Vec2 mid = (p0 + p1) * 0.5, dir = (p1 - p0).Unit(), right = dir.Right();
       const double yaw = std::atan2(dir.y, dir.x);
       const double len = (p1 - p0).Norm() / 2 + (st.curved ? 0.3 : 0.0);
-      add(kClassRoad, "box", "road", mid.x, mid.y, 0.01, yaw, len, half, 0.01, false);
+      AddGeom(town, kClassRoad, "box", "road", {mid.x, mid.y, 0.01, yaw}, {len, half, 0.01}, false);
       for (double side : {-1.0, 1.0}) {
         const Vec2 e = mid + right * (side * (half - 0.25));
-        add(kClassMarking, "box", "mark", e.x, e.y, 0.022, yaw, len, 0.08, 0.004, false);
+        AddGeom(town, kClassMarking, "box", "mark", {e.x, e.y, 0.022, yaw}, {len, 0.08, 0.004}, false);
         if (side > 0) {  // the centre line between the two directions
-          add(kClassMarking, "box", "mark", mid.x, mid.y, 0.022, yaw, len, 0.08, 0.004, false);
+          AddGeom(town, kClassMarking, "box", "mark", {mid.x, mid.y, 0.022, yaw}, {len, 0.08, 0.004}, false);
         }
         const Vec2 w = mid + right * (side * (half + spec.sidewalk_width / 2));
-        add(kClassSidewalk, "box", "walk", w.x, w.y, 0.075, yaw, len + (st.curved ? 0.3 : 0.0),
-            spec.sidewalk_width / 2, 0.075, false);
+        AddGeom(town, kClassSidewalk, "box", "walk", {w.x, w.y, 0.075, yaw},
+                {len + (st.curved ? 0.3 : 0.0), spec.sidewalk_width / 2, 0.075}, false);
       }
     }
   }
-  // Stop lines and light poles with one lamp per incoming lane.
+}
+
+// Stop lines and light poles with one lamp per incoming lane.
+void AddLightPoles(double half, Town& town) {
+  const RoadGraph& g = town.graph;
   for (size_t li = 0; li < town.lights.size(); ++li) {
     const TrafficLightLayout& light = town.lights[li];
     for (size_t k = 0; k < light.lanes.size(); ++k) {
@@ -379,20 +426,24 @@ absl::StatusOr<Town> BuildTown(const TownSpec& spec, uint64_t seed) {
       const Vec2 dir = (end - in.points[in.points.size() - 2]).Unit();
       const double yaw = std::atan2(dir.y, dir.x);
       const Vec2 stop = end - dir * 0.4;
-      add(kClassMarking, "box", "mark", stop.x, stop.y, 0.022, yaw, 0.25, half / 2 - 0.1, 0.004, false);
+      AddGeom(town, kClassMarking, "box", "mark", {stop.x, stop.y, 0.022, yaw}, {0.25, half / 2 - 0.1, 0.004}, false);
       const Vec2 pole = end + dir.Right() * (half / 2 + 1.2);
-      add(kClassTrafficLight, "cylinder", "pole", pole.x, pole.y, 2.0, 0, 0.12, 2.0, 0, true);
-      StaticGeom* lamp = add(kClassTrafficLight, "box", "", pole.x, pole.y, 4.3, yaw, 0.25, 0.25,
-                             0.5, false);
-      lamp->name = absl::StrCat("light_lamp_", li, "_", k);
+      AddGeom(town, kClassTrafficLight, "cylinder", "pole", {pole.x, pole.y, 2.0, 0}, {0.12, 2.0, 0}, true);
+      StaticGeom& lamp =
+          AddGeom(town, kClassTrafficLight, "box", "", {pole.x, pole.y, 4.3, yaw}, {0.25, 0.25, 0.5}, false);
+      lamp.name = absl::StrCat("light_lamp_", li, "_", k);
     }
   }
-  // Buildings and trees, placed by rejection so that they never touch a
-  // street or an intersection.
-  std::mt19937_64 rng(seed ^ 0x70776eULL);
+}
+
+// Buildings, placed by rejection so that they never touch a street or an
+// intersection. Draws from `rng` (then PlaceTrees does).
+void PlaceBuildings(const Grid& grid, double half, double R, std::mt19937_64& rng, Town& town) {
+  const RoadGraph& g = town.graph;
+  const TownSpec& spec = town.spec;
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   std::vector<Vec2> street_points;
-  for (const Street& st : streets) {
+  for (const Street& st : grid.streets) {
     for (const Vec2& p : Resample(st.full, 1.0)) street_points.push_back(p);
   }
   const double lo_x = -spec.block * 0.5, hi_x = (spec.cols - 0.5) * spec.block;
@@ -404,7 +455,7 @@ absl::StatusOr<Town> BuildTown(const TownSpec& spec, uint64_t seed) {
       if (std::abs(p.x - cx) < hx + clearance && std::abs(p.y - cy) < hy + clearance) return false;
     }
     for (size_t v = 0; v < g.nodes.size(); ++v) {
-      if (degree[v] == 0) continue;
+      if (grid.degree[v] == 0) continue;
       const double c = R + 1.0;
       if (std::abs(g.nodes[v].x - cx) < hx + c && std::abs(g.nodes[v].y - cy) < hy + c) return false;
     }
@@ -425,12 +476,16 @@ absl::StatusOr<Town> BuildTown(const TownSpec& spec, uint64_t seed) {
     }
     if (overlaps) continue;
     placed.push_back({cx - hx, cy - hy, cx + hx, cy + hy});
-    StaticGeom* b = add(kClassBuilding, "box", "building", cx, cy, h / 2, 0, hx, hy, h / 2, true);
-    b->variant = variant;
+    AddGeom(town, kClassBuilding, "box", "building", {cx, cy, h / 2, 0}, {hx, hy, h / 2}, true).variant = variant;
   }
-  // Trees on the outer half of the sidewalks.
+}
+
+// Trees on the outer half of the sidewalks, away from light poles and other trees.
+void PlaceTrees(const Grid& grid, double half, std::mt19937_64& rng, Town& town) {
+  const TownSpec& spec = town.spec;
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
   for (int t = 0, attempt = 0; t < spec.trees && attempt < spec.trees * 20; ++attempt) {
-    const Street& st = streets[rng() % streets.size()];
+    const Street& st = grid.streets[rng() % grid.streets.size()];
     const std::vector<double> s = ArcLengths(st.trimmed);
     const double a = 3.0 + u01(rng) * std::max(0.0, s.back() - 6.0);
     const double side = (rng() & 1) ? 1.0 : -1.0;
@@ -443,10 +498,26 @@ absl::StatusOr<Town> BuildTown(const TownSpec& spec, uint64_t seed) {
       if ((o.cls == kClassTrafficLight || o.material == "trunk") && std::hypot(o.x - p.x, o.y - p.y) < 6) near_other = true;
     }
     if (near_other) continue;
-    add(kClassOther, "cylinder", "trunk", p.x, p.y, 1.5, 0, 0.2, 1.5, 0, true);
-    add(kClassOther, "sphere", "crown", p.x, p.y, 4.0, 0, 1.7, 0, 0, false);
+    AddGeom(town, kClassOther, "cylinder", "trunk", {p.x, p.y, 1.5, 0}, {0.2, 1.5, 0}, true);
+    AddGeom(town, kClassOther, "sphere", "crown", {p.x, p.y, 4.0, 0}, {1.7, 0, 0}, false);
     ++t;
   }
+}
+
+}  // namespace
+
+absl::StatusOr<Town> BuildTown(const TownSpec& spec, uint64_t seed) {
+  Town town;
+  town.spec = spec;
+  const double half = town.half_road(), R = town.intersection_half();
+  ASSIGN_OR_RETURN(const Grid grid, LayStreets(spec, R, town.graph));
+  AddStreetLanes(grid, half, town.graph);
+  AddConnectors(AddLights(grid, town), town);
+  AddRoadSurfaces(grid, half, R, town);
+  AddLightPoles(half, town);
+  std::mt19937_64 rng(seed ^ 0x70776eULL);
+  PlaceBuildings(grid, half, R, rng, town);
+  PlaceTrees(grid, half, rng, town);
   return town;
 }
 

@@ -24,6 +24,21 @@ TEST(TownTest, SpecsLoadAndErrorsNameTheField) {
   EXPECT_FALSE(LoadTownSpec("no_such_town").ok());
 }
 
+TEST(TownTest, SpecsAreStrictAboutKeys) {
+  auto town = ParseTownSpec(R"({"name":"x","cols":3,"rows":3,"block":60,"lane_widht":3})", "t.json");
+  ASSERT_FALSE(town.ok());
+  EXPECT_NE(std::string(town.status().message()).find("t.json.lane_widht: unknown key"), std::string::npos)
+      << town.status();
+  town = ParseTownSpec(R"({"name":"x","cols":3,"rows":3,"block":60,
+                           "curved_streets":[{"street":[0,0,1,0],"bend":2,"radius":1}]})", "t.json");
+  ASSERT_FALSE(town.ok());
+  EXPECT_NE(std::string(town.status().message()).find("curved_streets[].radius"), std::string::npos)
+      << town.status();
+  auto a = ParseAppearance(R"({"name":"x","sky":[0,0,0]})", "a.json");
+  ASSERT_FALSE(a.ok());
+  EXPECT_NE(std::string(a.status().message()).find("a.json.sky: unknown key"), std::string::npos) << a.status();
+}
+
 TEST(TownTest, Town01GridHasTwoLanesPerStreetAndConnectedLanes) {
   auto spec = LoadTownSpec("town01");
   ASSERT_TRUE(spec.ok());

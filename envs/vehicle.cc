@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "data/action_classes.h"
 
 namespace carnet::envs {
 
@@ -15,7 +16,7 @@ Controls ClampControls(const Controls& c) {
 Controls ActionToControls(int action) {
   static constexpr double kAcc[3] = {-3, 0, 3};
   static constexpr double kSteer[3] = {-0.2, 0, 0.2};
-  const int a = std::clamp(action, 0, kNumActions - 1);
+  const int a = std::clamp(action, 0, data::kNumActionClasses - 1);
   const double acc = kAcc[a / 3];
   Controls c;
   c.steer = kSteer[a % 3];

@@ -24,9 +24,10 @@ struct Controls {
 // Clamps each control to its range.
 Controls ClampControls(const Controls& c);
 
-constexpr int kNumActions = 9;
 // SPEC 4: acc = [-3,0,3][a/3], steer = [-0.2,0,0.2][a%3]; acc > 0 ->
-// throttle = clip(acc/3), else brake = clip(-acc/8).
+// throttle = clip(acc/3), else brake = clip(-acc/8). The actions are the
+// action classes of data/action_classes.h (data::kNumActionClasses of them):
+// controls -> class inverts action -> controls.
 Controls ActionToControls(int action);
 
 struct VehicleParams {

@@ -3,10 +3,14 @@
 #include <cmath>
 
 #include "envs/world.h"
+#include "core/testing.h"
 #include "gtest/gtest.h"
 
 namespace carnet::envs {
 namespace {
+
+// A MuJoCo warning means the simulation left its valid range: a failure here.
+const auto* const kNoMujocoWarnings = ::testing::AddGlobalTestEnvironment(new FailOnMujocoWarnings);
 
 TEST(VehicleTest, ActionsMapAsInSpec4) {
   // acc = [-3,0,3][a/3], steer = [-0.2,0,0.2][a%3].

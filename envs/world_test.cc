@@ -7,10 +7,14 @@
 #include <opencv2/imgproc.hpp>
 
 #include "envs/offscreen_renderer.h"
+#include "core/testing.h"
 #include "gtest/gtest.h"
 
 namespace carnet::envs {
 namespace {
+
+// A MuJoCo warning means the simulation left its valid range: a failure here.
+const auto* const kNoMujocoWarnings = ::testing::AddGlobalTestEnvironment(new FailOnMujocoWarnings);
 
 TEST(WorldTest, CompilesAndRendersFrontView) {
   auto spec = LoadTownSpec("town01");

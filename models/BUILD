@@ -28,9 +28,9 @@ carnet_cc_test(
 )
 
 carnet_cc_library(
-    name = "golden_testing",
+    name = "testing",
     testonly = True,
-    hdrs = ["golden_testing.h"],
+    hdrs = ["testing.h"],
     deps = [
         "//core:golden_tolerance",
         "//core:pt_file",
@@ -54,7 +54,7 @@ carnet_cc_test(
     deps = [
         ":attention",
         ":autoencoder",
-        ":golden_testing",
+        ":testing",
         ":state_dict",
         "@libtorch",
     ],
@@ -106,7 +106,7 @@ carnet_cc_test(
     data = ["@shared//:golden"],
     deps = [
         ":autoencoder",
-        ":golden_testing",
+        ":testing",
         ":state_dict",
         "//core:torch_runtime",
         "@libtorch",
@@ -132,7 +132,7 @@ carnet_cc_test(
     data = ["@shared//:golden"],
     deps = [
         ":autoencoder",
-        ":golden_testing",
+        ":testing",
         ":state_dict",
         "@libtorch",
     ],
@@ -156,7 +156,7 @@ carnet_cc_test(
     data = ["@shared//:golden"],
     deps = [
         ":carnet",
-        ":golden_testing",
+        ":testing",
         ":state_dict",
         "//core:torch_runtime",
         "@libtorch",
@@ -180,7 +180,7 @@ carnet_cc_test(
     data = ["@shared//:golden"],
     deps = [
         ":controller",
-        ":golden_testing",
+        ":testing",
         ":state_dict",
         "@libtorch",
     ],
@@ -204,7 +204,7 @@ carnet_cc_test(
     data = ["@shared//:golden"],
     deps = [
         ":carnet_loss",
-        ":golden_testing",
+        ":testing",
         ":state_dict",
         "//core:torch_runtime",
         "@libtorch",
@@ -218,7 +218,7 @@ carnet_cc_test(
     deps = [
         ":autoencoder",
         ":fast_layers",
-        ":golden_testing",
+        ":testing",
         ":state_dict",
         "//core:torch_runtime",
         "@libtorch",
@@ -245,4 +245,48 @@ carnet_cc_test(
     name = "param_table_test",
     srcs = ["param_table_test.cc"],
     deps = [":param_table"],
+)
+
+# What "frozen" means for sequential training, and the API to do it (the
+# training engine, World Models' stages, DQN's backbone).
+carnet_cc_library(
+    name = "freeze",
+    srcs = ["freeze.cc"],
+    hdrs = ["freeze.h"],
+    deps = [
+        "@absl",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_test(
+    name = "freeze_test",
+    srcs = ["freeze_test.cc"],
+    deps = [
+        ":freeze",
+        "@libtorch",
+    ],
+)
+
+# CARNet's open-loop dream rollout and the options every dream shares.
+carnet_cc_library(
+    name = "dream",
+    srcs = ["dream.cc"],
+    hdrs = ["dream.h"],
+    deps = [
+        ":carnet",
+        "@absl",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_test(
+    name = "dream_test",
+    srcs = ["dream_test.cc"],
+    deps = [
+        ":architecture",
+        ":carnet",
+        ":dream",
+        "@libtorch",
+    ],
 )

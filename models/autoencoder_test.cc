@@ -4,7 +4,7 @@
 
 #include "core/torch_runtime.h"
 #include "gtest/gtest.h"
-#include "models/golden_testing.h"
+#include "models/testing.h"
 #include "models/state_dict.h"
 
 namespace carnet::models {

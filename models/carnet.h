@@ -29,15 +29,12 @@ enum class RecurrentKind { kGru, kLstm };
 struct CarnetOptions {
   RecurrentKind recurrent = RecurrentKind::kGru;
   // 0: images only. S > 0: sensor fusion with S sensors (SPEC: 4, namely
-  // throttle, steer, brake, speed / kSpeedScale), state width L + S.
+  // throttle, steer, brake, speed / 23: data/model_input.h), state width L + S.
   int num_sensors = 0;
   // 0: unconditioned. A > 0: the recurrent input at step t also holds the
   // one-hot of the action taken at frame t (A = 9 for the paper's actions).
   int num_actions = 0;
 };
-
-// Speed enters the sensor vector divided by this (SPEC 1.3 b).
-inline constexpr double kSpeedScale = 23.0;
 
 struct CarnetOutput {
   at::Tensor latents;       // (B, T, L), encoder outputs

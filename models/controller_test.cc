@@ -3,7 +3,7 @@
 #include <torch/torch.h>
 
 #include "gtest/gtest.h"
-#include "models/golden_testing.h"
+#include "models/testing.h"
 #include "models/state_dict.h"
 
 namespace carnet::models {

@@ -17,7 +17,7 @@
 #include "gtest/gtest.h"
 #include "models/autoencoder.h"
 #include "models/fast_layers.h"
-#include "models/golden_testing.h"
+#include "models/testing.h"
 #include "models/state_dict.h"
 
 namespace carnet::models {

@@ -6,7 +6,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "models/autoencoder.h"
-#include "models/golden_testing.h"
+#include "models/testing.h"
 
 namespace carnet::models {
 namespace {

@@ -92,6 +92,7 @@ carnet_cc_library(
     srcs = ["figures.cc"],
     hdrs = ["figures.h"],
     deps = [
+        "//core:image_strip",
         ":run_dir",
         ":stats",
         "//core:atomic_file",
@@ -112,14 +113,11 @@ carnet_cc_test(
     ],
 )
 
+# Forwarding header (core/json_fields.h) for experiments/planner.cc until its rewrite.
 carnet_cc_library(
     name = "json_fields",
-    srcs = ["json_fields.cc"],
     hdrs = ["json_fields.h"],
-    deps = [
-        "@absl",
-        "@nlohmann_json",
-    ],
+    deps = ["//core:json_fields"],
 )
 
 carnet_cc_library(
@@ -127,7 +125,7 @@ carnet_cc_library(
     srcs = ["experiment_record.cc"],
     hdrs = ["experiment_record.h"],
     deps = [
-        ":json_fields",
+        "//core:json_fields",
         ":run_dir",
         ":table_writer",
         "//core:status_macros",
@@ -196,12 +194,6 @@ carnet_cc_binary(
         ":render_lib",
         "@absl",
     ],
-)
-
-carnet_cc_test(
-    name = "json_fields_test",
-    srcs = ["json_fields_test.cc"],
-    deps = [":json_fields"],
 )
 
 carnet_cc_test(

@@ -4,7 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/status_macros.h"
-#include "reports/json_fields.h"
+#include "core/json_fields.h"
 #include "reports/run_dir.h"
 
 namespace carnet::reports {

@@ -79,16 +79,6 @@ absl::Status RunGnuplot(const PngPaths& p, const std::string& script, const std:
   return absl::OkStatus();
 }
 
-cv::Mat ToBgr(const cv::Mat& image) {
-  cv::Mat bgr;
-  if (image.channels() == 1) {
-    cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
-  } else {
-    bgr = image;
-  }
-  return bgr;
-}
-
 }  // namespace
 
 absl::StatusOr<CurveSeries> AggregateCurve(const std::string& name, const std::vector<std::vector<EpochRow>>& runs,
@@ -202,85 +192,6 @@ absl::Status PlotBars(const BarChart& chart, const std::string& png, const Gnupl
                     g + 1 < chart.groups.size() ? ", \\\n" : "\n");
   }
   return RunGnuplot(p, script, data, options);
-}
-
-namespace {
-
-constexpr double kLabelScale = 0.45;
-constexpr int kLineHeight = 16;
-
-// `label` cut at spaces into lines at most `width` pixels wide (a longer
-// word keeps a line of its own), so long variant names stay readable.
-std::vector<std::string> WrapLabel(const std::string& label, int width) {
-  std::vector<std::string> lines;
-  std::string line;
-  for (absl::string_view word : absl::StrSplit(label, ' ', absl::SkipEmpty())) {
-    const std::string candidate = line.empty() ? std::string(word) : absl::StrCat(line, " ", word);
-    int baseline = 0;
-    if (!line.empty() &&
-        cv::getTextSize(candidate, cv::FONT_HERSHEY_SIMPLEX, kLabelScale, 1, &baseline).width > width) {
-      lines.push_back(line);
-      line = std::string(word);
-    } else {
-      line = candidate;
-    }
-  }
-  if (!line.empty()) lines.push_back(line);
-  return lines;
-}
-
-}  // namespace
-
-absl::StatusOr<cv::Mat> ComposeStrip(const std::vector<StripRow>& rows, int tile) {
-  constexpr int kLabelWidth = 150, kGap = 4;
-  size_t columns = 0;
-  for (const StripRow& r : rows) columns = std::max(columns, r.images.size());
-  if (rows.empty() || columns == 0) return absl::InvalidArgumentError("image strip: no images");
-  // Tiles keep their aspect ratio; the widest decides the column width.
-  int tile_width = 0;
-  for (const StripRow& r : rows) {
-    for (const cv::Mat& m : r.images) {
-      if (m.empty() || m.depth() != CV_8U || (m.channels() != 1 && m.channels() != 3)) {
-        return absl::InvalidArgumentError(absl::StrCat("image strip row '", r.label,
-                                                       "': images must be 8-bit with 1 or 3 channels"));
-      }
-      tile_width = std::max(tile_width, (m.cols * tile + m.rows - 1) / m.rows);
-    }
-  }
-  const int width = kLabelWidth + static_cast<int>(columns) * (tile_width + kGap);
-  const int height = static_cast<int>(rows.size()) * (tile + kGap) + kGap;
-  cv::Mat canvas(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
-  for (size_t r = 0; r < rows.size(); ++r) {
-    const int y = kGap + static_cast<int>(r) * (tile + kGap);
-    const std::vector<std::string> lines = WrapLabel(rows[r].label, kLabelWidth - 10);
-    const int first_baseline = y + tile / 2 + 5 - (static_cast<int>(lines.size()) - 1) * kLineHeight / 2;
-    for (size_t l = 0; l < lines.size(); ++l) {
-      cv::putText(canvas, lines[l], cv::Point(6, first_baseline + static_cast<int>(l) * kLineHeight),
-                  cv::FONT_HERSHEY_SIMPLEX, kLabelScale, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    }
-    for (size_t c = 0; c < rows[r].images.size(); ++c) {
-      const cv::Mat& m = rows[r].images[c];
-      cv::Mat scaled;
-      const int w = (m.cols * tile + m.rows - 1) / m.rows;
-      cv::resize(ToBgr(m), scaled, cv::Size(w, tile), 0, 0, cv::INTER_NEAREST);
-      const int x = kLabelWidth + static_cast<int>(c) * (tile_width + kGap);
-      scaled.copyTo(canvas(cv::Rect(x, y, w, tile)));
-    }
-  }
-  return canvas;
-}
-
-absl::Status WritePng(const cv::Mat& image, const std::string& png) {
-  std::vector<uchar> bytes;
-  if (!cv::imencode(".png", image, bytes)) return absl::InternalError(absl::StrCat("PNG encoding failed: ", png));
-  const size_t slash = png.rfind('/');
-  if (slash != std::string::npos) RETURN_IF_ERROR(MakeDirs(png.substr(0, slash)));
-  return WriteFileAtomically(png, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
-}
-
-absl::Status WriteStrip(const std::vector<StripRow>& rows, const std::string& png, int tile) {
-  ASSIGN_OR_RETURN(cv::Mat canvas, ComposeStrip(rows, tile));
-  return WritePng(canvas, png);
 }
 
 absl::StatusOr<StripRow> LoadStripRow(const std::string& label, const std::vector<std::string>& pngs) {

@@ -1,5 +1,5 @@
-// PNG figures: curves and bar charts through gnuplot (Debian gnuplot-nox),
-// image strips through OpenCV. Each gnuplot figure keeps its script (.gp) and
+// PNG figures: curves and bar charts through gnuplot (Debian gnuplot-nox);
+// image strips are core/image_strip.h's. Each gnuplot figure keeps its script (.gp) and
 // data (.dat) beside the PNG, so a figure can be restyled without the runs.
 #ifndef CARNET_REPORTS_FIGURES_H_
 #define CARNET_REPORTS_FIGURES_H_
@@ -11,6 +11,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "core/image_strip.h"
 #include "reports/run_dir.h"
 
 namespace carnet::reports {
@@ -61,20 +62,9 @@ absl::Status PlotBars(const BarChart& chart, const std::string& png, const Gnupl
 // mean, low, high), blocks separated by two blank lines (gnuplot "index").
 std::string CurveData(const CurvePlot& plot);
 
-// A grid of grayscale or BGR images: one row per entry, a label at the left,
-// every tile scaled (nearest) to `tile` pixels high. Images may differ in
-// size; 8-bit, 1 or 3 channels.
-struct StripRow {
-  std::string label;
-  std::vector<cv::Mat> images;
-};
-absl::StatusOr<cv::Mat> ComposeStrip(const std::vector<StripRow>& rows, int tile = 96);
-absl::Status WriteStrip(const std::vector<StripRow>& rows, const std::string& png, int tile = 96);
-// Reads PNG files (e.g. a run's samples/) for a strip row.
+// Reads PNG files (e.g. a run's samples/) for a row of a figure strip
+// (core/image_strip.h, LabelledStripStyle).
 absl::StatusOr<StripRow> LoadStripRow(const std::string& label, const std::vector<std::string>& pngs);
-
-// Writes an image as PNG atomically.
-absl::Status WritePng(const cv::Mat& image, const std::string& png);
 
 }  // namespace carnet::reports
 

@@ -153,38 +153,15 @@ TEST(FiguresTest, MissingGnuplotIsAClearError) {
   EXPECT_EQ(PlotCurves(plot, OutDir() + "/none.png", options).code(), absl::StatusCode::kFailedPrecondition);
 }
 
-TEST(FiguresTest, StripPlacesTilesInRowsWithLabels) {
-  cv::Mat black(32, 32, CV_8UC1, cv::Scalar(0));
+TEST(FiguresTest, LoadStripRowReadsPngsForAFigureStrip) {
   cv::Mat gray(32, 32, CV_8UC1, cv::Scalar(128));
-  cv::Mat red(16, 16, CV_8UC3, cv::Scalar(0, 0, 255));
-  auto strip = ComposeStrip({{"input", {black, gray}}, {"reconstruction", {red}}}, 64);
-  ASSERT_TRUE(strip.ok()) << strip.status();
-  // Label column 150, two columns of 64 + 4, rows of 64 + 4 plus a top gap.
-  EXPECT_EQ(strip->cols, 150 + 2 * 68);
-  EXPECT_EQ(strip->rows, 2 * 68 + 4);
-  EXPECT_EQ(strip->at<cv::Vec3b>(4 + 10, 150 + 10), cv::Vec3b(0, 0, 0));
-  EXPECT_EQ(strip->at<cv::Vec3b>(4 + 63, 150 + 68 + 63), cv::Vec3b(128, 128, 128));
-  EXPECT_EQ(strip->at<cv::Vec3b>(72 + 30, 150 + 30), cv::Vec3b(0, 0, 255));
-  EXPECT_EQ(strip->at<cv::Vec3b>(72 + 30, 150 + 68 + 30), cv::Vec3b(255, 255, 255));  // missing tile: blank
-  ASSERT_TRUE(WriteStrip({{"input", {black, gray}}, {"reconstruction", {red}}}, OutDir() + "/strip.png", 64).ok());
+  ASSERT_TRUE(WriteStrip({{"input", {gray}}}, OutDir() + "/strip.png", LabelledStripStyle(64)).ok());
   auto row = LoadStripRow("again", {OutDir() + "/strip.png"});
   ASSERT_TRUE(row.ok()) << row.status();
-  EXPECT_EQ(row->images[0].cols, strip->cols);
+  EXPECT_EQ(row->label, "again");
+  EXPECT_EQ(row->images[0].cols, 150 + 68);
+  EXPECT_EQ(row->images[0].channels(), 3);
   EXPECT_FALSE(LoadStripRow("x", {OutDir() + "/missing.png"}).ok());
-  EXPECT_FALSE(ComposeStrip({}, 64).ok());
-}
-
-TEST(FiguresTest, LongStripLabelsWrapInsideTheLabelColumn) {
-  cv::Mat gray(32, 32, CV_8UC1, cv::Scalar(128));
-  auto strip = ComposeStrip({{"CARNet (latent size = 128) + Conv. self-attention", {gray}}}, 96);
-  ASSERT_TRUE(strip.ok()) << strip.status();
-  EXPECT_EQ(strip->cols, 150 + 100);  // the label column does not grow
-  // Ink on more than one text line: dark pixels above and below the middle.
-  cv::Mat label_column;
-  cv::cvtColor((*strip)(cv::Rect(0, 0, 150, strip->rows)), label_column, cv::COLOR_BGR2GRAY);
-  const int middle = 4 + 96 / 2;
-  EXPECT_GT(cv::countNonZero(label_column(cv::Rect(0, 4, 150, middle - 8)) < 128), 0);
-  EXPECT_GT(cv::countNonZero(label_column(cv::Rect(0, middle + 8, 150, 96 / 2 - 8)) < 128), 0);
 }
 
 }  // namespace

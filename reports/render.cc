@@ -162,7 +162,7 @@ absl::StatusOr<std::string> MakeFigure(const std::string& out_dir, const Experim
     *skip = absl::StrCat("no finished run has PNGs in ", spec.samples, "/");
     return std::string();
   }
-  RETURN_IF_ERROR(WriteStrip(rows, png));
+  RETURN_IF_ERROR(WriteStrip(rows, png, LabelledStripStyle()));
   return rel;
 }
 

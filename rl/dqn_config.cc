@@ -2,7 +2,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/status_macros.h"
-#include "rl/driving_backbone.h"
+#include "data/action_classes.h"
 #include "rl/prioritized_replay.h"
 #include "train/spec.h"
 
@@ -92,7 +92,7 @@ absl::StatusOr<DqnTrainingConfig> ParseDqnTrainingConfig(const Json& document, c
   c.env.traffic_vehicles = e.at("traffic_vehicles").get<int>();
   c.env.cameras = {"front"};
   const Json& q = r.at("dqn");
-  c.dqn.num_actions = kBackboneActions;
+  c.dqn.num_actions = data::kNumActionClasses;
   c.dqn.hidden = q.at("hidden").get<std::vector<int64_t>>();
   c.dqn.learning_rate = q.at("learning_rate").get<double>();
   c.dqn.batch_size = q.at("batch_size").get<int64_t>();

@@ -4,10 +4,11 @@
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/image_strip.h"
+#include "core/status_macros.h"
 #include "rl/evaluation.h"
 
 namespace carnet::rl {
@@ -39,28 +40,6 @@ std::string EpisodesCsv(const std::vector<Json>& rows) {
   return out;
 }
 
-absl::StatusOr<std::string> StripPng(const std::vector<std::vector<uint8_t>>& frames, int width, int height,
-                                     int count) {
-  if (frames.empty()) return absl::InvalidArgumentError("eval strip: no frames");
-  count = std::max(1, std::min<int>(count, static_cast<int>(frames.size())));
-  std::vector<cv::Mat> tiles;
-  for (int i = 0; i < count; ++i) {
-    const size_t index = count == 1 ? 0 : i * (frames.size() - 1) / (count - 1);
-    cv::Mat gray(height, width, CV_8UC1, const_cast<uint8_t*>(frames[index].data()));
-    cv::Mat tile;
-    cv::cvtColor(gray, tile, cv::COLOR_GRAY2BGR);
-    cv::putText(tile, absl::StrCat("t=", index), cv::Point(2, 10), cv::FONT_HERSHEY_PLAIN, 0.7,
-                cv::Scalar(0, 255, 255), 1);
-    tiles.push_back(tile);
-    if (i + 1 < count) tiles.push_back(cv::Mat(height, 2, CV_8UC3, cv::Scalar(255, 255, 255)));
-  }
-  cv::Mat strip;
-  cv::hconcat(tiles, strip);
-  std::vector<uint8_t> png;
-  if (!cv::imencode(".png", strip, png)) return absl::InternalError("eval strip: PNG encoding failed");
-  return std::string(png.begin(), png.end());
-}
-
 std::vector<Json> MetricsRows(const std::vector<Json>& curve, double lr) {
   std::vector<Json> rows;
   for (const Json& e : curve) {
@@ -77,6 +56,24 @@ std::vector<Json> MetricsRows(const std::vector<Json>& curve, double lr) {
     rows.push_back(row);
   }
   return rows;
+}
+
+absl::StatusOr<std::string> StripPng(const std::vector<std::vector<uint8_t>>& frames, int width, int height,
+                                     int count) {
+  if (frames.empty()) return absl::InvalidArgumentError("eval strip: no frames");
+  count = std::max(1, std::min<int>(count, static_cast<int>(frames.size())));
+  StripRow row;
+  for (int i = 0; i < count; ++i) {
+    const size_t index = count == 1 ? 0 : i * (frames.size() - 1) / (count - 1);
+    row.images.push_back(cv::Mat(height, width, CV_8UC1, const_cast<uint8_t*>(frames[index].data())));
+    row.captions.push_back(absl::StrCat("t=", index));
+  }
+  StripStyle style;
+  style.color = true;  // the captions are yellow
+  ASSIGN_OR_RETURN(const cv::Mat strip, ComposeStrip({row}, style));
+  std::vector<uint8_t> png;
+  if (!cv::imencode(".png", strip, png)) return absl::InternalError("eval strip: PNG encoding failed");
+  return std::string(png.begin(), png.end());
 }
 
 }  // namespace carnet::rl

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "core/atomic_file.h"
+#include "core/testing.h"
 #include "core/torch_runtime.h"
 #include "models/architecture.h"
 #include "models/carnet.h"
@@ -48,11 +49,6 @@ DqnTrainingConfig TinyConfig() {
   return *config;
 }
 
-std::string TempDir(const std::string& name) {
-  const char* base = std::getenv("TEST_TMPDIR");
-  return std::string(base != nullptr ? base : "/tmp") + "/" + name;
-}
-
 std::string Read(const std::string& path) {
   auto text = ReadFile(path);
   EXPECT_TRUE(text.ok()) << text.status();
@@ -73,12 +69,12 @@ TEST(DqnTrainingTest, ResumeEqualsUninterruptedAndTheBackboneStaysBitwiseTheSame
   DqnTrainingOptions options;
   options.backbone_source = {{"test", "random carnet"}};
   options.show_progress = false;
-  options.out_dir = TempDir("uninterrupted");
+  options.out_dir = TestTempDir("uninterrupted");
   auto whole = TrainDqn(config, *backbone, options);
   ASSERT_TRUE(whole.ok()) << whole.status();
   EXPECT_EQ(whole->resumed_at_step, -1);
 
-  options.out_dir = TempDir("interrupted");
+  options.out_dir = TestTempDir("interrupted");
   options.stop_after_step = 25;  // killed between the checkpoints at 20 and 30
   auto killed = TrainDqn(config, *backbone, options);
   ASSERT_EQ(killed.status().code(), absl::StatusCode::kAborted) << killed.status();
@@ -89,7 +85,7 @@ TEST(DqnTrainingTest, ResumeEqualsUninterruptedAndTheBackboneStaysBitwiseTheSame
 
   for (const char* file : {"result.json", "eval_curve.csv", "train_episodes.csv", "samples/evaluation/eval_episode.png",
                            "metrics.csv", "checkpoints/state.json"}) {
-    EXPECT_EQ(Read(TempDir("uninterrupted/") + file), Read(TempDir("interrupted/") + file)) << file;
+    EXPECT_EQ(Read(TestTempDir("uninterrupted/") + file), Read(TestTempDir("interrupted/") + file)) << file;
   }
   // The final agents (a torch archive's bytes carry per-process names, so
   // compare what they hold): both heads, counters and the replay buffer,
@@ -99,7 +95,7 @@ TEST(DqnTrainingTest, ResumeEqualsUninterruptedAndTheBackboneStaysBitwiseTheSame
     for (const char* dir : {"uninterrupted", "interrupted"}) {
       auto agent = DqnAgent::Create(config.dqn, MakeIdentityExtractor(128), {128}, 0);
       ASSERT_TRUE(agent.ok());
-      ASSERT_TRUE((*agent)->Load(TempDir(dir) + "/checkpoints/agent_40.pt").ok());
+      ASSERT_TRUE((*agent)->Load(TestTempDir(dir) + "/checkpoints/agent_40.pt").ok());
       agents.push_back(std::move(*agent));
     }
     EXPECT_EQ(agents[0]->steps(), 40);

@@ -3,9 +3,11 @@
 #include <torch/torch.h>
 
 #include "absl/strings/str_cat.h"
-#include "baselines/world_models/freeze.h"
+#include "models/freeze.h"
 #include "baselines/world_models/world_model.h"
 #include "core/status_macros.h"
+#include "data/action_classes.h"
+#include "data/model_input.h"
 #include "models/carnet.h"
 #include "models/controller.h"
 #include "models/state_dict.h"
@@ -74,7 +76,7 @@ absl::StatusOr<std::unique_ptr<DrivingBackbone>> DrivingBackbone::Create(Backbon
   impl->input_size = arch.input_size;
   if (kind == BackboneKind::kCarnet) {
     models::CarnetOptions options;
-    options.num_sensors = kBackboneSensors;
+    options.num_sensors = data::kNumModelSensors;
     options.recurrent = backbone_options.recurrent;
     impl->carnet = models::ImitationController(models::Carnet(arch, options));
     if (HasPrefix(weights, "backbone.")) {  // an ImitationController: take its CARNet, keep its head
@@ -87,7 +89,7 @@ absl::StatusOr<std::unique_ptr<DrivingBackbone>> DrivingBackbone::Create(Backbon
     impl->feature_dim = 2 * impl->carnet->backbone()->latent_dim();
   } else {
     world_models::WorldModelOptions options;
-    options.conditioning = kBackboneActions;
+    options.conditioning = data::kNumActionClasses;
     options.rnn_hidden = backbone_options.wm_rnn_hidden;
     options.gaussians = backbone_options.wm_gaussians;
     impl->world_model = world_models::WorldModel(arch, options);
@@ -97,7 +99,7 @@ absl::StatusOr<std::unique_ptr<DrivingBackbone>> DrivingBackbone::Create(Backbon
   }
   // Frozen as a whole (ImitationController froze its backbone already; this
   // also covers the WM controller, which DQN replaces).
-  world_models::Freeze(impl->module());
+  models::Freeze(impl->module());
   return std::unique_ptr<DrivingBackbone>(new DrivingBackbone(std::move(impl)));
 }
 
@@ -109,7 +111,7 @@ const std::vector<at::Tensor>& DrivingBackbone::imitation_head() const { return 
 absl::StatusOr<at::Tensor> DrivingBackbone::Features(const BackboneWindow& window) {
   torch::NoGradGuard no_grad;
   if (impl_->kind == BackboneKind::kCarnet) {
-    if (!window.sensors.defined() || window.sensors.dim() != 3 || window.sensors.size(2) != kBackboneSensors) {
+    if (!window.sensors.defined() || window.sensors.dim() != 3 || window.sensors.size(2) != data::kNumModelSensors) {
       return absl::InvalidArgumentError("carnet backbone: sensors must be (B, T, 4)");
     }
     return impl_->carnet->Features(window.frames, window.sensors);

@@ -1,10 +1,10 @@
 // The frozen backbones under the DQN head in the driving task (SPEC 4),
 // built from the weights a finished training run left behind:
-//   CARNet        encoder + GRU with sensor fusion (num_sensors = 4), the
+//   CARNet        encoder + GRU with sensor fusion (data::kNumModelSensors), the
 //                 head's input [l(T-2|T-3), l(T-1|T-2)] exactly as
 //                 models::ImitationController::Features (2L wide);
 //   World Models  VAE + MDN-RNN conditioned on the previous actions'
-//                 one-hots (conditioning = 9), the head's input [z_{T-1},
+//                 one-hots (conditioning = data::kNumActionClasses), the head's input [z_{T-1},
 //                 h_{T-1}] exactly as world_models::ControllerFeatures.
 // Both are frozen (no parameter requires grad, eval mode) and run without
 // autograd, so nothing in them ever changes.
@@ -30,14 +30,11 @@ enum class BackboneKind { kCarnet, kWorldModels };
 absl::StatusOr<BackboneKind> ParseBackboneKind(absl::string_view name);  // "carnet", "world_models"
 std::string BackboneKindName(BackboneKind kind);
 
-inline constexpr int kBackboneSensors = 4;  // throttle, steer, brake, speed / kSpeedScale
-inline constexpr int kBackboneActions = 9;  // SPEC 4's discrete actions
-
 // A batch of windows as the backbones take them (SPEC 2.1, oldest first).
 struct BackboneWindow {
   at::Tensor frames;   // (B, T, 1, H, W) float32 in [0, 1]
-  at::Tensor sensors;  // (B, T, 4) float32: throttle, steer, brake, speed / kSpeedScale
-  at::Tensor actions;  // (B, T-1, 9) float32 one-hots of the actions taken at frames 0..T-2 (zeros: none)
+  at::Tensor sensors;  // (B, T, data::kNumModelSensors) float32, data/model_input.h
+  at::Tensor actions;  // (B, T-1, data::kNumActionClasses) float32 one-hots of the actions taken at frames 0..T-2 (zeros: none)
 };
 
 // The model options a training run's spec.json may set ("model": "rnn",

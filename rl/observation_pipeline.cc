@@ -4,11 +4,10 @@
 
 #include <algorithm>
 
-#include <opencv2/imgproc.hpp>
-
 #include "absl/strings/str_cat.h"
 #include "core/status_macros.h"
-#include "models/carnet.h"
+#include "data/action_classes.h"
+#include "data/model_input.h"
 
 namespace carnet::rl {
 
@@ -29,7 +28,7 @@ absl::StatusOr<std::unique_ptr<ObservationPipeline>> ObservationPipeline::Create
   }
   std::vector<int> indices;
   const std::vector<std::string>& names = env.sensor_names();
-  for (const char* name : {"throttle", "steer", "brake", "speed"}) {
+  for (const char* name : data::kModelSensorNames) {
     const auto it = std::find(names.begin(), names.end(), name);
     if (it == names.end()) {
       return absl::InvalidArgumentError(absl::StrCat("observation pipeline: the env has no sensor \"", name, "\""));
@@ -43,13 +42,13 @@ absl::StatusOr<std::unique_ptr<ObservationPipeline>> ObservationPipeline::Create
 ObservationPipeline::ObservationPipeline(DrivingBackbone* backbone, const FrameWindowConfig& window, int camera,
                                          int source_width, int source_height, std::vector<int> sensor_indices)
     : backbone_(backbone),
-      window_(window, static_cast<int64_t>(backbone->input_size()) * backbone->input_size(), kBackboneSensors),
+      window_(window, static_cast<int64_t>(backbone->input_size()) * backbone->input_size(), data::kNumModelSensors),
       camera_(camera),
       source_width_(source_width),
       source_height_(source_height),
       sensor_indices_(std::move(sensor_indices)),
       frame_(static_cast<size_t>(backbone->input_size()) * backbone->input_size()),
-      sensors_(kBackboneSensors) {}
+      sensors_(data::kNumModelSensors) {}
 
 absl::Status ObservationPipeline::Convert(const envs::Observation& obs) {
   if (camera_ >= static_cast<int>(obs.gray.size()) ||
@@ -57,22 +56,18 @@ absl::Status ObservationPipeline::Convert(const envs::Observation& obs) {
     return absl::InvalidArgumentError(absl::StrCat("observation pipeline: camera ", camera_, " frame is not ",
                                                    source_width_, "x", source_height_, " grayscale"));
   }
-  for (int i = 0; i < kBackboneSensors; ++i) {
+  float raw[data::kNumModelSensors];
+  for (int i = 0; i < data::kNumModelSensors; ++i) {
     const int index = sensor_indices_[i];
     if (index >= static_cast<int>(obs.sensors.size())) {
       return absl::InvalidArgumentError(absl::StrCat("observation pipeline: sensor ", index, " missing"));
     }
-    sensors_[i] = obs.sensors[index];
+    raw[i] = obs.sensors[index];
   }
-  sensors_[3] = static_cast<float>(sensors_[3] / models::kSpeedScale);  // SPEC 1.3 b
+  // As training prepares a recorded step (data/model_input.h).
+  data::ModelSensorRow(raw, sensors_.data());
   const int size = backbone_->input_size();
-  const cv::Mat source(source_height_, source_width_, CV_8UC1, const_cast<uint8_t*>(obs.gray[camera_].data()));
-  cv::Mat target(size, size, CV_8UC1, frame_.data());
-  if (source_width_ == size && source_height_ == size) {
-    source.copyTo(target);
-  } else {
-    cv::resize(source, target, target.size(), 0, 0, cv::INTER_AREA);  // writes into frame_
-  }
+  data::ResizeGray(obs.gray[camera_].data(), source_width_, source_height_, frame_.data(), size, size);
   return absl::OkStatus();
 }
 
@@ -96,10 +91,9 @@ BackboneWindow ObservationPipeline::Window() const {
   BackboneWindow w;
   w.frames = torch::empty({1, t, 1, size, size});
   float* out = w.frames.data_ptr<float>();
-  // Exactly the loader's conversion: v / 255.0f per value.
-  for (size_t i = 0; i < bytes.size(); ++i) out[i] = static_cast<float>(bytes[i]) / 255.0f;
-  w.sensors = torch::tensor(window_.Sensors()).view({1, t, kBackboneSensors});
-  w.actions = torch::zeros({1, t - 1, kBackboneActions});
+  data::GrayToUnit(bytes.data(), static_cast<int64_t>(bytes.size()), out);  // as the loader
+  w.sensors = torch::tensor(window_.Sensors()).view({1, t, data::kNumModelSensors});
+  w.actions = torch::zeros({1, t - 1, data::kNumActionClasses});
   const std::vector<int> actions = window_.Actions();
   for (int i = 0; i + 1 < t; ++i) {
     if (actions[i] >= 0) w.actions[0][i][actions[i]] = 1.0f;

@@ -1,7 +1,7 @@
 // The driving agent's observation, step by step (SPEC 2.1 / 4): the front
-// camera's recent frames, resized to the backbone's input (OpenCV
-// INTER_AREA on the uint8 frame, as the training loader does) and kept with
-// the sensor vector and the chosen actions in a FrameWindow; the window of 5
+// camera's recent frames, resized to the backbone's input and kept with the
+// sensor vector (both exactly as training prepares a recorded step,
+// data/model_input.h) and the chosen actions in a FrameWindow; the window of 5
 // frames 4 steps apart ending at the current step goes through the frozen
 // backbone, whose features are the DQN head's input. The features are
 // rounded to float16, the replay's storage type, so acting and learning see

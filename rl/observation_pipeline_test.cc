@@ -3,14 +3,23 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <cstdlib>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
-#include <opencv2/imgproc.hpp>
 
-#include "baselines/world_models/freeze.h"
+#include "absl/strings/str_cat.h"
+#include "core/testing.h"
+#include "models/freeze.h"
 #include "baselines/world_models/world_model.h"
 #include "core/torch_runtime.h"
+#include "data/action_classes.h"
+#include "data/dataset.h"
+#include "data/dataset_writer.h"
+#include "data/loader.h"
+#include "data/model_input.h"
+#include "data/windows.h"
 #include "envs/driving_env.h"
 #include "models/carnet.h"
 #include "models/controller.h"
@@ -29,11 +38,6 @@ struct Recorded {
   std::vector<std::vector<float>> sensors;   // raw sensor vectors per step
   std::vector<int> actions;                  // action label recorded at each step
 };
-
-int SensorIndex(const envs::DrivingEnv& env, const std::string& name) {
-  const auto& names = env.sensor_names();
-  return static_cast<int>(std::find(names.begin(), names.end(), name) - names.begin());
-}
 
 // Drives `steps` steps on the autopilot (so the episode does not end),
 // feeding `pipeline` arbitrary action labels, and records the raw inputs.
@@ -57,24 +61,51 @@ Recorded Drive(envs::DrivingEnv& env, ObservationPipeline& pipeline, int steps) 
   return r;
 }
 
-// The window the imitation data path would build for steps `steps` (frames
-// / 255, sensors with speed / kSpeedScale, one-hots of the actions taken at
-// the first T-1 of them, zero where the step lies before the episode).
-BackboneWindow Expected(const envs::DrivingEnv& env, const Recorded& r, const std::vector<int>& steps) {
-  const int t = static_cast<int>(steps.size());
+// The same recorded steps through the training path: written as a dataset
+// (one log, the env's frames and sensor columns), served by data::Loader at
+// the backbone's size and turned into model sensors by data::ModelSensors,
+// as a training stage does. Steps before the episode (< 0) repeat its first
+// step, as the pipeline pads. Actions are acting's own (one-hots of the
+// pushed actions, zero where the step lies before the episode).
+BackboneWindow TrainingPath(const envs::DrivingEnv& env, const Recorded& r, const std::vector<int>& steps,
+                            const std::string& name) {
+  const int source = env.config().width, t = static_cast<int>(steps.size());
+  const std::string dir = TestTempDir(name);
+  data::DatasetSchema schema;
+  schema.width = schema.height = source;
+  schema.cameras = {"front"};
+  schema.sensors = env.sensor_names();
+  auto writer = data::DatasetWriter::Create(dir, schema, data::Provenance{"simulator", "", 0});
+  EXPECT_TRUE(writer.ok()) << writer.status();
+  EXPECT_TRUE((*writer)->BeginLog("drive").ok());
+  for (size_t i = 0; i < r.frames.size(); ++i) {
+    data::StepFrames step;
+    step.gray = {r.frames[i].data()};
+    step.sensors = r.sensors[i];
+    EXPECT_TRUE((*writer)->AddStep(step).ok());
+  }
+  EXPECT_TRUE((*writer)->EndLog().ok());
+  EXPECT_TRUE((*writer)->Finish().ok());
+  auto dataset = data::Dataset::Open(dir);
+  EXPECT_TRUE(dataset.ok()) << dataset.status();
+  std::vector<data::Window> frames;  // one single-frame sample per step, in order
+  for (int s : steps) frames.push_back(data::Window{0, 0, std::max(0, s)});
+  data::LoaderOptions options;
+  options.batch_size = t;
+  options.window = data::WindowSpec{1, 1};
+  options.shuffle = false;
+  options.drop_last = false;
+  options.out_width = options.out_height = kSide;
+  auto loader = data::Loader::Create(**dataset, frames, options);
+  EXPECT_TRUE(loader.ok()) << loader.status();
+  auto batch = (*loader)->Next();
+  EXPECT_TRUE(batch.ok()) << batch.status();
   BackboneWindow w;
-  w.frames = torch::zeros({1, t, 1, kSide, kSide});
-  w.sensors = torch::zeros({1, t, 4});
-  w.actions = torch::zeros({1, t - 1, 9});
-  const int idx[4] = {SensorIndex(env, "throttle"), SensorIndex(env, "steer"), SensorIndex(env, "brake"),
-                      SensorIndex(env, "speed")};
-  for (int i = 0; i < t; ++i) {
-    const int s = std::max(0, steps[i]);
-    auto frame = torch::from_blob(const_cast<uint8_t*>(r.frames[s].data()), {kSide, kSide}, torch::kUInt8);
-    w.frames[0][i][0] = frame.to(torch::kFloat) / 255.0f;
-    for (int k = 0; k < 4; ++k) w.sensors[0][i][k] = r.sensors[s][idx[k]];
-    w.sensors[0][i][3] = static_cast<float>(r.sensors[s][idx[3]] / models::kSpeedScale);
-    if (i + 1 < t && steps[i] >= 0) w.actions[0][i][r.actions[steps[i]]] = 1.0f;
+  w.frames = batch->frames.reshape({1, t, 1, kSide, kSide}).clone();
+  w.sensors = data::ModelSensors(batch->sensors).reshape({1, t, data::kNumModelSensors});
+  w.actions = torch::zeros({1, t - 1, data::kNumActionClasses});
+  for (int i = 0; i + 1 < t; ++i) {
+    if (steps[i] >= 0) w.actions[0][i][r.actions[steps[i]]] = 1.0f;
   }
   return w;
 }
@@ -106,7 +137,7 @@ TEST_F(ObservationPipelineTest, CarnetWindowAndFeaturesAreImitations) {
   const Recorded r = Drive(*env_, **pipeline, 14);
 
   // Step 14: frames at 14-16 (padded: the first step), 2, 6, 10, 14.
-  const BackboneWindow expected = Expected(*env_, r, {-2, 2, 6, 10, 14});
+  const BackboneWindow expected = TrainingPath(*env_, r, {-2, 2, 6, 10, 14}, "carnet");
   const BackboneWindow got = (*pipeline)->Window();
   EXPECT_TRUE(torch::equal(got.frames, expected.frames));
   EXPECT_TRUE(torch::equal(got.sensors, expected.sensors));
@@ -141,13 +172,14 @@ TEST_F(ObservationPipelineTest, WorldModelsFeaturesAreControllerFeaturesOnAction
   auto pipeline = ObservationPipeline::Create(*env_, backbone->get(), FrameWindowConfig());
   ASSERT_TRUE(pipeline.ok());
   const Recorded r = Drive(*env_, **pipeline, 20);
-  const BackboneWindow expected = Expected(*env_, r, {4, 8, 12, 16, 20});
+  const BackboneWindow expected = TrainingPath(*env_, r, {4, 8, 12, 16, 20}, "world_models");
   const BackboneWindow got = (*pipeline)->Window();
   EXPECT_TRUE(torch::equal(got.frames, expected.frames));
+  EXPECT_TRUE(torch::equal(got.sensors, expected.sensors));
   EXPECT_TRUE(torch::equal(got.actions, expected.actions));
   EXPECT_EQ(got.actions.sum().item<float>(), 4.0f);
 
-  world_models::Freeze(*model);
+  models::Freeze(*model);
   auto reference = world_models::ControllerFeatures(*model, expected.frames, expected.actions);
   ASSERT_TRUE(reference.ok()) << reference.status();
   auto features = (*backbone)->Features(got);
@@ -160,28 +192,50 @@ TEST_F(ObservationPipelineTest, WorldModelsFeaturesAreControllerFeaturesOnAction
   EXPECT_EQ((*backbone)->imitation_head().size(), 8u);
 }
 
-TEST_F(ObservationPipelineTest, LargerFramesAreResizedAsTheLoaderDoes) {
+// Training and acting prepare the same steps bitwise alike, resizing
+// included: 128x128 frames for a 64x64 backbone, every window of a drive.
+TEST_F(ObservationPipelineTest, ActingPreparesStepsBitwiseAsTraining) {
   envs::EnvConfig config;
   config.width = config.height = 2 * kSide;
   auto env = envs::DrivingEnv::Create(config);
   ASSERT_TRUE(env.ok());
   models::CarnetOptions options;
-  options.num_sensors = 4;
+  options.num_sensors = data::kNumModelSensors;
   auto backbone =
       DrivingBackbone::Create(BackboneKind::kCarnet, Arch(), models::ModuleStateDict(*models::Carnet(Arch(), options)), "t");
   ASSERT_TRUE(backbone.ok()) << backbone.status();
   EXPECT_TRUE((*backbone)->imitation_head().empty());  // a bare CARNet has none
   auto pipeline = ObservationPipeline::Create(**env, backbone->get(), FrameWindowConfig());
   ASSERT_TRUE(pipeline.ok());
+  Recorded r;
   auto obs = (*env)->Reset(2);
   ASSERT_TRUE(obs.ok());
   ASSERT_TRUE((*pipeline)->Reset(*obs).ok());
-  cv::Mat source(2 * kSide, 2 * kSide, CV_8UC1, obs->gray[0].data()), small;
-  cv::resize(source, small, cv::Size(kSide, kSide), 0, 0, cv::INTER_AREA);
-  const at::Tensor expected =
-      torch::from_blob(small.data, {kSide, kSide}, torch::kUInt8).to(torch::kFloat) / 255.0f;
-  const BackboneWindow w = (*pipeline)->Window();
-  for (int i = 0; i < 5; ++i) EXPECT_TRUE(torch::equal(w.frames[0][i][0], expected)) << i;
+  r.frames.push_back(obs->gray[0]);
+  r.sensors.push_back(obs->sensors);
+  std::vector<BackboneWindow> acted = {(*pipeline)->Window()};
+  constexpr int kSteps = 24;
+  for (int t = 0; t < kSteps; ++t) {
+    r.actions.push_back(t % 9);
+    auto step = (*env)->Step((*env)->AutopilotControls());
+    ASSERT_TRUE(step.ok()) << step.status();
+    ASSERT_FALSE(step->done);
+    ASSERT_TRUE((*pipeline)->Push(t % 9, step->observation).ok());
+    r.frames.push_back(step->observation.gray[0]);
+    r.sensors.push_back(step->observation.sensors);
+    acted.push_back((*pipeline)->Window());
+  }
+  int moving = 0;
+  for (int step = 0; step <= kSteps; ++step) {
+    std::vector<int> steps;
+    for (int k = 4; k >= 0; --k) steps.push_back(step - 4 * k);
+    const BackboneWindow trained = TrainingPath(**env, r, steps, absl::StrCat("resized_", step));
+    EXPECT_TRUE(torch::equal(acted[step].frames, trained.frames)) << "step " << step;
+    EXPECT_TRUE(torch::equal(acted[step].sensors, trained.sensors)) << "step " << step;
+    EXPECT_TRUE(torch::equal(acted[step].actions, trained.actions)) << "step " << step;
+    if (trained.sensors[0][4][3].item<float>() > 0) ++moving;
+  }
+  EXPECT_GT(moving, 10);  // speed / 23 is compared where it is not zero
 }
 
 TEST(DrivingBackboneTest, WrongWeightsAreRefusedNamingTheOrigin) {

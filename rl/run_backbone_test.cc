@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "core/atomic_file.h"
+#include "core/testing.h"
 #include "train/spec.h"
 
 namespace carnet::rl {
@@ -22,8 +23,7 @@ using train::Json;
 // (CONTRACTS.md: best_names / best_tensors).
 std::string FakeRun(const std::string& name, const Json& model_patch, const std::string& kind,
                     const at::Tensor& weight) {
-  const char* tmp = std::getenv("TEST_TMPDIR");
-  const std::string dir = std::string(tmp != nullptr ? tmp : "/tmp") + "/" + name;
+  const std::string dir = TestTempDir(name);
   const auto model = train::ResolveAgainst(model_patch, train::RunDefaults().at("model"), "test model");
   EXPECT_TRUE(model.ok()) << model.status();
   const Json spec{{"name", name}, {"model", *model}, {"stages", {{{"name", "ae"}, {"kind", "ae_pretrain"}},

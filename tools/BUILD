@@ -37,7 +37,7 @@ carnet_cc_test(
 
 carnet_cc_binary(
     name = "check_parity",
-    srcs = ["check_parity.cc"],
+    srcs = ["check_parity_main.cc"],
     data = ["@shared//:golden"],
     deps = [
         "//core:flag_checks",
@@ -50,7 +50,7 @@ carnet_cc_binary(
 
 carnet_cc_binary(
     name = "param_count",
-    srcs = ["param_count.cc"],
+    srcs = ["param_count_main.cc"],
     deps = [
         "//baselines/world_models:param_rows",
         "//core:atomic_file",

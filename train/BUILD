@@ -72,6 +72,7 @@ carnet_cc_test(
     name = "run_dir_test",
     srcs = ["run_dir_test.cc"],
     deps = [
+        "//core:testing",
         ":run_dir",
         "//core:atomic_file",
         "//core:torch_runtime",
@@ -92,6 +93,7 @@ carnet_cc_library(
         "//core:status_macros",
         "//core:torch_runtime",
         "//models:fast_layers",
+        "//models:freeze",
         "@absl",
         "@libtorch",
     ],
@@ -103,7 +105,7 @@ carnet_cc_test(
     srcs = ["engine_test.cc"],
     deps = [
         ":engine",
-        ":run_child",
+        ":testing",
         ":run_dir",
         ":toy_stage",
         "//core:atomic_file",
@@ -151,9 +153,9 @@ carnet_cc_library(
         "//data:action_classes",
         "//data:dataset",
         "//data:loader",
+        "//data:model_input",
         "//data:splits",
         "//data:windows",
-        "//models:carnet",
         "@absl",
         "@libtorch",
     ],
@@ -171,6 +173,7 @@ carnet_cc_library(
         "//baselines/world_models:world_model",
         "//core:status_macros",
         "//data:action_classes",
+        "//data:model_input",
         "//data:splits",
         "//data:windows",
         "//losses:ms_ssim",
@@ -178,19 +181,6 @@ carnet_cc_library(
         "//models:carnet",
         "//models:carnet_loss",
         "@absl",
-    ],
-)
-
-carnet_cc_library(
-    name = "sample_strips",
-    srcs = ["sample_strips.cc"],
-    hdrs = ["sample_strips.h"],
-    deps = [
-        "//core:atomic_file",
-        "//core:status_macros",
-        "@absl",
-        "@libtorch",
-        "@opencv",
     ],
 )
 
@@ -215,18 +205,19 @@ carnet_cc_library(
     srcs = ["carnet_stages.cc"],
     hdrs = ["carnet_stages.h"],
     deps = [
+        "//data:model_input",
         ":frozen_feature_classifier",
         ":model_spec",
-        ":sample_strips",
         ":stage",
         ":stage_data",
-        "//baselines/world_models:dream_rollout",
+        "//core:image_strip",
         "//core:status_macros",
         "//losses:ms_ssim",
         "//models:autoencoder",
         "//models:carnet",
         "//models:carnet_loss",
         "//models:controller",
+        "//models:dream",
         "@absl",
         "@libtorch",
     ],
@@ -237,16 +228,18 @@ carnet_cc_library(
     srcs = ["world_model_stages.cc"],
     hdrs = ["world_model_stages.h"],
     deps = [
+        "//data:model_input",
         ":frozen_feature_classifier",
         ":model_spec",
-        ":sample_strips",
         ":stage",
         ":stage_data",
         "//baselines/world_models:dream_rollout",
         "//baselines/world_models:vae",
         "//baselines/world_models:world_model",
+        "//core:image_strip",
         "//core:seeding",
         "//core:status_macros",
+        "//models:dream",
         "@absl",
         "@libtorch",
     ],
@@ -256,6 +249,7 @@ carnet_cc_binary(
     name = "run",
     srcs = ["run_main.cc"],
     deps = [
+        "//core:user_path",
         "//core:stop_signal",
         "//core:flag_checks",
         ":builtin_stages",
@@ -278,7 +272,7 @@ carnet_cc_test(
         ":specs",
     ],
     deps = [
-        ":run_child",
+        ":testing",
         "//core:atomic_file",
         "//data:synthetic",
         "@absl",
@@ -292,7 +286,7 @@ carnet_cc_test(
     deps = [
         ":builtin_stages",
         ":engine",
-        ":run_child",
+        ":testing",
         "//core:atomic_file",
         "//core:status_macros",
         "//data:synthetic",
@@ -303,10 +297,10 @@ carnet_cc_test(
 )
 
 carnet_cc_library(
-    name = "run_child",
+    name = "testing",
     testonly = True,
-    srcs = ["run_child.cc"],
-    hdrs = ["run_child.h"],
+    srcs = ["testing.cc"],
+    hdrs = ["testing.h"],
     deps = [
         "//core:atomic_file",
         "@absl",

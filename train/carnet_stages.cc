@@ -3,16 +3,17 @@
 #include <torch/torch.h>
 
 #include "absl/strings/str_cat.h"
-#include "baselines/world_models/dream.h"
+#include "core/image_strip.h"
 #include "core/status_macros.h"
+#include "data/model_input.h"
 #include "losses/ms_ssim.h"
 #include "models/autoencoder.h"
 #include "models/carnet.h"
 #include "models/carnet_loss.h"
 #include "models/controller.h"
+#include "models/dream.h"
 #include "train/frozen_feature_classifier.h"
 #include "train/model_spec.h"
-#include "train/sample_strips.h"
 #include "train/stage_data.h"
 
 namespace carnet::train {
@@ -31,7 +32,7 @@ struct RecurrentInputs {
 RecurrentInputs InputsFor(const data::Batch& batch, const models::CarnetOptions& options,
                           const data::ActionClassOptions& classes, c10::Device device) {
   RecurrentInputs in;
-  if (options.num_sensors > 0) in.sensors = ModelSensors(batch.sensors).to(device);
+  if (options.num_sensors > 0) in.sensors = data::ModelSensors(batch.sensors).to(device);
   if (options.num_actions > 0) {
     const at::Tensor taken = FrameActionClasses(batch.sensors, classes).index({Slice(), Slice(0, -1)});
     in.actions = torch::one_hot(taken, options.num_actions).to(torch::kFloat).to(device);
@@ -79,7 +80,7 @@ class AePretrainStage : public Stage {
     ASSIGN_OR_RETURN(std::unique_ptr<data::Loader> loader, data_->OrderedLoader(Split::kTest, kSampleImages));
     ASSIGN_OR_RETURN(data::Batch batch, loader->Next());
     const at::Tensor images = batch.frames.flatten(0, 1).to(device_);
-    return WriteStrip(run_dir + "/samples/reconstructions/ae.png", {images, model_->forward(images)});
+    return WriteFrameStrip(run_dir + "/samples/reconstructions/ae.png", {images, model_->forward(images)});
   }
 
  private:
@@ -133,10 +134,10 @@ class CarnetJointStage : public Stage {
     // Row 1: frames 1..T-1; row 2: their reconstructions; row 3: the predictions from the frames before.
     const at::Tensor next = frames[0].index({Slice(1, torch::indexing::None)});
     const at::Tensor recon = out.recon_images.index({Slice(1, torch::indexing::None)});
-    RETURN_IF_ERROR(WriteStrip(run_dir + "/samples/predictions/joint.png", {next, recon, out.pred_images[0]}));
+    RETURN_IF_ERROR(WriteFrameStrip(run_dir + "/samples/predictions/joint.png", {next, recon, out.pred_images[0]}));
     if (spec_.carnet.num_sensors > 0 || spec_.carnet.num_actions > 0) return absl::OkStatus();  // no dream without them
-    ASSIGN_OR_RETURN(world_models::Dream dream, world_models::DreamCarnet(*model_, frames[0], {}));
-    return WriteStrip(run_dir + "/samples/dreams/joint.png", {frames[0], dream.frames});
+    ASSIGN_OR_RETURN(models::Dream dream, models::DreamCarnet(*model_, frames[0], {}));
+    return WriteFrameStrip(run_dir + "/samples/dreams/joint.png", {frames[0], dream.frames});
   }
 
  private:

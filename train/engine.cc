@@ -18,6 +18,7 @@
 #include "core/status_macros.h"
 #include "core/torch_runtime.h"
 #include "models/fast_layers.h"
+#include "models/freeze.h"
 #include "train/run_dir.h"
 
 namespace carnet::train {
@@ -26,13 +27,6 @@ namespace {
 bool FileExists(const std::string& path) {
   struct stat st;
   return ::stat(path.c_str(), &st) == 0;
-}
-
-bool HasPrefix(const std::string& name, const std::vector<std::string>& prefixes) {
-  for (const std::string& p : prefixes) {
-    if (name.rfind(p, 0) == 0 || (name + ".").rfind(p, 0) == 0) return true;
-  }
-  return false;
 }
 
 // ---- checkpoint (de)serialisation ------------------------------------------
@@ -223,22 +217,13 @@ class StageTrainer {
 
 void StageTrainer::Freeze() {
   frozen_ = stage_.frozen_prefixes();
-  for (auto& p : model_->named_parameters(/*recurse=*/true)) {
-    const bool frozen = HasPrefix(p.key(), frozen_);
-    p.value().set_requires_grad(!frozen);
-    if (!frozen) trainable_.push_back(p.value());
-  }
+  trainable_ = models::FreezeParametersUnder(*model_, frozen_);
   for (const auto& [name, tensor] : ModuleState(*model_)) {
-    if (HasPrefix(name, frozen_)) frozen_snapshot_[name] = tensor.detach().clone();
+    if (models::UnderPrefix(name, frozen_)) frozen_snapshot_[name] = tensor.detach().clone();
   }
 }
 
-void StageTrainer::SetTrainMode() {
-  model_->train(true);
-  for (auto& m : model_->named_modules("", /*include_self=*/false)) {
-    if (HasPrefix(m.key(), frozen_)) m.value()->eval();
-  }
-}
+void StageTrainer::SetTrainMode() { models::TrainExceptUnder(*model_, frozen_); }
 
 void StageTrainer::MakeOptimizer(double lr) {
   optimizer_ = std::make_unique<torch::optim::Adam>(

@@ -13,7 +13,7 @@
 #include "core/pt_file.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
-#include "train/run_child.h"
+#include "train/testing.h"
 #include "train/run_dir.h"
 #include "train/toy_stage.h"
 

@@ -2,6 +2,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/status_macros.h"
+#include "data/model_input.h"
 #include "data/splits.h"
 #include "losses/ms_ssim.h"
 #include "models/architecture.h"
@@ -26,7 +27,7 @@ absl::StatusOr<ModelSpec> ParseModelSpec(const Json& model) {
   if (rnn != "gru" && rnn != "lstm") return Invalid("model.rnn", absl::StrCat("\"", rnn, "\" is not \"gru\" or \"lstm\""));
   spec.carnet.recurrent = rnn == "gru" ? models::RecurrentKind::kGru : models::RecurrentKind::kLstm;
   const bool sensors = model.at("sensors").get<bool>(), actions = model.at("actions").get<bool>();
-  spec.carnet.num_sensors = sensors ? kNumSensors : 0;
+  spec.carnet.num_sensors = sensors ? data::kNumModelSensors : 0;
   spec.carnet.num_actions = actions ? data::kNumActionClasses : 0;
 
   const std::string form = model.at("loss_form").get<std::string>();
@@ -56,7 +57,7 @@ absl::StatusOr<ModelSpec> ParseModelSpec(const Json& model) {
     if (!(w >= 0)) return Invalid("model.class_weights", absl::StrCat("weight ", w, " is not >= 0"));
   }
 
-  spec.world_model.conditioning = actions ? data::kNumActionClasses : sensors ? kNumSensors : 0;
+  spec.world_model.conditioning = actions ? data::kNumActionClasses : sensors ? data::kNumModelSensors : 0;
   spec.world_model.rnn_hidden = model.at("wm_rnn_hidden").get<int>();
   spec.world_model.gaussians = model.at("wm_gaussians").get<int>();
   if (spec.world_model.rnn_hidden < 1) return Invalid("model.wm_rnn_hidden", "must be >= 1");

@@ -23,8 +23,6 @@
 
 namespace carnet::train {
 
-inline constexpr int kNumSensors = 4;  // throttle, steer, brake, speed / 23 (SPEC 1.3 b)
-
 struct ModelSpec {
   models::Architecture architecture;
   models::CarnetOptions carnet;             // rnn, sensor fusion, action conditioning

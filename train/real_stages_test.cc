@@ -21,7 +21,7 @@
 #include "gtest/gtest.h"
 #include "train/builtin_stages.h"
 #include "train/engine.h"
-#include "train/run_child.h"
+#include "train/testing.h"
 
 namespace carnet::train {
 namespace {

@@ -10,7 +10,7 @@
 #include "core/atomic_file.h"
 #include "data/synthetic.h"
 #include "gtest/gtest.h"
-#include "train/run_child.h"
+#include "train/testing.h"
 
 namespace carnet::train {
 namespace {

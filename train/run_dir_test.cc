@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/atomic_file.h"
+#include "core/testing.h"
 #include "core/torch_runtime.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -15,13 +16,8 @@ namespace {
 
 using ::testing::HasSubstr;
 
-std::string TempDir(const std::string& name) {
-  const char* t = std::getenv("TEST_TMPDIR");
-  return std::string(t != nullptr ? t : "/tmp") + "/" + name;
-}
-
 TEST(RunDirTest, SecondOpenerIsRefusedUntilTheFirstCloses) {
-  const std::string path = TempDir("locked");
+  const std::string path = TestTempDir("locked");
   auto first = RunDirectory::Open(path);
   ASSERT_TRUE(first.ok()) << first.status();
   const auto second = RunDirectory::Open(path);
@@ -33,7 +29,7 @@ TEST(RunDirTest, SecondOpenerIsRefusedUntilTheFirstCloses) {
 }
 
 TEST(RunDirTest, RemovesTemporariesOfKilledWriters) {
-  auto dir = RunDirectory::Open(TempDir("stale"));
+  auto dir = RunDirectory::Open(TestTempDir("stale"));
   ASSERT_TRUE(dir.ok());
   const std::string stale = (*dir)->CheckpointFile("0_a.last.pt.tmp.12345");
   const std::string kept = (*dir)->CheckpointFile("0_a.last.pt");
@@ -54,7 +50,7 @@ TEST(RunDirTest, MetricsCsvHasTheFixedColumnsThenTheOthers) {
             "stage,epoch,train_loss,val_loss,val_metric,lr,epoch_seconds,train_pred,val_accuracy\n"
             "ae,1,0.5,0.25,0.25,0.001,2.0,0.125,\n"
             "im,1,1.5,1.0,50.0,0.001,1.0,,50.0\n");
-  auto dir = RunDirectory::Open(TempDir("metrics"));
+  auto dir = RunDirectory::Open(TestTempDir("metrics"));
   ASSERT_TRUE(dir.ok());
   ASSERT_TRUE((*dir)->WriteMetrics(rows).ok());
   EXPECT_EQ(*ReadFile((*dir)->File("metrics.csv")), MetricsCsv(rows));
@@ -95,7 +91,7 @@ TEST(RunDirTest, RunBuildsListsEveryBuildOnce) {
 }
 
 TEST(RunDirTest, LifecycleStartsOnceReadsBackTheFinishedResultAndRefusesAnotherRun) {
-  const std::string path = TempDir("lifecycle");
+  const std::string path = TestTempDir("lifecycle");
   const RunIdentity identity{"spec.json", "{\"a\": 1}\n"};
   auto unfinished = ReadFinishedResult(path, identity);
   ASSERT_TRUE(unfinished.ok()) << unfinished.status();

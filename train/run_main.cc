@@ -16,6 +16,7 @@
 #include "core/flag_checks.h"
 #include "core/stop_signal.h"
 #include "core/torch_runtime.h"
+#include "core/user_path.h"
 #include "train/builtin_stages.h"
 #include "train/engine.h"
 
@@ -34,7 +35,7 @@ int main(int argc, char** argv) {
   carnet::ExitOnFlagErrors("run", {carnet::FlagNonEmpty("spec", absl::GetFlag(FLAGS_spec)),
                                    carnet::FlagNonEmpty("out", absl::GetFlag(FLAGS_out))});
   const std::atomic<bool>* stop = carnet::StopOnSigterm();
-  const std::string spec_path = absl::GetFlag(FLAGS_spec);
+  const std::string spec_path = carnet::FromCallerDirectory(absl::GetFlag(FLAGS_spec));
   const auto& registry = carnet::train::BuiltinStages();
   const auto spec = carnet::train::LoadRunSpec(spec_path, registry.DefaultsLookup());
   if (!spec.ok()) {
@@ -42,7 +43,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   carnet::train::EngineOptions options;
-  options.out_dir = absl::GetFlag(FLAGS_out);
+  options.out_dir = carnet::FromCallerDirectory(absl::GetFlag(FLAGS_out));
   options.stop = stop;
   const std::string kill_at = absl::GetFlag(FLAGS_kill_at);
   if (!kill_at.empty()) {

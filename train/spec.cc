@@ -150,19 +150,25 @@ const Json& RunDefaults() {
 }
 
 const Json& CommonStageDefaults() {
-  static const Json* defaults = new Json(Json::parse(R"({
-    "name": "",
-    "kind": "",
-    "batch_size": 32,
-    "epochs": 1,
-    "patience_lr": 5,
-    "patience_es": 12,
-    "optimizer": {"lr": 1e-4, "weight_decay": 1e-4, "lr_factor": 0.5, "recreate_on_plateau": true},
-    "init_from": "",
-    "max_train_batches": 0,
-    "max_eval_batches": 0,
-    "options": {}
-  })"));
+  // The values are StageSpec's own (spec.h), written there only.
+  static const Json* defaults = [] {
+    const StageSpec d;
+    return new Json{{"name", d.name},
+                    {"kind", d.kind},
+                    {"batch_size", d.batch_size},
+                    {"epochs", d.epochs},
+                    {"patience_lr", d.patience_lr},
+                    {"patience_es", d.patience_es},
+                    {"optimizer",
+                     {{"lr", d.optimizer.lr},
+                      {"weight_decay", d.optimizer.weight_decay},
+                      {"lr_factor", d.optimizer.lr_factor},
+                      {"recreate_on_plateau", d.optimizer.recreate_on_plateau}}},
+                    {"init_from", d.init_from},
+                    {"max_train_batches", d.max_train_batches},
+                    {"max_eval_batches", d.max_eval_batches},
+                    {"options", Json::object()}};
+  }();
   return *defaults;
 }
 

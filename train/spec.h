@@ -68,7 +68,8 @@ using StageDefaultsLookup = std::function<const Json*(const std::string& kind)>;
 
 // The defaults document of everything but the stages (model, data, seed...).
 const Json& RunDefaults();
-// The common keys every stage has, with the engine's defaults.
+// The common keys every stage has, with the engine's defaults: StageSpec's
+// member initialisers above, the one place they are written.
 const Json& CommonStageDefaults();
 // A stage kind's defaults: CommonStageDefaults() with `overrides` applied
 // (e.g. the kind's batch size and LR from SPEC 3) and `options` as "options".

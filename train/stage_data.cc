@@ -9,8 +9,8 @@
 #include "core/atomic_file.h"
 #include "core/seeding.h"
 #include "core/status_macros.h"
+#include "data/model_input.h"
 #include "data/splits.h"
-#include "models/carnet.h"
 
 namespace carnet::train {
 namespace {
@@ -55,7 +55,7 @@ absl::StatusOr<std::unique_ptr<StageData>> StageData::Open(const StageDataOption
   if (options.verify) RETURN_IF_ERROR(d->dataset_->VerifyAll());
   const data::Dataset& ds = *d->dataset_;
   const data::DatasetSchema& schema = ds.schema();
-  for (const char* sensor : {"throttle", "steer", "brake", "speed"}) {
+  for (const char* sensor : data::kModelSensorNames) {
     if (!ds.SensorIndex(sensor).ok()) {
       return absl::InvalidArgumentError(
           absl::StrCat(where, ": dataset ", options.dataset, " has no sensor \"", sensor, "\""));
@@ -160,12 +160,6 @@ absl::Status StageData::WriteSplitSummary(const std::string& path) const {
     summaries.push_back(std::move(s));
   }
   return WriteFileAtomically(path, data::SplitSummariesToJson(summaries) + "\n");
-}
-
-at::Tensor ModelSensors(const at::Tensor& raw_sensors) {
-  at::Tensor scale = torch::ones({raw_sensors.size(-1)}, raw_sensors.options());
-  scale[3] = 1.0 / models::kSpeedScale;
-  return raw_sensors * scale;
 }
 
 at::Tensor FrameActionClasses(const at::Tensor& raw_sensors, const data::ActionClassOptions& classes) {

@@ -82,11 +82,6 @@ class StageData {
   int64_t remaining_ = 0;
 };
 
-// The model's sensor input for a batch's raw sensors (B, T, 4) in the order
-// throttle, steer, brake, speed: speed divided by models::kSpeedScale
-// (SPEC 1.3 b). It is also the target of the sensor prediction.
-at::Tensor ModelSensors(const at::Tensor& raw_sensors);
-
 // The action class (SPEC 2.2) of every frame of a batch, from its raw
 // sensors (B, T, 4): (B, T) int64.
 at::Tensor FrameActionClasses(const at::Tensor& raw_sensors, const data::ActionClassOptions& classes);

@@ -9,10 +9,11 @@
 #include "baselines/world_models/vae.h"
 #include "baselines/world_models/world_model.h"
 #include "core/seeding.h"
+#include "core/image_strip.h"
 #include "core/status_macros.h"
+#include "data/model_input.h"
 #include "train/frozen_feature_classifier.h"
 #include "train/model_spec.h"
-#include "train/sample_strips.h"
 #include "train/stage_data.h"
 
 namespace carnet::train {
@@ -31,7 +32,7 @@ at::Tensor Conditioning(const data::Batch& batch, const world_models::WorldModel
     const at::Tensor taken = FrameActionClasses(batch.sensors, classes).index({Slice(), Slice(0, -1)});
     return torch::one_hot(taken, o.conditioning).to(torch::kFloat).to(device);
   }
-  return ModelSensors(batch.sensors).index({Slice(), Slice(0, -1)}).to(device);
+  return data::ModelSensors(batch.sensors).index({Slice(), Slice(0, -1)}).to(device);
 }
 
 at::Generator& DefaultGenerator() {
@@ -89,7 +90,7 @@ class VaeStage : public WorldModelStageBase {
     const at::Tensor images = batch.frames.flatten(0, 1).to(device_);
     at::Generator sample_generator = at::detail::createCPUGenerator(1);
     const world_models::VaeOutput out = model_->vae()->Forward(images, sample_generator);  // eval: z = mu
-    return WriteStrip(run_dir + "/samples/reconstructions/vae.png", {images, out.reconstruction});
+    return WriteFrameStrip(run_dir + "/samples/reconstructions/vae.png", {images, out.reconstruction});
   }
 
  private:
@@ -117,13 +118,13 @@ class MdnRnnStage : public WorldModelStageBase {
     ASSIGN_OR_RETURN(std::unique_ptr<data::Loader> loader, data_->OrderedLoader(Split::kTest, 1));
     ASSIGN_OR_RETURN(data::Batch batch, loader->Next());
     const at::Tensor window = batch.frames[0].to(device_);
-    world_models::DreamOptions options;
+    models::DreamOptions options;
     // An action-conditioned model dreams holding the window's last action.
     if (spec_.world_model.conditioning == data::kNumActionClasses) options.action = batch.labels[0].item<int>();
     if (spec_.world_model.conditioning != 0 && options.action < 0) return absl::OkStatus();  // sensors: no dream
     at::Generator dream_generator = at::detail::createCPUGenerator(1);
-    ASSIGN_OR_RETURN(world_models::Dream dream, world_models::DreamWorldModel(*model_, window, options, dream_generator));
-    return WriteStrip(run_dir + "/samples/dreams/mdnrnn.png", {window, dream.frames});
+    ASSIGN_OR_RETURN(models::Dream dream, world_models::DreamWorldModel(*model_, window, options, dream_generator));
+    return WriteFrameStrip(run_dir + "/samples/dreams/mdnrnn.png", {window, dream.frames});
   }
 
  private:

@@ -55,33 +55,13 @@ carnet_cc_library(
     ],
 )
 
-# What "frozen" means for sequential training, and the API to do it.
-carnet_cc_library(
-    name = "freeze",
-    srcs = ["freeze.cc"],
-    hdrs = ["freeze.h"],
-    deps = [
-        "@absl",
-        "@libtorch",
-    ],
-)
-
-carnet_cc_test(
-    name = "freeze_test",
-    srcs = ["freeze_test.cc"],
-    deps = [
-        ":freeze",
-        "@libtorch",
-    ],
-)
-
 # VAE + MDN-RNN + controller, and each stage's per-batch loss.
 carnet_cc_library(
     name = "world_model",
     srcs = ["world_model.cc"],
     hdrs = ["world_model.h"],
     deps = [
-        ":freeze",
+        "//models:freeze",
         ":mdn_rnn",
         ":vae",
         "//core:status_macros",
@@ -96,7 +76,7 @@ carnet_cc_test(
     name = "world_model_test",
     srcs = ["world_model_test.cc"],
     deps = [
-        ":freeze",
+        "//models:freeze",
         ":testing",
         ":world_model",
         "//core:torch_runtime",
@@ -105,17 +85,16 @@ carnet_cc_test(
     ],
 )
 
-# Open-loop dream rollouts (World Models and CARNet) and the strip writer.
+# World Models' open-loop dream rollout (CARNet's is //models:dream).
 carnet_cc_library(
     name = "dream_rollout",
     srcs = ["dream.cc"],
     hdrs = ["dream.h"],
     deps = [
         ":world_model",
-        "//models:carnet",
+        "//models:dream",
         "@absl",
         "@libtorch",
-        "@opencv",
     ],
 )
 
@@ -136,11 +115,13 @@ carnet_cc_binary(
         "//core:flag_checks",
         "//core:user_path",
         ":dream_rollout",
+        "//core:image_strip",
         "//core:seeding",
         "//core:status_macros",
         "//models:architecture",
+        "//models:carnet",
+        "//models:dream",
         "//models:state_dict",
-        "//reports:figures",
         "@absl",
         "@libtorch",
         "@opencv",

@@ -25,11 +25,13 @@
 #include "absl/strings/str_split.h"
 #include "baselines/world_models/dream.h"
 #include "core/flag_checks.h"
+#include "core/image_strip.h"
 #include "core/seeding.h"
 #include "core/status_macros.h"
 #include "models/architecture.h"
+#include "models/carnet.h"
+#include "models/dream.h"
 #include "models/state_dict.h"
-#include "reports/figures.h"
 #include "core/user_path.h"
 
 ABSL_FLAG(std::string, architecture, "ae_256_128", "built-in architecture name or architecture file");
@@ -70,7 +72,7 @@ absl::Status Run() {
   options.temperature = absl::GetFlag(FLAGS_temperature);
   options.action = absl::GetFlag(FLAGS_action);
 
-  std::vector<reports::StripRow> rows = {{"window", ToGrayImages(window)}};
+  std::vector<StripRow> rows = {{"window", ToGrayImages(window)}};
   if (const std::string path = absl::GetFlag(FLAGS_wm_checkpoint); !path.empty()) {
     WorldModelOptions wm_options;
     wm_options.conditioning = absl::GetFlag(FLAGS_wm_conditioning);
@@ -91,12 +93,12 @@ absl::Status Run() {
     carnet_options.num_actions = absl::GetFlag(FLAGS_carnet_actions);
     models::Carnet carnet(arch, carnet_options);
     RETURN_IF_ERROR(models::LoadCheckpoint(*carnet, carnet::FromWorkspace(path)));
-    ASSIGN_OR_RETURN(const Dream dream, DreamCarnet(*carnet, window, options));
+    ASSIGN_OR_RETURN(const Dream dream, models::DreamCarnet(*carnet, window, options));
     rows.push_back({"CARNet", ToGrayImages(dream.frames)});
   }
   if (rows.size() == 1) return absl::InvalidArgumentError("give --wm_checkpoint and/or --carnet_checkpoint");
   const std::string out = carnet::FromWorkspace(absl::GetFlag(FLAGS_out));
-  RETURN_IF_ERROR(reports::WriteStrip(rows, out));
+  RETURN_IF_ERROR(WriteStrip(rows, out, LabelledStripStyle()));
   std::printf("wrote %s: window of %lld frames, %zu dream rows of %d frames\n", out.c_str(),
               static_cast<long long>(window.size(0)), rows.size() - 1, options.steps);
   return absl::OkStatus();

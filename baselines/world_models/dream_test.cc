@@ -61,28 +61,5 @@ TEST(DreamWorldModel, IsSeededAndChecksItsOptions) {
   EXPECT_NE(bad.message().find("[0, 4)"), std::string::npos) << bad;
 }
 
-TEST(DreamCarnet, RollsTheRecurrentNetOnItsOwnPredictions) {
-  torch::manual_seed(3);
-  models::Carnet carnet(TinyArchitecture());
-  const at::Tensor window = TinyWindows(1, 4)[0];
-  DreamOptions options;
-  options.steps = 2;
-  auto dream = DreamCarnet(*carnet, window, options);
-  ASSERT_TRUE(dream.ok()) << dream.status();
-  torch::NoGradGuard no_grad;
-  // Step 1 is l(4|3), CARNet's prediction after the window.
-  const at::Tensor latents = carnet->autoencoder()->Encode(window).unsqueeze(0);
-  const at::Tensor first = carnet->Recur(latents).select(1, 3);
-  EXPECT_TRUE(torch::allclose(dream->latents[0], first[0], 1e-5, 1e-5));
-  // For a GRU the hidden state is the prediction, so step 2 is one GRU step
-  // from h = first with input first.
-  const at::Tensor second = carnet->Recur(first.unsqueeze(1)).select(1, 0);
-  EXPECT_TRUE(torch::allclose(dream->latents[1], second[0], 1e-5, 1e-5));
-  const std::vector<cv::Mat> images = ToGrayImages(dream->frames);
-  ASSERT_EQ(images.size(), 2u);
-  const at::Tensor expected = (dream->frames[1][0].clamp(0, 1) * 255).round();
-  EXPECT_EQ(images[1].at<uint8_t>(5, 7), static_cast<uint8_t>(expected[5][7].item<float>()));
-}
-
 }  // namespace
 }  // namespace carnet::world_models

@@ -3,11 +3,14 @@
 #include <torch/torch.h>
 
 #include "absl/strings/str_cat.h"
-#include "baselines/world_models/freeze.h"
+#include "models/freeze.h"
 #include "core/status_macros.h"
 
 namespace carnet::world_models {
 namespace {
+
+using models::CheckFrozen;
+using models::FreezePrefixes;
 
 absl::Status CheckWindow(const at::Tensor& frames, const at::Tensor& conditioning, int conditioning_width,
                          const char* what) {

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <iostream>
 
-#include "baselines/world_models/freeze.h"
+#include "models/freeze.h"
 #include "baselines/world_models/testing.h"
 #include "core/torch_runtime.h"
 #include "gtest/gtest.h"
@@ -14,6 +14,10 @@
 
 namespace carnet::world_models {
 namespace {
+
+using models::FreezePrefixes;
+using models::IsFrozen;
+using models::TrainableParameters;
 
 WorldModelOptions TinyOptions() {
   WorldModelOptions options;

@@ -1,7 +1,8 @@
-// Test helpers for running //train:run as a child process (so a test can
-// SIGKILL it at a chosen point with --kill_at) and reading run directories.
-#ifndef CARNET_TRAIN_RUN_CHILD_H_
-#define CARNET_TRAIN_RUN_CHILD_H_
+// The train package's test helpers (core/testing.h has the shared ones):
+// running //train:run as a child process (so a test can SIGKILL it at a
+// chosen point with --kill_at) and reading run directories.
+#ifndef CARNET_TRAIN_TESTING_H_
+#define CARNET_TRAIN_TESTING_H_
 
 #include <string>
 #include <vector>
@@ -36,4 +37,4 @@ std::vector<nlohmann::json> RowsWithoutTimes(const std::string& run_dir);
 
 }  // namespace carnet::train::testing
 
-#endif  // CARNET_TRAIN_RUN_CHILD_H_
+#endif  // CARNET_TRAIN_TESTING_H_

@@ -1,11 +1,11 @@
-#include "baselines/world_models/freeze.h"
+#include "models/freeze.h"
 
 #include <torch/torch.h>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 
-namespace carnet::world_models {
+namespace carnet::models {
 
 void Freeze(torch::nn::Module& module) {
   for (at::Tensor& p : module.parameters()) p.requires_grad_(false);
@@ -58,4 +58,28 @@ std::vector<at::Tensor> TrainableParameters(const torch::nn::Module& module) {
   return out;
 }
 
-}  // namespace carnet::world_models
+bool UnderPrefix(const std::string& name, const std::vector<std::string>& prefixes) {
+  for (const std::string& p : prefixes) {
+    if (name.rfind(p, 0) == 0 || (name + ".").rfind(p, 0) == 0) return true;
+  }
+  return false;
+}
+
+std::vector<at::Tensor> FreezeParametersUnder(torch::nn::Module& root, const std::vector<std::string>& prefixes) {
+  std::vector<at::Tensor> trainable;
+  for (auto& p : root.named_parameters(/*recurse=*/true)) {
+    const bool frozen = UnderPrefix(p.key(), prefixes);
+    p.value().set_requires_grad(!frozen);
+    if (!frozen) trainable.push_back(p.value());
+  }
+  return trainable;
+}
+
+void TrainExceptUnder(torch::nn::Module& root, const std::vector<std::string>& prefixes) {
+  root.train(true);
+  for (auto& m : root.named_modules("", /*include_self=*/false)) {
+    if (UnderPrefix(m.key(), prefixes)) m.value()->eval();
+  }
+}
+
+}  // namespace carnet::models

@@ -18,6 +18,8 @@
 #include "absl/flags/parse.h"
 #include "core/pt_file.h"
 #include "core/torch_runtime.h"
+#include "data/action_classes.h"
+#include "data/model_input.h"
 #include "envs/driving_env.h"
 #include "envs/vehicle.h"
 #include "models/architecture.h"
@@ -64,11 +66,11 @@ int main(int argc, char** argv) {
   carnet::TensorDict weights;
   if (*kind == rl::BackboneKind::kCarnet) {
     carnet::models::CarnetOptions options;
-    options.num_sensors = rl::kBackboneSensors;
+    options.num_sensors = data::kNumModelSensors;
     weights = carnet::models::ModuleStateDict(*carnet::models::Carnet(*arch, options));
   } else {
     carnet::world_models::WorldModelOptions options;
-    options.conditioning = rl::kBackboneActions;
+    options.conditioning = data::kNumActionClasses;
     weights = carnet::models::ModuleStateDict(*carnet::world_models::WorldModel(*arch, options));
   }
   if (const std::string path = absl::GetFlag(FLAGS_save_weights); !path.empty()) {

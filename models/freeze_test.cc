@@ -1,10 +1,10 @@
-#include "baselines/world_models/freeze.h"
+#include "models/freeze.h"
 
 #include <torch/torch.h>
 
 #include "gtest/gtest.h"
 
-namespace carnet::world_models {
+namespace carnet::models {
 namespace {
 
 struct NetImpl : torch::nn::Module {
@@ -61,5 +61,19 @@ TEST(Freeze, UnknownPrefixChangesNothing) {
   EXPECT_EQ(TrainableParameters(*net).size(), net->parameters().size());
 }
 
+TEST(Freeze, PrefixesOfATrainingLoop) {
+  EXPECT_TRUE(UnderPrefix("body.0.weight", {"body."}));
+  EXPECT_TRUE(UnderPrefix("body", {"body."}));
+  EXPECT_FALSE(UnderPrefix("bodyguard.weight", {"body."}));
+  Net net;
+  const std::vector<at::Tensor> trainable = FreezeParametersUnder(*net, {"body."});
+  EXPECT_EQ(trainable.size(), 2u);  // head weight and bias
+  for (const auto& p : net->body->parameters()) EXPECT_FALSE(p.requires_grad());
+  TrainExceptUnder(*net, {"body."});
+  EXPECT_TRUE(net->is_training());
+  EXPECT_TRUE(net->head->is_training());
+  EXPECT_TRUE(IsFrozen(*net->body));
+}
+
 }  // namespace
-}  // namespace carnet::world_models
+}  // namespace carnet::models

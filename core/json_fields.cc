@@ -1,11 +1,11 @@
-#include "reports/json_fields.h"
+#include "core/json_fields.h"
 
 #include <algorithm>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 
-namespace carnet::reports {
+namespace carnet {
 
 absl::Status JsonFields::TypeError(const std::string& key, const char* expected) const {
   return absl::InvalidArgumentError(
@@ -88,4 +88,4 @@ absl::StatusOr<nlohmann::json> JsonFields::Object(const std::string& key) const 
   return object_.at(key);
 }
 
-}  // namespace carnet::reports
+}  // namespace carnet

@@ -1,8 +1,8 @@
-#include "reports/json_fields.h"
+#include "core/json_fields.h"
 
 #include "gtest/gtest.h"
 
-namespace carnet::reports {
+namespace carnet {
 namespace {
 
 using nlohmann::json;
@@ -45,4 +45,4 @@ TEST(JsonFieldsTest, ErrorsNameTheKeyPath) {
 }
 
 }  // namespace
-}  // namespace carnet::reports
+}  // namespace carnet

@@ -1,7 +1,7 @@
-// Test helpers for the golden fixtures (external/shared/golden, data dep
-// @shared//:golden).
-#ifndef CARNET_MODELS_GOLDEN_TESTING_H_
-#define CARNET_MODELS_GOLDEN_TESTING_H_
+// The models package's test helpers (core/testing.h has the shared ones):
+// the golden fixtures (external/shared/golden, data dep @shared//:golden).
+#ifndef CARNET_MODELS_TESTING_H_
+#define CARNET_MODELS_TESTING_H_
 
 #include <torch/torch.h>
 
@@ -33,4 +33,4 @@ inline constexpr double kTrainImageTolerance = kTrainImage.bound;
 
 }  // namespace carnet::models
 
-#endif  // CARNET_MODELS_GOLDEN_TESTING_H_
+#endif  // CARNET_MODELS_TESTING_H_

@@ -1,4 +1,4 @@
-#include "train/run_child.h"
+#include "train/testing.h"
 
 #include <dirent.h>
 #include <fcntl.h>
