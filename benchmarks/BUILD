@@ -18,7 +18,7 @@ carnet_cc_binary(
 # Simulator env steps/s (physics + rendering + observation); one JSON line.
 carnet_cc_binary(
     name = "env_step",
-    srcs = ["env_step.cc"],
+    srcs = ["env_step_main.cc"],
     deps = [
         "//core:flag_checks",
         "//envs:driving_env",
@@ -30,7 +30,7 @@ carnet_cc_binary(
 # DQN agent steps/s and learner updates/s on the chain task; one JSON line.
 carnet_cc_binary(
     name = "dqn",
-    srcs = ["dqn.cc"],
+    srcs = ["dqn_main.cc"],
     deps = [
         "//core:flag_checks",
         "//core:torch_runtime",
@@ -44,7 +44,7 @@ carnet_cc_binary(
 
 carnet_cc_binary(
     name = "ms_ssim",
-    srcs = ["ms_ssim.cc"],
+    srcs = ["ms_ssim_main.cc"],
     deps = [
         "//core:flag_checks",
         "//core:torch_runtime",
@@ -58,7 +58,7 @@ carnet_cc_binary(
 # One CARNet joint training step (forward, loss, backward, Adam); one JSON line.
 carnet_cc_binary(
     name = "train_step",
-    srcs = ["train_step.cc"],
+    srcs = ["train_step_main.cc"],
     deps = [
         "//core:flag_checks",
         "//core:torch_runtime",
@@ -77,13 +77,15 @@ carnet_cc_binary(
 # a random backbone; one JSON line.
 carnet_cc_binary(
     name = "dqn_driving",
-    srcs = ["dqn_driving.cc"],
+    srcs = ["dqn_driving_main.cc"],
     data = ["//envs:specs"],
     deps = [
         "//core:flag_checks",
         "//baselines/world_models:world_model",
         "//core:pt_file",
         "//core:torch_runtime",
+        "//data:action_classes",
+        "//data:model_input",
         "//envs:driving_env",
         "//envs:vehicle",
         "//models:architecture",

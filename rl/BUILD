@@ -98,10 +98,12 @@ carnet_cc_library(
     srcs = ["driving_backbone.cc"],
     hdrs = ["driving_backbone.h"],
     deps = [
-        "//baselines/world_models:freeze",
+        "//models:freeze",
         "//baselines/world_models:world_model",
         "//core:pt_file",
         "//core:status_macros",
+        "//data:action_classes",
+        "//data:model_input",
         "//models:architecture",
         "//models:carnet",
         "//models:controller",
@@ -120,11 +122,11 @@ carnet_cc_library(
         ":driving_backbone",
         ":frame_window",
         "//core:status_macros",
+        "//data:action_classes",
+        "//data:model_input",
         "//envs:driving_env",
-        "//models:carnet",
         "@absl",
         "@libtorch",
-        "@opencv",
     ],
 )
 
@@ -133,17 +135,24 @@ carnet_cc_test(
     srcs = ["observation_pipeline_test.cc"],
     data = ["//envs:specs"],
     deps = [
+        "//core:testing",
         ":driving_backbone",
         ":observation_pipeline",
-        "//baselines/world_models:freeze",
+        "//models:freeze",
         "//baselines/world_models:world_model",
         "//core:torch_runtime",
+        "//data:action_classes",
+        "//data:dataset",
+        "//data:dataset_writer",
+        "//data:loader",
+        "//data:model_input",
+        "//data:windows",
         "//envs:driving_env",
         "//models:carnet",
         "//models:controller",
         "//models:state_dict",
+        "@absl",
         "@libtorch",
-        "@opencv",
     ],
 )
 
@@ -162,18 +171,73 @@ carnet_cc_library(
     ],
 )
 
+# The DQN config: defaults, parsing, ranges.
+carnet_cc_library(
+    name = "dqn_config",
+    srcs = ["dqn_config.cc"],
+    hdrs = ["dqn_config.h"],
+    deps = [
+        ":dqn_agent",
+        ":frame_window",
+        ":prioritized_replay",
+        "//core:status_macros",
+        "//data:action_classes",
+        "//envs:driving_env",
+        "//train:spec",
+        "@absl",
+        "@nlohmann_json",
+    ],
+)
+
+carnet_cc_test(
+    name = "dqn_config_test",
+    srcs = ["dqn_config_test.cc"],
+    data = ["//experiments:specs"],
+    deps = [
+        ":dqn_config",
+        "//core:atomic_file",
+        "@nlohmann_json",
+    ],
+)
+
+# eval_curve.csv, train_episodes.csv, the metric rows and the episode strip.
+carnet_cc_library(
+    name = "dqn_run_files",
+    srcs = ["dqn_run_files.cc"],
+    hdrs = ["dqn_run_files.h"],
+    deps = [
+        ":evaluation",
+        "//core:image_strip",
+        "//core:status_macros",
+        "@absl",
+        "@nlohmann_json",
+        "@opencv",
+    ],
+)
+
+carnet_cc_test(
+    name = "dqn_run_files_test",
+    srcs = ["dqn_run_files_test.cc"],
+    deps = [
+        ":dqn_run_files",
+        ":evaluation",
+        "@nlohmann_json",
+        "@opencv",
+    ],
+)
+
 carnet_cc_library(
     name = "dqn_training",
     srcs = ["dqn_training.cc"],
     hdrs = ["dqn_training.h"],
     deps = [
         ":dqn_agent",
+        ":dqn_config",
+        ":dqn_run_files",
         ":driving_backbone",
         ":evaluation",
-        ":frame_window",
         ":observation_pipeline",
         "//core:atomic_file",
-        "//core:build_stamp",
         "//core:progress",
         "//core:seeding",
         "//core:status_macros",
@@ -181,11 +245,9 @@ carnet_cc_library(
         "//envs:driving_env",
         "//envs:vehicle",
         "//train:run_dir",
-        "//train:spec",
         "@absl",
         "@libtorch",
         "@nlohmann_json",
-        "@opencv",
     ],
 )
 
@@ -198,6 +260,7 @@ carnet_cc_test(
         "//experiments:specs",
     ],
     deps = [
+        "//core:testing",
         ":dqn_agent",
         ":driving_backbone",
         ":dqn_training",
@@ -214,6 +277,37 @@ carnet_cc_test(
     ],
 )
 
+# The backbone (kind, model options, weights) of a finished //train:run stage.
+carnet_cc_library(
+    name = "run_backbone",
+    srcs = ["run_backbone.cc"],
+    hdrs = ["run_backbone.h"],
+    deps = [
+        ":driving_backbone",
+        "//core:atomic_file",
+        "//core:pt_file",
+        "//core:status_macros",
+        "//train:engine",
+        "//train:model_spec",
+        "//train:spec",
+        "@absl",
+    ],
+)
+
+carnet_cc_test(
+    name = "run_backbone_test",
+    srcs = ["run_backbone_test.cc"],
+    deps = [
+        "//core:testing",
+        ":driving_backbone",
+        ":run_backbone",
+        "//core:atomic_file",
+        "//core:pt_file",
+        "//train:spec",
+        "@libtorch",
+    ],
+)
+
 # DQN on a frozen backbone from a finished //train:run directory (SPEC 4).
 carnet_cc_binary(
     name = "train_dqn",
@@ -226,12 +320,11 @@ carnet_cc_binary(
         "//core:user_path",
         ":dqn_training",
         ":driving_backbone",
+        ":run_backbone",
         "//core:atomic_file",
         "//core:pt_file",
         "//core:status_macros",
         "//models:architecture",
-        "//models:carnet",
-        "//train:engine",
         "@absl",
         "@nlohmann_json",
     ],

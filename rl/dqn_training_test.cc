@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "core/atomic_file.h"
+#include "core/testing.h"
 #include "core/torch_runtime.h"
 #include "models/architecture.h"
 #include "models/carnet.h"
@@ -48,61 +49,10 @@ DqnTrainingConfig TinyConfig() {
   return *config;
 }
 
-std::string TempDir(const std::string& name) {
-  const char* base = std::getenv("TEST_TMPDIR");
-  return std::string(base != nullptr ? base : "/tmp") + "/" + name;
-}
-
 std::string Read(const std::string& path) {
   auto text = ReadFile(path);
   EXPECT_TRUE(text.ok()) << text.status();
   return text.ok() ? *text : "";
-}
-
-TEST(DqnTrainingConfigTest, DefaultsAreSpec4AndErrorsNameTheKey) {
-  auto config = ParseDqnTrainingConfig(Json::object(), "defaults");
-  ASSERT_TRUE(config.ok()) << config.status();
-  EXPECT_EQ(config->total_steps, 500000);
-  EXPECT_EQ(config->dqn.replay.capacity, 5000);
-  EXPECT_EQ(config->dqn.learning_rate, 5e-3);
-  EXPECT_EQ(config->dqn.batch_size, 64);
-  EXPECT_EQ(config->dqn.n_step, 1);
-  EXPECT_EQ(config->dqn.replay.alpha, 0.6);
-  EXPECT_EQ(config->dqn.replay.beta_start, 0.4);
-  EXPECT_EQ(config->dqn.replay.beta_end, 1.0);
-  EXPECT_EQ(config->dqn.replay.beta_anneal_steps, 500000);
-  EXPECT_EQ(config->dqn.epsilon_decay_steps, 50000);
-  EXPECT_EQ(config->dqn.replay.storage, ObsStorage::kFloat16);
-  EXPECT_EQ(config->window.frames, 5);
-  EXPECT_EQ(config->window.delta, 4);
-
-  auto bad = ParseDqnTrainingConfig(Json::parse(R"({"dqn": {"lr": 1}})"), "x.json");
-  ASSERT_FALSE(bad.ok());
-  EXPECT_NE(bad.status().message().find("x.json.dqn.lr: unknown key"), std::string::npos) << bad.status();
-  bad = ParseDqnTrainingConfig(Json::parse(R"({"eval": {"seeds": []}})"), "x.json");
-  EXPECT_NE(bad.status().message().find("eval.seeds"), std::string::npos) << bad.status();
-  bad = ParseDqnTrainingConfig(Json::parse(R"({"replay": {"storage": "uint8"}})"), "x.json");
-  EXPECT_NE(bad.status().message().find("replay.storage"), std::string::npos) << bad.status();
-}
-
-TEST(DqnTrainingConfigTest, EveryProfileOfTheRlRewardExperimentIsAValidConfig) {
-  auto text = ReadFile("experiments/specs/rl_reward.json");
-  ASSERT_TRUE(text.ok()) << text.status();
-  const Json spec = Json::parse(*text);
-  for (const char* profile : {"smoke", "cpu", "paper"}) {
-    Json config = spec.at("dqn").at("config");
-    const Json& p = spec.at("profiles").at(profile);
-    if (p.contains("dqn")) config.merge_patch(p.at("dqn").at("config"));
-    auto parsed = ParseDqnTrainingConfig(config, profile);
-    ASSERT_TRUE(parsed.ok()) << parsed.status();
-    EXPECT_EQ(parsed->dqn.replay.alpha, 0.6) << profile;
-    EXPECT_EQ(parsed->dqn.learning_rate, 5e-3) << profile;
-    if (std::string(profile) == "paper") {
-      EXPECT_EQ(parsed->total_steps, 500000);
-      EXPECT_EQ(parsed->dqn.replay.capacity, 5000);
-      EXPECT_EQ(parsed->dqn.batch_size, 64);
-    }
-  }
 }
 
 TEST(DqnTrainingTest, ResumeEqualsUninterruptedAndTheBackboneStaysBitwiseTheSame) {
@@ -119,12 +69,12 @@ TEST(DqnTrainingTest, ResumeEqualsUninterruptedAndTheBackboneStaysBitwiseTheSame
   DqnTrainingOptions options;
   options.backbone_source = {{"test", "random carnet"}};
   options.show_progress = false;
-  options.out_dir = TempDir("uninterrupted");
+  options.out_dir = TestTempDir("uninterrupted");
   auto whole = TrainDqn(config, *backbone, options);
   ASSERT_TRUE(whole.ok()) << whole.status();
   EXPECT_EQ(whole->resumed_at_step, -1);
 
-  options.out_dir = TempDir("interrupted");
+  options.out_dir = TestTempDir("interrupted");
   options.stop_after_step = 25;  // killed between the checkpoints at 20 and 30
   auto killed = TrainDqn(config, *backbone, options);
   ASSERT_EQ(killed.status().code(), absl::StatusCode::kAborted) << killed.status();
@@ -135,7 +85,7 @@ TEST(DqnTrainingTest, ResumeEqualsUninterruptedAndTheBackboneStaysBitwiseTheSame
 
   for (const char* file : {"result.json", "eval_curve.csv", "train_episodes.csv", "samples/evaluation/eval_episode.png",
                            "metrics.csv", "checkpoints/state.json"}) {
-    EXPECT_EQ(Read(TempDir("uninterrupted/") + file), Read(TempDir("interrupted/") + file)) << file;
+    EXPECT_EQ(Read(TestTempDir("uninterrupted/") + file), Read(TestTempDir("interrupted/") + file)) << file;
   }
   // The final agents (a torch archive's bytes carry per-process names, so
   // compare what they hold): both heads, counters and the replay buffer,
@@ -145,7 +95,7 @@ TEST(DqnTrainingTest, ResumeEqualsUninterruptedAndTheBackboneStaysBitwiseTheSame
     for (const char* dir : {"uninterrupted", "interrupted"}) {
       auto agent = DqnAgent::Create(config.dqn, MakeIdentityExtractor(128), {128}, 0);
       ASSERT_TRUE(agent.ok());
-      ASSERT_TRUE((*agent)->Load(TempDir(dir) + "/checkpoints/agent_40.pt").ok());
+      ASSERT_TRUE((*agent)->Load(TestTempDir(dir) + "/checkpoints/agent_40.pt").ok());
       agents.push_back(std::move(*agent));
     }
     EXPECT_EQ(agents[0]->steps(), 40);

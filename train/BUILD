@@ -72,6 +72,7 @@ carnet_cc_test(
     name = "run_dir_test",
     srcs = ["run_dir_test.cc"],
     deps = [
+        "//core:testing",
         ":run_dir",
         "//core:atomic_file",
         "//core:torch_runtime",
@@ -112,7 +113,7 @@ carnet_cc_test(
     data = [":run"],
     deps = [
         ":engine",
-        ":run_child",
+        ":testing",
         ":spec",
         ":stage",
         ":toy_stage",
@@ -128,7 +129,6 @@ carnet_cc_library(
     hdrs = ["engine.h"],
     deps = [
         ":run_dir",
-        "//core:build_stamp",
         ":spec",
         ":stage",
         ":stage_store",
@@ -138,6 +138,7 @@ carnet_cc_library(
         "//core:status_macros",
         "//core:torch_runtime",
         "//models:fast_layers",
+        "//models:freeze",
         "@absl",
         "@libtorch",
     ],
@@ -149,7 +150,7 @@ carnet_cc_test(
     srcs = ["engine_test.cc"],
     deps = [
         ":engine",
-        ":run_child",
+        ":testing",
         ":run_dir",
         ":toy_stage",
         "//core:atomic_file",
@@ -197,9 +198,9 @@ carnet_cc_library(
         "//data:action_classes",
         "//data:dataset",
         "//data:loader",
+        "//data:model_input",
         "//data:splits",
         "//data:windows",
-        "//models:carnet",
         "@absl",
         "@libtorch",
     ],
@@ -217,6 +218,7 @@ carnet_cc_library(
         "//baselines/world_models:world_model",
         "//core:status_macros",
         "//data:action_classes",
+        "//data:model_input",
         "//data:splits",
         "//data:windows",
         "//losses:ms_ssim",
@@ -224,19 +226,6 @@ carnet_cc_library(
         "//models:carnet",
         "//models:carnet_loss",
         "@absl",
-    ],
-)
-
-carnet_cc_library(
-    name = "sample_strips",
-    srcs = ["sample_strips.cc"],
-    hdrs = ["sample_strips.h"],
-    deps = [
-        "//core:atomic_file",
-        "//core:status_macros",
-        "@absl",
-        "@libtorch",
-        "@opencv",
     ],
 )
 
@@ -261,18 +250,19 @@ carnet_cc_library(
     srcs = ["carnet_stages.cc"],
     hdrs = ["carnet_stages.h"],
     deps = [
+        "//data:model_input",
         ":frozen_feature_classifier",
         ":model_spec",
-        ":sample_strips",
         ":stage",
         ":stage_data",
-        "//baselines/world_models:dream_rollout",
+        "//core:image_strip",
         "//core:status_macros",
         "//losses:ms_ssim",
         "//models:autoencoder",
         "//models:carnet",
         "//models:carnet_loss",
         "//models:controller",
+        "//models:dream",
         "@absl",
         "@libtorch",
     ],
@@ -283,16 +273,18 @@ carnet_cc_library(
     srcs = ["world_model_stages.cc"],
     hdrs = ["world_model_stages.h"],
     deps = [
+        "//data:model_input",
         ":frozen_feature_classifier",
         ":model_spec",
-        ":sample_strips",
         ":stage",
         ":stage_data",
         "//baselines/world_models:dream_rollout",
         "//baselines/world_models:vae",
         "//baselines/world_models:world_model",
+        "//core:image_strip",
         "//core:seeding",
         "//core:status_macros",
+        "//models:dream",
         "@absl",
         "@libtorch",
     ],
@@ -302,6 +294,7 @@ carnet_cc_binary(
     name = "run",
     srcs = ["run_main.cc"],
     deps = [
+        "//core:user_path",
         "//core:stop_signal",
         "//core:flag_checks",
         ":builtin_stages",
@@ -324,7 +317,7 @@ carnet_cc_test(
         ":specs",
     ],
     deps = [
-        ":run_child",
+        ":testing",
         "//core:atomic_file",
         "//data:synthetic",
         "@absl",
@@ -338,7 +331,7 @@ carnet_cc_test(
     deps = [
         ":builtin_stages",
         ":engine",
-        ":run_child",
+        ":testing",
         "//core:atomic_file",
         "//core:status_macros",
         "//data:synthetic",
@@ -349,10 +342,10 @@ carnet_cc_test(
 )
 
 carnet_cc_library(
-    name = "run_child",
+    name = "testing",
     testonly = True,
-    srcs = ["run_child.cc"],
-    hdrs = ["run_child.h"],
+    srcs = ["testing.cc"],
+    hdrs = ["testing.h"],
     deps = [
         "//core:atomic_file",
         "@absl",

@@ -14,12 +14,12 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/atomic_file.h"
-#include "core/build_stamp.h"
 #include "core/progress.h"
 #include "core/seeding.h"
 #include "core/status_macros.h"
 #include "core/torch_runtime.h"
 #include "models/fast_layers.h"
+#include "models/freeze.h"
 #include "train/run_dir.h"
 #include "train/stage_store.h"
 
@@ -29,13 +29,6 @@ namespace {
 bool FileExists(const std::string& path) {
   struct stat st;
   return ::stat(path.c_str(), &st) == 0;
-}
-
-bool HasPrefix(const std::string& name, const std::vector<std::string>& prefixes) {
-  for (const std::string& p : prefixes) {
-    if (name.rfind(p, 0) == 0 || (name + ".").rfind(p, 0) == 0) return true;
-  }
-  return false;
 }
 
 // ---- checkpoint (de)serialisation ------------------------------------------
@@ -238,22 +231,13 @@ class StageTrainer {
 
 void StageTrainer::Freeze() {
   frozen_ = stage_.frozen_prefixes();
-  for (auto& p : model_->named_parameters(/*recurse=*/true)) {
-    const bool frozen = HasPrefix(p.key(), frozen_);
-    p.value().set_requires_grad(!frozen);
-    if (!frozen) trainable_.push_back(p.value());
-  }
+  trainable_ = models::FreezeParametersUnder(*model_, frozen_);
   for (const auto& [name, tensor] : ModuleState(*model_)) {
-    if (HasPrefix(name, frozen_)) frozen_snapshot_[name] = tensor.detach().clone();
+    if (models::UnderPrefix(name, frozen_)) frozen_snapshot_[name] = tensor.detach().clone();
   }
 }
 
-void StageTrainer::SetTrainMode() {
-  model_->train(true);
-  for (auto& m : model_->named_modules("", /*include_self=*/false)) {
-    if (HasPrefix(m.key(), frozen_)) m.value()->eval();
-  }
-}
+void StageTrainer::SetTrainMode() { models::TrainExceptUnder(*model_, frozen_); }
 
 void StageTrainer::MakeOptimizer(double lr) {
   optimizer_ = std::make_unique<torch::optim::Adam>(
@@ -578,13 +562,13 @@ absl::StatusOr<RunOutcome> RunTraining(const RunSpec& spec, const StageRegistry&
                                        const EngineOptions& options) {
   RunOutcome outcome;
   outcome.run_dir = options.out_dir + "/" + spec.RunName();
-  const std::string result_path = outcome.run_dir + "/result.json";
-  if (FileExists(result_path)) {
-    ASSIGN_OR_RETURN(std::string text, ReadFile(result_path));
+  const RunIdentity identity{"spec.json", spec.resolved.dump(2) + "\n"};
+  ASSIGN_OR_RETURN(std::optional<Json> finished, ReadFinishedResult(outcome.run_dir, identity));
+  if (finished.has_value()) {
     outcome.already_finished = true;
-    outcome.result = Json::parse(text);
+    outcome.result = std::move(*finished);
     if (outcome.result.value("spec_hash", "") != spec.Hash()) {
-      return absl::FailedPreconditionError(absl::StrCat(result_path, " belongs to another spec"));
+      return absl::FailedPreconditionError(absl::StrCat(outcome.run_dir, "/result.json belongs to another spec"));
     }
     return outcome;
   }
@@ -622,37 +606,15 @@ absl::StatusOr<RunOutcome> RunTraining(const RunSpec& spec, const StageRegistry&
     key_documents.push_back(std::move(doc));
   }
 
-  ASSIGN_OR_RETURN(std::unique_ptr<RunDirectory> dir, RunDirectory::Open(outcome.run_dir));
-  RETURN_IF_ERROR(dir->RemoveStaleTemporaries());
-  const std::string spec_text = spec.resolved.dump(2) + "\n";
-  if (FileExists(dir->File("spec.json"))) {
-    ASSIGN_OR_RETURN(std::string existing, ReadFile(dir->File("spec.json")));
-    if (existing != spec_text) {
-      return absl::FailedPreconditionError(absl::StrCat(dir->File("spec.json"), " differs from this run's spec"));
-    }
-  } else {
-    RETURN_IF_ERROR(WriteFileAtomically(dir->File("spec.json"), spec_text));
-  }
+  ASSIGN_OR_RETURN(std::unique_ptr<RunDirectory> dir, RunDirectory::Start(outcome.run_dir, identity));
   for (const StageSpec& s : spec.stages) seeds.Seed("stage/" + s.name + "/torch");  // logged before use
-  if (!FileExists(dir->File("run.json"))) {
-    const GitState git = DescribeGit();
-    Json record{{"run", spec.RunName()}, {"spec_hash", spec.Hash()}, {"seed", spec.seed},
-                {"sub_seeds", seeds.derived()}, {"git_commit", git.commit}, {"git_dirty", git.dirty},
-                {"git_known", git.known}, {"builds", RunBuilds(nullptr, ThisBuild())},
-                {"versions", LibraryVersions()}, {"threads", spec.threads},
-                {"fast_layers", spec.fast_layers}, {"torch_threads", TorchThreads()}, {"host", HostName()}, {"device", spec.device}};
-    RETURN_IF_ERROR(WriteFileAtomically(dir->File("run.json"), record.dump(2) + "\n"));
-  } else {
-    // A resumed run: add this binary's build if another one started it.
-    ASSIGN_OR_RETURN(std::string text, ReadFile(dir->File("run.json")));
-    Json record = Json::parse(text, nullptr, /*allow_exceptions=*/false);
-    if (!record.is_object()) return absl::DataLossError(absl::StrCat(dir->File("run.json"), ": not a JSON object"));
-    const Json builds = RunBuilds(&record, ThisBuild());
-    if (!record.contains("builds") || record["builds"] != builds) {
-      record["builds"] = builds;
-      RETURN_IF_ERROR(WriteFileAtomically(dir->File("run.json"), record.dump(2) + "\n"));
-    }
-  }
+  RETURN_IF_ERROR(dir->WriteRunRecord(Json{{"run", spec.RunName()},
+                                           {"spec_hash", spec.Hash()},
+                                           {"seed", spec.seed},
+                                           {"sub_seeds", seeds.derived()},
+                                           {"threads", spec.threads},
+                                           {"fast_layers", spec.fast_layers},
+                                           {"device", spec.device}}));
 
   std::map<std::string, TensorDict> finished_weights;
   std::vector<Json> rows, stage_results;
@@ -696,7 +658,7 @@ absl::StatusOr<RunOutcome> RunTraining(const RunSpec& spec, const StageRegistry&
                         {"stages", stage_results},
                         {"metrics", Headline(stage_results.back())}};
   if (options.fault_hook) options.fault_hook("result");
-  RETURN_IF_ERROR(WriteFileAtomically(result_path, outcome.result.dump(2) + "\n"));
+  RETURN_IF_ERROR(dir->WriteResult(outcome.result));
   return outcome;
 }
 

@@ -11,7 +11,7 @@
 #include "core/atomic_file.h"
 #include "gtest/gtest.h"
 #include "train/engine.h"
-#include "train/run_child.h"
+#include "train/testing.h"
 #include "train/toy_stage.h"
 
 namespace carnet::train {
