@@ -66,11 +66,11 @@ int main(int argc, char** argv) {
   carnet::TensorDict weights;
   if (*kind == rl::BackboneKind::kCarnet) {
     carnet::models::CarnetOptions options;
-    options.num_sensors = data::kNumModelSensors;
+    options.num_sensors = carnet::data::kNumModelSensors;
     weights = carnet::models::ModuleStateDict(*carnet::models::Carnet(*arch, options));
   } else {
     carnet::world_models::WorldModelOptions options;
-    options.conditioning = data::kNumActionClasses;
+    options.conditioning = carnet::data::kNumActionClasses;
     weights = carnet::models::ModuleStateDict(*carnet::world_models::WorldModel(*arch, options));
   }
   if (const std::string path = absl::GetFlag(FLAGS_save_weights); !path.empty()) {

@@ -16,6 +16,7 @@ namespace carnet::world_models {
 namespace {
 
 using models::FreezePrefixes;
+using models::Freeze;
 using models::IsFrozen;
 using models::TrainableParameters;
 
