@@ -1,7 +1,6 @@
 #include "core/fuzzing.h"
 
 #include <fcntl.h>
-#include <functional>
 #include <signal.h>
 #include <unistd.h>
 
@@ -14,8 +13,8 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <set>
-#include <sstream>
 #include <thread>
 
 #include "absl/flags/flag.h"
@@ -72,14 +71,6 @@ absl::Status CheckMemberName(const std::string& name) {
     }
   }
   return absl::OkStatus();
-}
-
-absl::StatusOr<std::string> ReadFileBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat("cannot open ", path));
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 // --- What a crash handler needs, prepared before each input runs. ---
@@ -241,7 +232,7 @@ absl::StatusOr<Bundle> ReadBundleDir(const std::string& dir) {
   for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
        it.increment(ec)) {
     if (!it->is_regular_file()) continue;
-    absl::StatusOr<std::string> bytes = ReadFileBytes(it->path().string());
+    absl::StatusOr<std::string> bytes = ReadFile(it->path().string());
     if (!bytes.ok()) return bytes.status();
     out[fs::relative(it->path(), dir).string()] = *std::move(bytes);
   }
@@ -515,7 +506,7 @@ int FuzzMain(int argc, char** argv, const Target& target) {
     absl::Status st;
     if (!absl::GetFlag(FLAGS_unpack).empty()) {
       const std::string from = FromCallerDirectory(absl::GetFlag(FLAGS_unpack));
-      absl::StatusOr<std::string> bytes = ReadFileBytes(from);
+      absl::StatusOr<std::string> bytes = ReadFile(from);
       absl::StatusOr<Bundle> bundle = bytes.ok() ? DecodeBundle(*bytes, from) : absl::StatusOr<Bundle>(bytes.status());
       st = bundle.ok() ? WriteBundle(*bundle, to) : bundle.status();
     } else {
@@ -623,7 +614,7 @@ int FuzzMain(int argc, char** argv, const Target& target) {
     }
     std::sort(files.begin(), files.end());
     for (const std::string& file : files) {
-      absl::StatusOr<std::string> bytes = ReadFileBytes(file);
+      absl::StatusOr<std::string> bytes = ReadFile(file);
       absl::StatusOr<Bundle> bundle = bytes.ok() ? DecodeBundle(*bytes, file) : absl::StatusOr<Bundle>(bytes.status());
       if (!bundle.ok()) {
         std::fprintf(stderr, "%s: %s\n", program.c_str(), std::string(bundle.status().message()).c_str());

@@ -226,6 +226,7 @@ carnet_fuzz_target(
     deps = [
         ":town",
         ":world",
+        "//core:atomic_file",
         "@absl",
     ],
     iterations = 300,

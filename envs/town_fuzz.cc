@@ -4,10 +4,9 @@
 // "appearance.json". Seeds: the committed towns and appearances.
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "absl/strings/str_cat.h"
+#include "core/atomic_file.h"
 #include "core/fuzzing.h"
 #include "envs/town.h"
 #include "envs/world.h"
@@ -27,14 +26,6 @@ absl::Status Run(const fuzz::Bundle& input, const std::string&) {
   return world.status();
 }
 
-absl::StatusOr<std::string> Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat("cannot open ", path));
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 absl::StatusOr<std::vector<fuzz::Bundle>> Seeds(const std::string&) {
   std::vector<std::string> towns, appearances;
   for (const auto& [dir, list] : {std::pair{"envs/towns", &towns}, {"envs/appearances", &appearances}}) {
@@ -43,8 +34,8 @@ absl::StatusOr<std::vector<fuzz::Bundle>> Seeds(const std::string&) {
   }
   std::vector<fuzz::Bundle> seeds;
   for (size_t i = 0; i < std::max(towns.size(), appearances.size()); ++i) {
-    absl::StatusOr<std::string> town = Slurp(towns[i % towns.size()]);
-    absl::StatusOr<std::string> appearance = Slurp(appearances[i % appearances.size()]);
+    absl::StatusOr<std::string> town = ReadFile(towns[i % towns.size()]);
+    absl::StatusOr<std::string> appearance = ReadFile(appearances[i % appearances.size()]);
     if (!town.ok()) return town.status();
     if (!appearance.ok()) return appearance.status();
     seeds.push_back({{"town.json", *town}, {"appearance.json", *appearance}});

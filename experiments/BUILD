@@ -258,6 +258,7 @@ carnet_fuzz_target(
     deps = [
         ":planner",
         "//train:builtin_stages",
+        "//core:atomic_file",
         "//train:spec",
         "@absl",
     ],

@@ -5,10 +5,9 @@
 //  - a run spec ("run.json"), as //train:run reads it.
 // Seeds: the committed experiment specs, and the run documents they plan.
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "absl/strings/str_cat.h"
+#include "core/atomic_file.h"
 #include "core/fuzzing.h"
 #include "experiments/planner.h"
 #include "train/builtin_stages.h"
@@ -43,17 +42,9 @@ absl::Status Run(const fuzz::Bundle& input, const std::string& scratch) {
   return absl::OkStatus();
 }
 
-absl::StatusOr<std::string> Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat("cannot open ", path));
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 absl::StatusOr<std::vector<fuzz::Bundle>> Seeds(const std::string& scratch) {
   const std::string dir = "experiments/specs";  // runfiles
-  absl::StatusOr<std::string> common = Slurp(dir + "/_common.json");
+  absl::StatusOr<std::string> common = ReadFile(dir + "/_common.json");
   if (!common.ok()) return common.status();
   std::vector<std::string> files;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
@@ -63,7 +54,7 @@ absl::StatusOr<std::vector<fuzz::Bundle>> Seeds(const std::string& scratch) {
   std::sort(files.begin(), files.end());
   std::vector<fuzz::Bundle> seeds;
   for (const std::string& file : files) {
-    absl::StatusOr<std::string> text = Slurp(file);
+    absl::StatusOr<std::string> text = ReadFile(file);
     if (!text.ok()) return text.status();
     seeds.push_back({{"spec.json", *text}, {"_common.json", *common}});
     // One planned run of each experiment as a run spec seed.
