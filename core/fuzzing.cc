@@ -76,7 +76,9 @@ absl::Status CheckMemberName(const std::string& name) {
 // --- What a crash handler needs, prepared before each input runs. ---
 // Signal handlers may only call async-signal-safe functions: the input is
 // encoded and the path formatted before the reader runs.
-std::string g_current_encoded;
+// Never destroyed: LeakSanitizer's report runs the death callback after
+// static destructors, and the callback still reads it.
+std::string& g_current_encoded = *new std::string;
 char g_crash_path[4096];
 char g_hang_path[4096];
 

@@ -4,6 +4,8 @@
 #include <torch/torch.h>
 
 #include <fstream>
+#include <iterator>
+#include <string>
 
 #include "gtest/gtest.h"
 
@@ -49,6 +51,43 @@ TEST(PtFile, BadFilesAreClearErrors) {
 
   TensorDict d;
   EXPECT_EQ(GetTensor(d, "latent", "f.pt").status().message(), "f.pt: no key 'latent'");
+}
+
+// A saved two-tensor file with `from` replaced by `to` in its (stored,
+// uncompressed) pickle; LibTorch's reader does not check the zip's CRCs.
+std::string PatchedFile(const std::string& name, const std::string& from, const std::string& to) {
+  const std::string path = std::string(getenv("TEST_TMPDIR")) + "/" + name;
+  TensorDict d;
+  d["a"] = torch::zeros({2});
+  d["b"] = torch::ones({3});
+  EXPECT_TRUE(SaveTensorDict(path, d).ok());
+  std::ifstream in(path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t at = bytes.find(from);
+  EXPECT_NE(at, std::string::npos) << "the saved pickle has no " << from;
+  if (at != std::string::npos) bytes.replace(at, from.size(), to);
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+  return path;
+}
+
+TEST(PtFile, RefusesAPickleThatPopsMoreThanItPushed) {
+  // restore_type_tag's argument tuple built over one item instead of two:
+  // LibTorch's unpickler would pop an empty stack (found by pt_file_fuzz).
+  const std::string path = PatchedFile("underflow.pt", std::string("restore_type_tag\nq\x00}", 20),
+                                       std::string("restore_type_tag\nq\x00\x86", 20));
+  auto loaded = LoadTensorDict(path);
+  ASSERT_FALSE(loaded.ok());
+  EXPECT_NE(loaded.status().message().find("corrupt pickle"), std::string::npos) << loaded.status();
+  EXPECT_NE(loaded.status().message().find("pops 2 items, 1 are above the MARK"), std::string::npos)
+      << loaded.status();
+}
+
+TEST(PtFile, RefusesAGetOfAMemoEntryNeverPut) {
+  const std::string path = PatchedFile("memo.pt", std::string("h\x02", 2), std::string("h\x3f", 2));
+  auto loaded = LoadTensorDict(path);
+  ASSERT_FALSE(loaded.ok());
+  EXPECT_NE(loaded.status().message().find("gets memo entry 63, which was never put"), std::string::npos)
+      << loaded.status();
 }
 
 }  // namespace

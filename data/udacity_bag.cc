@@ -181,9 +181,9 @@ absl::Status ScanBag(const std::string& bag_path) {
 }
 
 // Debian's rosbag_storage trusts the offsets and lengths inside a bag: a
-// corrupt index or chunk makes it read out of bounds and crash (found by
-// //data:udacity_bag_fuzz). So a child process first reads every message
-// once; a child that dies means a corrupt bag, reported as an error naming
+// corrupt index position, index or chunk makes it read out of bounds and
+// crash, even in Bag::open (found by //data:udacity_bag_fuzz). So a child
+// process first opens the bag and reads every message once; a child that dies means a corrupt bag, reported as an error naming
 // it, where the importer itself would have crashed. rosbag's reading is
 // deterministic, so what the child read the importer reads too.
 absl::Status ReadThroughInChild(const std::string& bag_path) {
@@ -228,13 +228,15 @@ absl::Status ImportUdacityBag(const std::string& bag_path, const std::string& lo
     return absl::InvalidArgumentError("udacity bag: the first camera must be \"center\" (the reference)");
   }
   RETURN_IF_ERROR(ScanBag(bag_path));
+  // Before this process opens it: opening reads the index, which a corrupt
+  // index_pos makes rosbag_storage read out of bounds.
+  RETURN_IF_ERROR(ReadThroughInChild(bag_path));
   rosbag::Bag bag;
   try {
     bag.open(bag_path, rosbag::bagmode::Read);
   } catch (const std::exception& e) {
     return absl::NotFoundError(absl::StrCat("cannot open bag ", bag_path, ": ", e.what()));
   }
-  RETURN_IF_ERROR(ReadThroughInChild(bag_path));
   try {
     rosbag::View all(bag);
     std::set<std::string> topics;
