@@ -46,6 +46,7 @@ carnet_cc_library(
         "//core:json_fields",
         ":road_graph",
         "//core:atomic_file",
+        "//core:seeding",
         "//core:status_macros",
         "@absl",
         "@nlohmann_json",

@@ -9,6 +9,7 @@
 #include "absl/strings/str_format.h"
 #include "core/atomic_file.h"
 #include "core/json_fields.h"
+#include "core/seeding.h"
 #include "core/status_macros.h"
 #include "nlohmann/json.hpp"
 
@@ -576,7 +577,8 @@ absl::StatusOr<Town> BuildTown(const TownSpec& spec, uint64_t seed) {
   AddConnectors(AddLights(grid, town), town);
   AddRoadSurfaces(grid, half, R, town);
   AddLightPoles(half, town);
-  std::mt19937_64 rng(seed ^ 0x70776eULL);
+  // A named stream of the town seed (core/seeding.h), like every other stream.
+  std::mt19937_64 rng(DeriveSeed(seed, "town.decoration"));
   PlaceBuildings(grid, half, R, rng, town);
   PlaceTrees(grid, half, rng, town);
   return town;

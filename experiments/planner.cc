@@ -1,5 +1,6 @@
 #include "experiments/planner.h"
 
+#include <map>
 #include <set>
 
 #include "absl/strings/str_cat.h"
@@ -17,7 +18,11 @@ namespace {
 
 using reports::JsonFields;
 
-const std::set<std::string> kTools = {"simulator", "synthetic"};
+// The data tools and the version of what each writes for given args: bump a
+// tool's version when the same args would produce different data, so that a
+// recipe's directory (named by its hash) never holds stale data.
+// simulator 2: the town's decoration is seeded from the seed tree.
+const std::map<std::string, int> kToolVersions = {{"simulator", 2}, {"synthetic", 1}};
 
 // Replaces every string "$<name>" by the dataset's directory.
 absl::Status SubstituteDatasets(Json& j, const std::map<std::string, std::string>& dirs, const std::string& where) {
@@ -111,7 +116,7 @@ absl::StatusOr<std::vector<DatasetPlan>> PlanDatasets(const JsonFields& f, const
     DatasetPlan d;
     d.name = item.key();
     ASSIGN_OR_RETURN(d.tool, df.String("tool"));
-    if (kTools.count(d.tool) == 0) {
+    if (kToolVersions.count(d.tool) == 0) {
       return absl::InvalidArgumentError(absl::StrCat(dpath, ".tool: '", d.tool, "' is not one of: simulator, synthetic"));
     }
     ASSIGN_OR_RETURN(d.description, df.String("description", d.tool));
@@ -122,7 +127,10 @@ absl::StatusOr<std::vector<DatasetPlan>> PlanDatasets(const JsonFields& f, const
       ASSIGN_OR_RETURN(Json args_patch, patch.Object("args"));
       d.args.merge_patch(args_patch);
     }
-    d.hash = JsonHash({{"tool", d.tool}, {"args", d.args}});
+    const int version = kToolVersions.at(d.tool);
+    // Version 1 recipes hash as before the versions existed.
+    d.hash = version == 1 ? JsonHash({{"tool", d.tool}, {"args", d.args}})
+                          : JsonHash({{"tool", d.tool}, {"args", d.args}, {"tool_version", version}});
     if (d.name == external && !options.external_dataset.empty()) {
       d.external = true;
       d.dir = options.external_dataset;

@@ -53,7 +53,7 @@ struct DatasetPlan {
   std::string tool;         // "simulator" (//envs:record) or "synthetic" (//data:make_synthetic)
   std::string description;  // for the tables' context line
   Json args;                // flags of the tool, e.g. {"episodes": 20}
-  std::string hash;         // 16 hex digits over {tool, args}
+  std::string hash;         // 16 hex digits over {tool, args} and the tool's version (from 2 on)
   std::string dir;          // <data_root>/<tool>-<hash>, or the --dataset directory
   bool external = false;    // given by --dataset: never built
 };

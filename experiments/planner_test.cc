@@ -47,7 +47,8 @@ TEST(PlannerTest, EveryShippedSpecPlansInEveryProfileAgainstThePaper) {
     for (const char* profile : {"smoke", "cpu", "paper"}) {
       auto plan = MakePlanFromFile(path, Options(profile));
       ASSERT_TRUE(plan.ok()) << path << " " << profile << ": " << plan.status();
-      EXPECT_EQ(plan->runs.size(), plan->record.variants.size() * (std::string(profile) == "smoke" ? 2 : 5)) << path;
+      const std::map<std::string, size_t> seeds = {{"smoke", 2}, {"cpu", 3}, {"paper", 5}};
+      EXPECT_EQ(plan->runs.size(), plan->record.variants.size() * seeds.at(profile)) << path;
       EXPECT_FALSE(plan->record.tables.empty()) << path;
       for (const auto& table : plan->record.tables) {
         for (const auto& claim : table.layout.claims) {

@@ -385,9 +385,11 @@ absl::Status StageTrainer::Run() {
       return absl::InternalError(absl::StrCat("stage \"", spec_.name, "\" selects by accuracy but reports none"));
     }
     const double metric = by_accuracy ? *val.accuracy : val.loss;
-    const bool improved = schedule_.best_metric.is_null() ||
-                          (by_accuracy ? metric > schedule_.best_metric.get<double>()
-                                       : metric < schedule_.best_metric.get<double>());
+    const double margin = spec_.min_improvement;
+    const bool improved =
+        schedule_.best_metric.is_null() ||
+        (by_accuracy ? metric > schedule_.best_metric.get<double>() * (1 + margin)
+                     : metric < schedule_.best_metric.get<double>() - margin * std::abs(schedule_.best_metric.get<double>()));
     Json row{{"stage", spec_.name}, {"epoch", epoch + 1}, {"train_loss", train.loss}, {"val_loss", val.loss},
              {"val_metric", metric}, {"lr", schedule_.lr}, {"epoch_seconds", seconds}};
     if (train.accuracy) row["train_accuracy"] = *train.accuracy;

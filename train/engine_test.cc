@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "core/atomic_file.h"
 #include "core/pt_file.h"
@@ -132,6 +133,43 @@ TEST(EngineTest, ScheduleHalvesTheLrOnAPlateauAndStopsEarly) {
   EXPECT_GE(halvings, 3);
   EXPECT_EQ(since_best, 3);
   EXPECT_TRUE(outcome->result.at("stages").at(0).at("stopped_early").get<bool>());
+}
+
+TEST(EngineTest, MinImprovementCountsSmallGainsAsAPlateau) {
+  // Without noise the toy loss falls every epoch, by less and less: with a
+  // 5% relative threshold the small late gains count as a plateau.
+  const char* kStage = R"({"seed": 2, "stages": [{"name": "fit", "kind": "toy_regression", "epochs": 60,
+      "patience_lr": 2, "patience_es": 4, "min_improvement": %s, "optimizer": {"lr": 0.003},
+      "options": {"noise": 0.0, "examples": 100}}]})";
+  const auto strict = RunToy(Spec(absl::StrFormat(kStage, "0")), FreshDir("min_improvement_0"));
+  const auto coarse = RunToy(Spec(absl::StrFormat(kStage, "0.05")), FreshDir("min_improvement_5"));
+  ASSERT_TRUE(strict.ok()) << strict.status();
+  ASSERT_TRUE(coarse.ok()) << coarse.status();
+  const std::vector<Json> rows = MetricRows(coarse->run_dir);
+  EXPECT_LT(rows.size(), MetricRows(strict->run_dir).size());
+  // Replay the rule: the best moves only on a gain of more than 5% of it.
+  double lr = 0.003, best = 1e300;
+  int since_best = 0, since_lr = 0, best_epoch = 0;
+  for (const Json& row : rows) {
+    EXPECT_EQ(row.at("lr").get<double>(), lr);
+    const double v = row.at("val_metric").get<double>();
+    if (v < best - 0.05 * std::abs(best)) {
+      best = v, since_best = 0, since_lr = 0, best_epoch = row.at("epoch").get<int>();
+    } else {
+      ++since_best, ++since_lr;
+    }
+    if (since_lr >= 2) lr *= 0.5, since_lr = 0;
+  }
+  EXPECT_EQ(since_best, 4);
+  EXPECT_EQ(coarse->result.at("stages").at(0).at("best_epoch").get<int>(), best_epoch);
+  EXPECT_TRUE(coarse->result.at("stages").at(0).at("stopped_early").get<bool>());
+}
+
+TEST(EngineTest, RejectsAMinImprovementOutsideZeroToOne) {
+  const auto spec = ParseRunSpecText(R"({"stages": [{"kind": "toy_regression", "min_improvement": 1.5}]})",
+                                     Toys().DefaultsLookup(), "test spec");
+  ASSERT_FALSE(spec.ok());
+  EXPECT_THAT(std::string(spec.status().message()), HasSubstr("min_improvement"));
 }
 
 TEST(EngineTest, ClassifierIsSelectedByAccuracyAndLearnsAboveChance) {

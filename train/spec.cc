@@ -90,6 +90,7 @@ absl::StatusOr<StageSpec> ParseStage(const Json& document, size_t index, const S
   s.epochs = r.at("epochs").get<int>();
   s.patience_lr = r.at("patience_lr").get<int>();
   s.patience_es = r.at("patience_es").get<int>();
+  s.min_improvement = r.at("min_improvement").get<double>();
   const Json& o = r.at("optimizer");
   s.optimizer.lr = o.at("lr").get<double>();
   s.optimizer.weight_decay = o.at("weight_decay").get<double>();
@@ -104,6 +105,8 @@ absl::StatusOr<StageSpec> ParseStage(const Json& document, size_t index, const S
   RETURN_IF_ERROR(Require(s.epochs >= 1, where + ".epochs", absl::StrCat("must be >= 1, got ", s.epochs)));
   RETURN_IF_ERROR(Require(s.patience_lr >= 1, where + ".patience_lr", absl::StrCat("must be >= 1, got ", s.patience_lr)));
   RETURN_IF_ERROR(Require(s.patience_es >= 1, where + ".patience_es", absl::StrCat("must be >= 1, got ", s.patience_es)));
+  RETURN_IF_ERROR(Require(s.min_improvement >= 0 && s.min_improvement < 1, where + ".min_improvement",
+                          absl::StrCat("must be in [0, 1), got ", s.min_improvement)));
   RETURN_IF_ERROR(Require(s.optimizer.lr > 0, where + ".optimizer.lr", absl::StrCat("must be > 0, got ", s.optimizer.lr)));
   RETURN_IF_ERROR(Require(s.optimizer.weight_decay >= 0, where + ".optimizer.weight_decay", "must be >= 0"));
   RETURN_IF_ERROR(Require(s.optimizer.lr_factor > 0 && s.optimizer.lr_factor <= 1, where + ".optimizer.lr_factor",
@@ -159,6 +162,7 @@ const Json& CommonStageDefaults() {
                     {"epochs", d.epochs},
                     {"patience_lr", d.patience_lr},
                     {"patience_es", d.patience_es},
+                    {"min_improvement", d.min_improvement},
                     {"optimizer",
                      {{"lr", d.optimizer.lr},
                       {"weight_decay", d.optimizer.weight_decay},

@@ -35,6 +35,10 @@ struct StageSpec {
   int epochs = 1;
   int patience_lr = 5;  // epochs without improvement before the LR is cut
   int patience_es = 12; // epochs without improvement before the stage stops
+  // An epoch improves on the best only when its metric is better by more than
+  // this fraction of the best (ReduceLROnPlateau's relative threshold), so a
+  // curve creeping down by noise-sized steps counts as a plateau. 0: any gain.
+  double min_improvement = 0.0;
   OptimizerSpec optimizer;
   std::string init_from;  // earlier stage whose best weights warm-start this one ("" = none)
   int64_t max_train_batches = 0;  // per epoch; 0 = the whole split (caps are for tiny runs)
