@@ -1,8 +1,10 @@
-// Strict reading of JSON configuration objects: every key must be known, every
-// value of the expected type, and errors name the file and the key path
-// (e.g. "imitation_sim.json: tables[0].unit: expected a string, got 3").
-// Experiment specs and records (experiments/, reports/) and the town and
-// appearance specs (envs/) are read through it.
+// Strict reading of JSON objects: every key must be known, every value of
+// the expected type, and errors name the file and the key path (e.g.
+// "imitation_sim.json: tables[0].unit: expected a string, got 3").
+// Experiment specs and records (experiments/, reports/), the town and
+// appearance specs (envs/) and dataset manifests (data/) are read through
+// it; run specs are resolved against their defaults documents with
+// train::ResolveAgainst, which reports errors in the same form.
 #ifndef CARNET_CORE_JSON_FIELDS_H_
 #define CARNET_CORE_JSON_FIELDS_H_
 
@@ -10,6 +12,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "absl/strings/str_cat.h"
 #include "nlohmann/json.hpp"
 
 namespace carnet {
@@ -33,6 +36,23 @@ class JsonFields {
   absl::StatusOr<std::vector<std::pair<const nlohmann::json*, std::string>>> Array(const std::string& key) const;
   // The object at `key`; absent gives an empty object.
   absl::StatusOr<nlohmann::json> Object(const std::string& key) const;
+
+  // Reads `key` into *out with nlohmann's conversion to T (numbers, strings,
+  // std::array, std::vector, ...). Absent, *out keeps its value (its
+  // default) unless `required`.
+  template <typename T>
+  absl::Status Read(const std::string& key, T* out, bool required = false) const {
+    if (!object_.is_object() || !object_.contains(key)) {
+      return required ? absl::InvalidArgumentError(absl::StrCat(Path(key), ": missing")) : absl::OkStatus();
+    }
+    try {
+      *out = object_.at(key).get<T>();
+    } catch (const nlohmann::json::exception& e) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(Path(key), ": ", object_.at(key).dump(), " has the wrong type (", e.what(), ")"));
+    }
+    return absl::OkStatus();
+  }
 
   std::string Path(const std::string& key) const { return where_ + "." + key; }
   const std::string& where() const { return where_; }

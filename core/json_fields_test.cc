@@ -1,5 +1,8 @@
 #include "core/json_fields.h"
 
+#include <array>
+#include <string>
+
 #include "gtest/gtest.h"
 
 namespace carnet {
@@ -42,6 +45,23 @@ TEST(JsonFieldsTest, ErrorsNameTheKeyPath) {
   EXPECT_EQ(*f.Double("extra"), 1.0);
   EXPECT_EQ(f.Double("margin").status().message(), "x.json: tables[0].margin: missing");
   EXPECT_FALSE(JsonFields(json::array(), "y").Check({}).ok());
+}
+
+TEST(JsonFieldsTest, ReadConvertsToAnyTypeAndKeepsTheDefaultWhenAbsent) {
+  const json j = json::parse(R"({"rgb": [0.5, 0.25, 1], "n": 4, "name": 3})");
+  JsonFields f(j, "a.json");
+  std::array<float, 3> rgb{};
+  ASSERT_TRUE(f.Read("rgb", &rgb, /*required=*/true).ok());
+  EXPECT_EQ(rgb, (std::array<float, 3>{0.5f, 0.25f, 1.0f}));
+  int n = 0, absent = 9;
+  ASSERT_TRUE(f.Read("n", &n).ok());
+  EXPECT_EQ(n, 4);
+  ASSERT_TRUE(f.Read("m", &absent).ok());
+  EXPECT_EQ(absent, 9);
+  EXPECT_EQ(f.Read("m", &absent, /*required=*/true).message(), "a.json.m: missing");
+  std::string name;
+  const absl::Status wrong = f.Read("name", &name);
+  EXPECT_EQ(wrong.message().substr(0, 32), "a.json.name: 3 has the wrong typ");
 }
 
 }  // namespace

@@ -16,6 +16,7 @@ carnet_cc_library(
     ],
     deps = [
         "//core:atomic_file",
+        "//core:json_fields",
         "//core:status_macros",
         "@absl",
         "@nlohmann_json",

@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/json_fields.h"
 #include "core/status_macros.h"
 #include "nlohmann/json.hpp"
 
@@ -31,25 +32,13 @@ uint64_t Get64(const uint8_t* p) {
   return v;
 }
 
-// Reads a required member of `j` with a message naming the manifest and key.
+// A required member of a manifest object, read strictly (core/json_fields.h);
+// a bad manifest is lost data, not a bad argument.
 template <typename T>
-absl::StatusOr<T> Field(const json& j, const std::string& key, const std::string& where) {
-  if (!j.is_object() || !j.contains(key)) {
-    return absl::DataLossError(absl::StrCat(where, ": missing field \"", key, "\""));
-  }
-  try {
-    return j.at(key).get<T>();
-  } catch (const json::exception& e) {
-    return absl::DataLossError(absl::StrCat(where, ": field \"", key, "\" has the wrong type (", j.at(key).dump(),
-                                            "): ", e.what()));
-  }
+absl::Status Field(const json& j, const std::string& key, const std::string& where, T* out) {
+  const absl::Status s = JsonFields(j, where).Read(key, out, /*required=*/true);
+  return s.ok() ? s : absl::DataLossError(s.message());
 }
-
-#define CARNET_FIELD(lhs, type, j, key, where)                   \
-  auto CARNET_CONCAT_(field_, __LINE__) = Field<type>(j, key, where); \
-  if (!CARNET_CONCAT_(field_, __LINE__).ok()) return CARNET_CONCAT_(field_, __LINE__).status(); \
-  lhs = *CARNET_CONCAT_(field_, __LINE__)
-
 
 }  // namespace
 
@@ -214,50 +203,56 @@ absl::StatusOr<Manifest> ManifestFromJson(const std::string& text, const std::st
     return absl::DataLossError(absl::StrCat(path, ": not valid JSON: ", e.what()));
   }
   Manifest m;
-  CARNET_FIELD(const std::string format, std::string, j, "format", path);
+  std::string format;
+  RETURN_IF_ERROR(Field(j, "format", path, &format));
   if (format != "carnet_dataset") {
     return absl::DataLossError(absl::StrCat(path, ": format \"", format, "\", expected \"carnet_dataset\""));
   }
-  CARNET_FIELD(m.schema_version, int, j, "schema_version", path);
+  RETURN_IF_ERROR(Field(j, "schema_version", path, &m.schema_version));
   if (m.schema_version != kSchemaVersion) {
     return absl::DataLossError(
         absl::StrCat(path, ": schema_version ", m.schema_version, ", this reader knows ", kSchemaVersion));
   }
   const std::string schema_where = absl::StrCat(path, ": schema");
-  CARNET_FIELD(const json schema, json, j, "schema", path);
-  CARNET_FIELD(m.schema.width, int, schema, "width", schema_where);
-  CARNET_FIELD(m.schema.height, int, schema, "height", schema_where);
-  CARNET_FIELD(m.schema.cameras, std::vector<std::string>, schema, "cameras", schema_where);
-  CARNET_FIELD(m.schema.rgb, bool, schema, "rgb", schema_where);
-  CARNET_FIELD(m.schema.segmentation, bool, schema, "segmentation", schema_where);
-  CARNET_FIELD(m.schema.sensors, std::vector<std::string>, schema, "sensors", schema_where);
+  json schema;
+  RETURN_IF_ERROR(Field(j, "schema", path, &schema));
+  RETURN_IF_ERROR(Field(schema, "width", schema_where, &m.schema.width));
+  RETURN_IF_ERROR(Field(schema, "height", schema_where, &m.schema.height));
+  RETURN_IF_ERROR(Field(schema, "cameras", schema_where, &m.schema.cameras));
+  RETURN_IF_ERROR(Field(schema, "rgb", schema_where, &m.schema.rgb));
+  RETURN_IF_ERROR(Field(schema, "segmentation", schema_where, &m.schema.segmentation));
+  RETURN_IF_ERROR(Field(schema, "sensors", schema_where, &m.schema.sensors));
   if (absl::Status s = ValidateSchema(m.schema); !s.ok()) return absl::DataLossError(absl::StrCat(path, ": ", s.message()));
 
-  CARNET_FIELD(m.record_bytes, int64_t, j, "record_bytes", path);
+  RETURN_IF_ERROR(Field(j, "record_bytes", path, &m.record_bytes));
   const int64_t expected_record = RecordLayout::For(m.schema).record_bytes;
   if (m.record_bytes != expected_record) {
     return absl::DataLossError(absl::StrCat(path, ": record_bytes ", m.record_bytes, ", but the schema gives ",
                                             expected_record));
   }
-  CARNET_FIELD(m.total_steps, int64_t, j, "total_steps", path);
+  RETURN_IF_ERROR(Field(j, "total_steps", path, &m.total_steps));
 
   const std::string prov_where = absl::StrCat(path, ": provenance");
-  CARNET_FIELD(const json prov, json, j, "provenance", path);
-  CARNET_FIELD(m.provenance.source, std::string, prov, "source", prov_where);
-  CARNET_FIELD(m.provenance.seed, uint64_t, prov, "seed", prov_where);
-  CARNET_FIELD(const json details, json, prov, "details", prov_where);
+  json prov;
+  RETURN_IF_ERROR(Field(j, "provenance", path, &prov));
+  RETURN_IF_ERROR(Field(prov, "source", prov_where, &m.provenance.source));
+  RETURN_IF_ERROR(Field(prov, "seed", prov_where, &m.provenance.seed));
+  json details;
+  RETURN_IF_ERROR(Field(prov, "details", prov_where, &details));
   m.provenance.details_json = details.dump();
 
-  CARNET_FIELD(const json logs, json, j, "logs", path);
+  json logs;
+  RETURN_IF_ERROR(Field(j, "logs", path, &logs));
   if (!logs.is_array()) return absl::DataLossError(absl::StrCat(path, ": logs is not an array"));
   int64_t total = 0;
   std::set<std::string> names, files;
   for (size_t li = 0; li < logs.size(); ++li) {
     const std::string where = absl::StrCat(path, ": logs[", li, "]");
     LogInfo log;
-    CARNET_FIELD(log.name, std::string, logs[li], "name", where);
-    CARNET_FIELD(log.num_steps, int64_t, logs[li], "num_steps", where);
-    CARNET_FIELD(const json shards, json, logs[li], "shards", where);
+    RETURN_IF_ERROR(Field(logs[li], "name", where, &log.name));
+    RETURN_IF_ERROR(Field(logs[li], "num_steps", where, &log.num_steps));
+    json shards;
+    RETURN_IF_ERROR(Field(logs[li], "shards", where, &shards));
     if (!names.insert(log.name).second) {
       return absl::DataLossError(absl::StrCat(where, ": log name \"", log.name, "\" is repeated"));
     }
@@ -266,11 +261,12 @@ absl::StatusOr<Manifest> ManifestFromJson(const std::string& text, const std::st
     for (size_t si = 0; si < shards.size(); ++si) {
       const std::string swhere = absl::StrCat(where, " (", log.name, ") shards[", si, "]");
       ShardInfo s;
-      CARNET_FIELD(s.file, std::string, shards[si], "file", swhere);
-      CARNET_FIELD(s.first_step, int64_t, shards[si], "first_step", swhere);
-      CARNET_FIELD(s.num_steps, int64_t, shards[si], "num_steps", swhere);
-      CARNET_FIELD(s.bytes, int64_t, shards[si], "bytes", swhere);
-      CARNET_FIELD(const std::string hex, std::string, shards[si], "xxh3_64", swhere);
+      RETURN_IF_ERROR(Field(shards[si], "file", swhere, &s.file));
+      RETURN_IF_ERROR(Field(shards[si], "first_step", swhere, &s.first_step));
+      RETURN_IF_ERROR(Field(shards[si], "num_steps", swhere, &s.num_steps));
+      RETURN_IF_ERROR(Field(shards[si], "bytes", swhere, &s.bytes));
+      std::string hex;
+      RETURN_IF_ERROR(Field(shards[si], "xxh3_64", swhere, &hex));
       absl::StatusOr<uint64_t> hash = HexToHash(hex);
       if (!hash.ok()) return absl::DataLossError(absl::StrCat(swhere, ": ", hash.status().message()));
       s.xxh3_64 = *hash;

@@ -18,25 +18,9 @@ namespace {
 
 using nlohmann::json;
 
-template <typename T>
-absl::Status Read(const json& j, const char* field, const std::string& what, T* out,
-                  bool required = false) {
-  if (!j.contains(field)) {
-    if (required) return absl::InvalidArgumentError(absl::StrCat(what, ": missing field \"", field, "\""));
-    return absl::OkStatus();
-  }
-  try {
-    *out = j.at(field).get<T>();
-  } catch (const std::exception& e) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(what, ": field \"", field, "\" = ", j.at(field).dump(), ": ", e.what()));
-  }
-  return absl::OkStatus();
-}
-
-absl::Status ReadColor(const json& j, const char* field, const std::string& what,
+absl::Status ReadColor(const JsonFields& f, const char* field, const std::string& what,
                        std::array<float, 3>* out) {
-  RETURN_IF_ERROR(Read(j, field, what, out, /*required=*/true));
+  RETURN_IF_ERROR(f.Read(field, out, /*required=*/true));
   for (float v : *out) {
     if (v < 0 || v > 1) {
       return absl::InvalidArgumentError(
@@ -143,44 +127,45 @@ absl::StatusOr<TownSpec> ParseTownSpec(const std::string& json_text, const std::
     return absl::InvalidArgumentError(absl::StrCat(what, ": not JSON: ", e.what()));
   }
   // Strict: a misspelt key is an error, not a silent default.
-  RETURN_IF_ERROR(JsonFields(j, what).Check(
+  const JsonFields f(j, what);
+  RETURN_IF_ERROR(f.Check(
       {"name", "cols", "rows", "block", "lane_width", "sidewalk_width", "intersection_margin", "buildings",
        "building_min_size", "building_max_size", "building_min_height", "building_max_height", "trees",
        "traffic_vehicles", "speed_limit_kmh", "light_green_s", "light_yellow_s", "light_all_red_s",
        "removed_streets", "curved_streets"}));
   TownSpec s;
-  RETURN_IF_ERROR(Read(j, "name", what, &s.name, true));
-  RETURN_IF_ERROR(Read(j, "cols", what, &s.cols, true));
-  RETURN_IF_ERROR(Read(j, "rows", what, &s.rows, true));
-  RETURN_IF_ERROR(Read(j, "block", what, &s.block, true));
-  RETURN_IF_ERROR(Read(j, "lane_width", what, &s.lane_width));
-  RETURN_IF_ERROR(Read(j, "sidewalk_width", what, &s.sidewalk_width));
-  RETURN_IF_ERROR(Read(j, "intersection_margin", what, &s.intersection_margin));
-  RETURN_IF_ERROR(Read(j, "buildings", what, &s.buildings));
-  RETURN_IF_ERROR(Read(j, "building_min_size", what, &s.building_min_size));
-  RETURN_IF_ERROR(Read(j, "building_max_size", what, &s.building_max_size));
-  RETURN_IF_ERROR(Read(j, "building_min_height", what, &s.building_min_height));
-  RETURN_IF_ERROR(Read(j, "building_max_height", what, &s.building_max_height));
-  RETURN_IF_ERROR(Read(j, "trees", what, &s.trees));
-  RETURN_IF_ERROR(Read(j, "traffic_vehicles", what, &s.traffic_vehicles));
-  RETURN_IF_ERROR(Read(j, "speed_limit_kmh", what, &s.speed_limit_kmh));
-  RETURN_IF_ERROR(Read(j, "light_green_s", what, &s.light_green_s));
-  RETURN_IF_ERROR(Read(j, "light_yellow_s", what, &s.light_yellow_s));
-  RETURN_IF_ERROR(Read(j, "light_all_red_s", what, &s.light_all_red_s));
-  RETURN_IF_ERROR(Read(j, "removed_streets", what, &s.removed));
-  if (j.contains("curved_streets")) {
-    for (const json& c : j.at("curved_streets")) {
-      RETURN_IF_ERROR(JsonFields(c, what + ".curved_streets[]").Check({"street", "bend"}));
-      CurvedStreet cs;
-      std::array<int, 4> ends{};
-      RETURN_IF_ERROR(Read(c, "street", what + " curved_streets[]", &ends, true));
-      RETURN_IF_ERROR(Read(c, "bend", what + " curved_streets[]", &cs.bend, true));
-      cs.from_col = ends[0];
-      cs.from_row = ends[1];
-      cs.to_col = ends[2];
-      cs.to_row = ends[3];
-      s.curved.push_back(cs);
-    }
+  RETURN_IF_ERROR(f.Read("name", &s.name, /*required=*/true));
+  RETURN_IF_ERROR(f.Read("cols", &s.cols, /*required=*/true));
+  RETURN_IF_ERROR(f.Read("rows", &s.rows, /*required=*/true));
+  RETURN_IF_ERROR(f.Read("block", &s.block, /*required=*/true));
+  RETURN_IF_ERROR(f.Read("lane_width", &s.lane_width));
+  RETURN_IF_ERROR(f.Read("sidewalk_width", &s.sidewalk_width));
+  RETURN_IF_ERROR(f.Read("intersection_margin", &s.intersection_margin));
+  RETURN_IF_ERROR(f.Read("buildings", &s.buildings));
+  RETURN_IF_ERROR(f.Read("building_min_size", &s.building_min_size));
+  RETURN_IF_ERROR(f.Read("building_max_size", &s.building_max_size));
+  RETURN_IF_ERROR(f.Read("building_min_height", &s.building_min_height));
+  RETURN_IF_ERROR(f.Read("building_max_height", &s.building_max_height));
+  RETURN_IF_ERROR(f.Read("trees", &s.trees));
+  RETURN_IF_ERROR(f.Read("traffic_vehicles", &s.traffic_vehicles));
+  RETURN_IF_ERROR(f.Read("speed_limit_kmh", &s.speed_limit_kmh));
+  RETURN_IF_ERROR(f.Read("light_green_s", &s.light_green_s));
+  RETURN_IF_ERROR(f.Read("light_yellow_s", &s.light_yellow_s));
+  RETURN_IF_ERROR(f.Read("light_all_red_s", &s.light_all_red_s));
+  RETURN_IF_ERROR(f.Read("removed_streets", &s.removed));
+  ASSIGN_OR_RETURN(const auto curved, f.Array("curved_streets"));
+  for (const auto& [c, where] : curved) {
+    const JsonFields cf(*c, where);
+    RETURN_IF_ERROR(cf.Check({"street", "bend"}));
+    CurvedStreet cs;
+    std::array<int, 4> ends{};
+    RETURN_IF_ERROR(cf.Read("street", &ends, /*required=*/true));
+    RETURN_IF_ERROR(cf.Read("bend", &cs.bend, /*required=*/true));
+    cs.from_col = ends[0];
+    cs.from_row = ends[1];
+    cs.to_col = ends[2];
+    cs.to_row = ends[3];
+    s.curved.push_back(cs);
   }
   RETURN_IF_ERROR(ValidateTownSpec(s, what));
   return s;
@@ -193,34 +178,35 @@ absl::StatusOr<Appearance> ParseAppearance(const std::string& json_text, const s
   } catch (const std::exception& e) {
     return absl::InvalidArgumentError(absl::StrCat(what, ": not JSON: ", e.what()));
   }
-  RETURN_IF_ERROR(JsonFields(j, what).Check(
+  const JsonFields f(j, what);
+  RETURN_IF_ERROR(f.Check(
       {"name", "sky_top", "sky_horizon", "ground", "road", "marking", "sidewalk", "trunk", "crown", "pole",
        "light_diffuse", "light_ambient", "headlight_diffuse", "headlight_ambient", "haze_rgb", "light_dir",
        "buildings", "vehicles", "road_noise", "haze_start", "haze_end", "camera_noise_std", "blur_sigma"}));
   Appearance a;
-  RETURN_IF_ERROR(Read(j, "name", what, &a.name, true));
-  RETURN_IF_ERROR(ReadColor(j, "sky_top", what, &a.sky_top));
-  RETURN_IF_ERROR(ReadColor(j, "sky_horizon", what, &a.sky_horizon));
-  RETURN_IF_ERROR(ReadColor(j, "ground", what, &a.ground));
-  RETURN_IF_ERROR(ReadColor(j, "road", what, &a.road));
-  RETURN_IF_ERROR(ReadColor(j, "marking", what, &a.marking));
-  RETURN_IF_ERROR(ReadColor(j, "sidewalk", what, &a.sidewalk));
-  RETURN_IF_ERROR(ReadColor(j, "trunk", what, &a.trunk));
-  RETURN_IF_ERROR(ReadColor(j, "crown", what, &a.crown));
-  RETURN_IF_ERROR(ReadColor(j, "pole", what, &a.pole));
-  RETURN_IF_ERROR(ReadColor(j, "light_diffuse", what, &a.light_diffuse));
-  RETURN_IF_ERROR(ReadColor(j, "light_ambient", what, &a.light_ambient));
-  RETURN_IF_ERROR(ReadColor(j, "headlight_diffuse", what, &a.headlight_diffuse));
-  RETURN_IF_ERROR(ReadColor(j, "headlight_ambient", what, &a.headlight_ambient));
-  RETURN_IF_ERROR(ReadColor(j, "haze_rgb", what, &a.haze_rgb));
-  RETURN_IF_ERROR(Read(j, "light_dir", what, &a.light_dir, true));
-  RETURN_IF_ERROR(Read(j, "buildings", what, &a.buildings, true));
-  RETURN_IF_ERROR(Read(j, "vehicles", what, &a.vehicles, true));
-  RETURN_IF_ERROR(Read(j, "road_noise", what, &a.road_noise));
-  RETURN_IF_ERROR(Read(j, "haze_start", what, &a.haze_start));
-  RETURN_IF_ERROR(Read(j, "haze_end", what, &a.haze_end));
-  RETURN_IF_ERROR(Read(j, "camera_noise_std", what, &a.camera_noise_std));
-  RETURN_IF_ERROR(Read(j, "blur_sigma", what, &a.blur_sigma));
+  RETURN_IF_ERROR(f.Read("name", &a.name, /*required=*/true));
+  RETURN_IF_ERROR(ReadColor(f, "sky_top", what, &a.sky_top));
+  RETURN_IF_ERROR(ReadColor(f, "sky_horizon", what, &a.sky_horizon));
+  RETURN_IF_ERROR(ReadColor(f, "ground", what, &a.ground));
+  RETURN_IF_ERROR(ReadColor(f, "road", what, &a.road));
+  RETURN_IF_ERROR(ReadColor(f, "marking", what, &a.marking));
+  RETURN_IF_ERROR(ReadColor(f, "sidewalk", what, &a.sidewalk));
+  RETURN_IF_ERROR(ReadColor(f, "trunk", what, &a.trunk));
+  RETURN_IF_ERROR(ReadColor(f, "crown", what, &a.crown));
+  RETURN_IF_ERROR(ReadColor(f, "pole", what, &a.pole));
+  RETURN_IF_ERROR(ReadColor(f, "light_diffuse", what, &a.light_diffuse));
+  RETURN_IF_ERROR(ReadColor(f, "light_ambient", what, &a.light_ambient));
+  RETURN_IF_ERROR(ReadColor(f, "headlight_diffuse", what, &a.headlight_diffuse));
+  RETURN_IF_ERROR(ReadColor(f, "headlight_ambient", what, &a.headlight_ambient));
+  RETURN_IF_ERROR(ReadColor(f, "haze_rgb", what, &a.haze_rgb));
+  RETURN_IF_ERROR(f.Read("light_dir", &a.light_dir, /*required=*/true));
+  RETURN_IF_ERROR(f.Read("buildings", &a.buildings, /*required=*/true));
+  RETURN_IF_ERROR(f.Read("vehicles", &a.vehicles, /*required=*/true));
+  RETURN_IF_ERROR(f.Read("road_noise", &a.road_noise));
+  RETURN_IF_ERROR(f.Read("haze_start", &a.haze_start));
+  RETURN_IF_ERROR(f.Read("haze_end", &a.haze_end));
+  RETURN_IF_ERROR(f.Read("camera_noise_std", &a.camera_noise_std));
+  RETURN_IF_ERROR(f.Read("blur_sigma", &a.blur_sigma));
   if (a.buildings.empty() || a.vehicles.empty()) {
     return absl::InvalidArgumentError(absl::StrCat(what, ": \"buildings\" and \"vehicles\" palettes must be non-empty"));
   }

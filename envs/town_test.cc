@@ -58,7 +58,8 @@ TEST(TownTest, SpecsAreStrictAboutKeys) {
   town = ParseTownSpec(R"({"name":"x","cols":3,"rows":3,"block":60,
                            "curved_streets":[{"street":[0,0,1,0],"bend":2,"radius":1}]})", "t.json");
   ASSERT_FALSE(town.ok());
-  EXPECT_NE(std::string(town.status().message()).find("curved_streets[].radius"), std::string::npos)
+  EXPECT_NE(std::string(town.status().message()).find("t.json.curved_streets[0].radius: unknown key"),
+            std::string::npos)
       << town.status();
   auto a = ParseAppearance(R"({"name":"x","sky":[0,0,0]})", "a.json");
   ASSERT_FALSE(a.ok());

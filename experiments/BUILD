@@ -17,7 +17,7 @@ carnet_cc_library(
         "//core:seeding",
         "//core:status_macros",
         "//reports:experiment_record",
-        "//reports:json_fields",
+        "//core:json_fields",
         "//reports:run_dir",
         "//train:spec",
         "@absl",

@@ -6,9 +6,9 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "core/atomic_file.h"
+#include "core/json_fields.h"
 #include "core/seeding.h"
 #include "core/status_macros.h"
-#include "reports/json_fields.h"
 #include "reports/run_dir.h"
 #include "train/spec.h"
 #include "xxhash.h"
@@ -16,7 +16,6 @@
 namespace carnet::experiments {
 namespace {
 
-using reports::JsonFields;
 
 // The data tools and the version of what each writes for given args: bump a
 // tool's version when the same args would produce different data, so that a

@@ -113,13 +113,6 @@ carnet_cc_test(
     ],
 )
 
-# Forwarding header (core/json_fields.h) for experiments/planner.cc until its rewrite.
-carnet_cc_library(
-    name = "json_fields",
-    hdrs = ["json_fields.h"],
-    deps = ["//core:json_fields"],
-)
-
 carnet_cc_library(
     name = "experiment_record",
     srcs = ["experiment_record.cc"],
