@@ -1,9 +1,11 @@
 load("//bazel:defs.bzl", "carnet_cc_binary", "carnet_cc_library", "carnet_cc_test", "carnet_fuzz_target")
 
-package(default_visibility = ["//visibility:public"])
+# Private by default; the targets other packages use say so.
+package(default_visibility = ["//visibility:private"])
 
 carnet_cc_library(
     name = "status_macros",
+    visibility = ["//visibility:public"],
     hdrs = ["status_macros.h"],
     deps = ["@absl"],
 )
@@ -16,6 +18,7 @@ carnet_cc_test(
 
 carnet_cc_library(
     name = "atomic_file",
+    visibility = ["//visibility:public"],
     srcs = ["atomic_file.cc"],
     hdrs = ["atomic_file.h"],
     deps = [
@@ -27,12 +30,13 @@ carnet_cc_library(
 carnet_cc_test(
     name = "atomic_file_test",
     srcs = ["atomic_file_test.cc"],
-    deps = [":atomic_file"],
+    deps = [":testing", ":atomic_file"],
 )
 
 # Relative command-line paths under `bazel run`.
 carnet_cc_library(
     name = "user_path",
+    visibility = ["//visibility:public"],
     srcs = ["user_path.cc"],
     hdrs = ["user_path.h"],
 )
@@ -47,6 +51,7 @@ carnet_cc_test(
 # to be run again.
 carnet_cc_library(
     name = "stop_signal",
+    visibility = ["//visibility:public"],
     srcs = ["stop_signal.cc"],
     hdrs = ["stop_signal.h"],
 )
@@ -60,6 +65,7 @@ carnet_cc_test(
 # Range checks for command-line flags (out of range is an error).
 carnet_cc_library(
     name = "flag_checks",
+    visibility = ["//visibility:public"],
     srcs = ["flag_checks.cc"],
     hdrs = ["flag_checks.h"],
     deps = ["@absl"],
@@ -74,12 +80,14 @@ carnet_cc_test(
 # The tolerances against the reference fixtures (one table for tests and tools).
 carnet_cc_library(
     name = "golden_tolerance",
+    visibility = ["//visibility:public"],
     hdrs = ["golden_tolerance.h"],
 )
 
 # The instruction-set cap of the project's own kernel variants.
 carnet_cc_library(
     name = "cpu_isa",
+    visibility = ["//visibility:public"],
     srcs = ["cpu_isa.cc"],
     hdrs = ["cpu_isa.h"],
     deps = ["@absl"],
@@ -93,6 +101,7 @@ carnet_cc_test(
 
 carnet_cc_library(
     name = "seeding",
+    visibility = ["//visibility:public"],
     srcs = ["seeding.cc"],
     hdrs = ["seeding.h"],
 )
@@ -105,6 +114,7 @@ carnet_cc_test(
 
 carnet_cc_library(
     name = "progress",
+    visibility = ["//visibility:public"],
     srcs = ["progress.cc"],
     hdrs = ["progress.h"],
     deps = ["@absl"],
@@ -121,6 +131,7 @@ carnet_cc_test(
 
 carnet_cc_library(
     name = "torch_runtime",
+    visibility = ["//visibility:public"],
     srcs = ["torch_runtime.cc"],
     hdrs = ["torch_runtime.h"],
     deps = ["@libtorch"],
@@ -137,6 +148,7 @@ carnet_cc_test(
 
 carnet_cc_library(
     name = "pt_file",
+    visibility = ["//visibility:public"],
     srcs = ["pt_file.cc"],
     hdrs = ["pt_file.h"],
     deps = [
@@ -152,6 +164,7 @@ carnet_cc_test(
     srcs = ["pt_file_test.cc"],
     data = ["@shared//:golden"],
     deps = [
+        ":testing",
         ":pt_file",
         "@libtorch",
     ],
@@ -160,6 +173,7 @@ carnet_cc_test(
 # The build stamp (commit + dirty flag) of a binary; see build_stamp.h.
 carnet_cc_library(
     name = "build_stamp",
+    visibility = ["//visibility:public"],
     srcs = ["build_stamp.cc"],
     hdrs = ["build_stamp.h"],
 )
@@ -187,6 +201,7 @@ genrule(
 # a commit relinks them alone.
 carnet_cc_library(
     name = "build_stamp_linked",
+    visibility = ["//visibility:public"],
     srcs = [":build_stamp_cc"],
     alwayslink = 1,
     deps = [":build_stamp"],
@@ -195,6 +210,7 @@ carnet_cc_library(
 # The one image-strip writer (samples, evaluation episodes, dreams, figures).
 carnet_cc_library(
     name = "image_strip",
+    visibility = ["//visibility:public"],
     srcs = ["image_strip.cc"],
     hdrs = ["image_strip.h"],
     deps = [
@@ -221,6 +237,7 @@ carnet_cc_test(
 # The strict JSON object reader (unknown keys and wrong types name the key path).
 carnet_cc_library(
     name = "json_fields",
+    visibility = ["//visibility:public"],
     srcs = ["json_fields.cc"],
     hdrs = ["json_fields.h"],
     deps = [
@@ -238,6 +255,7 @@ carnet_cc_test(
 # Test helpers: a temp dir under TEST_TMPDIR, a guard failing on MuJoCo warnings.
 carnet_cc_library(
     name = "testing",
+    visibility = ["//visibility:public"],
     testonly = True,
     srcs = ["testing.cc"],
     hdrs = ["testing.h"],
@@ -262,6 +280,7 @@ exports_files(["expect_refusal.sh"])
 # The mutation fuzzer behind every carnet_fuzz_target (readers of outside input).
 carnet_cc_library(
     name = "fuzzing",
+    visibility = ["//visibility:public"],
     testonly = True,
     srcs = ["fuzzing.cc"],
     hdrs = ["fuzzing.h"],
@@ -278,7 +297,7 @@ carnet_cc_library(
 carnet_cc_test(
     name = "fuzzing_test",
     srcs = ["fuzzing_test.cc"],
-    deps = [":fuzzing"],
+    deps = [":testing", ":fuzzing"],
 )
 
 carnet_cc_binary(

@@ -6,15 +6,14 @@
 #include <string>
 #include <vector>
 
+#include "core/testing.h"
 #include "gtest/gtest.h"
 
 namespace carnet {
 namespace {
 
-std::string TempDir() {
-  std::string tmpl = std::string(getenv("TEST_TMPDIR") ? getenv("TEST_TMPDIR") : "/tmp") + "/atomicXXXXXX";
-  return mkdtemp(tmpl.data());
-}
+// A fresh directory per test.
+std::string TempDir() { return FreshTestDir(::testing::UnitTest::GetInstance()->current_test_info()->name()); }
 
 std::vector<std::string> List(const std::string& dir) {
   std::vector<std::string> names;

@@ -2,6 +2,7 @@
 
 #include <set>
 
+#include "core/testing.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 
@@ -31,7 +32,7 @@ TEST(BundleTest, RoundTripsAndRefusesDamage) {
 }
 
 TEST(BundleTest, WritesAndReadsADirectory) {
-  const std::string dir = std::string(std::getenv("TEST_TMPDIR")) + "/bundle_dir";
+  const std::string dir = TestTempDir("bundle_dir");
   const Bundle b = {{"a.csv", "1,2\n"}, {"sub/b.bin", std::string(300, '\x7f')}};
   ASSERT_TRUE(WriteBundle(b, dir).ok());
   absl::StatusOr<Bundle> back = ReadBundleDir(dir);

@@ -7,6 +7,7 @@
 #include <iterator>
 #include <string>
 
+#include "core/testing.h"
 #include "gtest/gtest.h"
 
 namespace carnet {
@@ -26,7 +27,7 @@ TEST(PtFile, LoadsGoldenFixture) {
 }
 
 TEST(PtFile, RoundTripIsBitwise) {
-  const std::string path = std::string(getenv("TEST_TMPDIR")) + "/rt.pt";
+  const std::string path = TestTempDir("rt.pt");
   TensorDict d;
   d["a"] = torch::randn({3, 4});
   d["b.c"] = torch::arange(10, torch::kInt64);
@@ -43,7 +44,7 @@ TEST(PtFile, BadFilesAreClearErrors) {
   ASSERT_FALSE(missing.ok());
   EXPECT_NE(missing.status().message().find("no/such/file.pt"), std::string::npos);
 
-  const std::string path = std::string(getenv("TEST_TMPDIR")) + "/corrupt.pt";
+  const std::string path = TestTempDir("corrupt.pt");
   std::ofstream(path) << "this is not a zip file";
   auto corrupt = LoadTensorDict(path);
   ASSERT_FALSE(corrupt.ok());
@@ -56,7 +57,7 @@ TEST(PtFile, BadFilesAreClearErrors) {
 // A saved two-tensor file with `from` replaced by `to` in its (stored,
 // uncompressed) pickle; LibTorch's reader does not check the zip's CRCs.
 std::string PatchedFile(const std::string& name, const std::string& from, const std::string& to) {
-  const std::string path = std::string(getenv("TEST_TMPDIR")) + "/" + name;
+  const std::string path = TestTempDir(name);
   TensorDict d;
   d["a"] = torch::zeros({2});
   d["b"] = torch::ones({3});

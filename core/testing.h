@@ -1,6 +1,7 @@
 // Helpers for the project's tests (testonly), one place instead of a copy
 // per test file:
-//   TestTempDir    a fresh path under the test's TEST_TMPDIR
+//   TestTempDir    a path under the test's TEST_TMPDIR
+//   FreshTestDir   the same path as an empty directory (removed, then made)
 //   MujocoWarningGuard  turns every MuJoCo warning into a test failure while
 //                  it lives, as MuJoCo's own test fixture does (a warning
 //                  means the simulation left its valid range: contact
@@ -17,6 +18,10 @@ namespace carnet {
 
 // $TEST_TMPDIR/<name> (/tmp/<name> outside bazel test); not created.
 std::string TestTempDir(const std::string& name);
+
+// TestTempDir(name), emptied: whatever an earlier test left there is
+// removed and the directory made again (a failure to do so fails the test).
+std::string FreshTestDir(const std::string& name);
 
 class MujocoWarningGuard {
  public:

@@ -1,11 +1,13 @@
 load("//bazel:defs.bzl", "carnet_cc_binary", "carnet_cc_library", "carnet_cc_test", "carnet_fuzz_target")
 
-package(default_visibility = ["//visibility:public"])
+# Private by default; the targets other packages use say so.
+package(default_visibility = ["//visibility:private"])
 
 # The on-disk format (dataset_format.h documents it) and its writer, used by
 # the simulator's recorder and the importers.
 carnet_cc_library(
     name = "dataset_writer",
+    visibility = ["//visibility:public"],
     srcs = [
         "dataset_format.cc",
         "dataset_writer.cc",
@@ -28,6 +30,7 @@ carnet_cc_test(
     name = "dataset_writer_test",
     srcs = ["dataset_writer_test.cc"],
     deps = [
+        "//core:testing",
         ":dataset_writer",
         "//core:atomic_file",
         "@absl",
@@ -38,6 +41,7 @@ carnet_cc_test(
 
 carnet_cc_library(
     name = "dataset",
+    visibility = ["//visibility:public"],
     srcs = ["dataset.cc"],
     hdrs = ["dataset.h"],
     deps = [
@@ -53,6 +57,7 @@ carnet_cc_test(
     name = "dataset_test",
     srcs = ["dataset_test.cc"],
     deps = [
+        "//core:testing",
         ":dataset",
         ":synthetic",
         "//core:atomic_file",
@@ -64,6 +69,7 @@ carnet_cc_test(
 
 carnet_cc_library(
     name = "synthetic",
+    visibility = ["//visibility:public"],
     srcs = ["synthetic.cc"],
     hdrs = ["synthetic.h"],
     deps = [
@@ -77,6 +83,7 @@ carnet_cc_library(
 
 carnet_cc_library(
     name = "action_classes",
+    visibility = ["//visibility:public"],
     srcs = ["action_classes.cc"],
     hdrs = ["action_classes.h"],
 )
@@ -101,6 +108,7 @@ carnet_cc_test(
 
 carnet_cc_library(
     name = "windows",
+    visibility = ["//visibility:public"],
     srcs = ["windows.cc"],
     hdrs = ["windows.h"],
     deps = ["@absl"],
@@ -114,6 +122,7 @@ carnet_cc_test(
 
 carnet_cc_library(
     name = "splits",
+    visibility = ["//visibility:public"],
     srcs = ["splits.cc"],
     hdrs = ["splits.h"],
     deps = [
@@ -131,6 +140,7 @@ carnet_cc_test(
     name = "splits_test",
     srcs = ["splits_test.cc"],
     deps = [
+        "//core:testing",
         ":permutation",
         ":splits",
         ":synthetic",
@@ -141,6 +151,7 @@ carnet_cc_test(
 
 carnet_cc_binary(
     name = "verify",
+    visibility = ["//visibility:public"],
     srcs = ["verify_main.cc"],
     deps = [
         "//core:user_path",
@@ -156,6 +167,7 @@ carnet_cc_binary(
 
 carnet_cc_binary(
     name = "make_synthetic",
+    visibility = ["//visibility:public"],
     srcs = ["make_synthetic_main.cc"],
     deps = [
         "//core:user_path",
@@ -181,6 +193,7 @@ sh_test(
 # training (the loader) and acting (rl/observation_pipeline) alike.
 carnet_cc_library(
     name = "model_input",
+    visibility = ["//visibility:public"],
     srcs = ["model_input.cc"],
     hdrs = ["model_input.h"],
     deps = [
@@ -201,6 +214,7 @@ carnet_cc_test(
 
 carnet_cc_library(
     name = "loader",
+    visibility = ["//visibility:public"],
     srcs = ["loader.cc"],
     hdrs = ["loader.h"],
     deps = [
@@ -220,6 +234,7 @@ carnet_cc_test(
     name = "loader_test",
     srcs = ["loader_test.cc"],
     deps = [
+        "//core:testing",
         ":loader",
         ":synthetic",
         "@absl",
@@ -243,6 +258,7 @@ carnet_cc_test(
     name = "udacity_common_test",
     srcs = ["udacity_common_test.cc"],
     deps = [
+        "//core:testing",
         ":dataset",
         ":udacity_common",
         "@absl",
@@ -267,6 +283,7 @@ carnet_cc_test(
     name = "udacity_csv_test",
     srcs = ["udacity_csv_test.cc"],
     deps = [
+        "//core:testing",
         ":dataset",
         ":udacity_csv",
         "@absl",
@@ -321,6 +338,7 @@ carnet_cc_test(
     name = "udacity_bag_test",
     srcs = ["udacity_bag_test.cc"],
     deps = [
+        "//core:testing",
         ":dataset",
         ":udacity_bag",
         ":udacity_bag_testing",
@@ -332,6 +350,7 @@ carnet_cc_test(
 
 carnet_cc_binary(
     name = "import_udacity",
+    visibility = ["//visibility:public"],
     srcs = ["import_udacity_main.cc"],
     deps = [
         "//core:user_path",
@@ -348,6 +367,7 @@ carnet_cc_test(
     name = "synthetic_test",
     srcs = ["synthetic_test.cc"],
     deps = [
+        "//core:testing",
         ":action_classes",
         ":dataset",
         ":synthetic",

@@ -9,6 +9,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/atomic_file.h"
+#include "core/testing.h"
 #include "data/synthetic.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -19,11 +20,6 @@ namespace carnet::data {
 namespace {
 
 using ::testing::HasSubstr;
-
-std::string TempDir(const std::string& name) {
-  const char* base = std::getenv("TEST_TMPDIR");
-  return absl::StrCat(base != nullptr ? base : "/tmp", "/", name);
-}
 
 SyntheticOptions Small() {
   SyntheticOptions o;
@@ -40,7 +36,7 @@ SyntheticOptions Small() {
 
 // A fresh copy of the small dataset in its own directory.
 std::string MakeSmall(const std::string& name) {
-  const std::string dir = TempDir(name);
+  const std::string dir = TestTempDir(name);
   SyntheticOptions o = Small();
   o.writer.overwrite = true;
   EXPECT_TRUE(WriteSyntheticDataset(dir, o).ok());
@@ -109,7 +105,7 @@ TEST(DatasetTest, WritingTheSameDataTwiceGivesTheSameFiles) {
 }
 
 TEST(DatasetTest, UnfinishedDatasetIsNotADataset) {
-  const std::string dir = TempDir("unfinished");
+  const std::string dir = TestTempDir("unfinished");
   DatasetSchema schema{4, 4, {"front"}, false, false, {"throttle"}};
   auto w = DatasetWriter::Create(dir, schema, {"synthetic", "", 0});
   ASSERT_TRUE(w.ok());

@@ -10,6 +10,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/atomic_file.h"
+#include "core/testing.h"
 #include "data/dataset_format.h"
 #include "gtest/gtest.h"
 #include "nlohmann/json.hpp"
@@ -17,11 +18,6 @@
 
 namespace carnet::data {
 namespace {
-
-std::string TempDir(const std::string& name) {
-  const char* base = std::getenv("TEST_TMPDIR");
-  return absl::StrCat(base != nullptr ? base : "/tmp", "/", name);
-}
 
 std::set<std::string> Files(const std::string& dir) {
   std::set<std::string> out;
@@ -54,7 +50,7 @@ std::vector<uint8_t> Pattern(int step, int camera, int kind, size_t n) {
 }
 
 TEST(DatasetWriterTest, WritesShardsAndManifestWithExactLayout) {
-  const std::string dir = TempDir("writer_layout");
+  const std::string dir = TestTempDir("writer_layout");
   const DatasetSchema schema = TinySchema();
   const RecordLayout layout = RecordLayout::For(schema);
   ASSERT_EQ(layout.record_bytes, 2 * 12 + 2 * 36 + 2 * 12 + 16);
@@ -140,7 +136,7 @@ TEST(DatasetWriterTest, RejectsBadStepsNamingLogStepAndField) {
   schema.height = 2;
   schema.cameras = {"front"};
   schema.sensors = {"throttle", "steer"};
-  auto writer = DatasetWriter::Create(TempDir("writer_errors"), schema, {"synthetic", "", 0});
+  auto writer = DatasetWriter::Create(TestTempDir("writer_errors"), schema, {"synthetic", "", 0});
   ASSERT_TRUE(writer.ok());
   const uint8_t frame[4] = {1, 2, 3, 4};
   EXPECT_FALSE((*writer)->AddStep({{frame}, {}, {}, {0, 0}}).ok());  // no open log
@@ -169,14 +165,14 @@ TEST(DatasetWriterTest, RejectsBadStepsNamingLogStepAndField) {
 TEST(DatasetWriterTest, RejectsBadSchemas) {
   DatasetSchema s = TinySchema();
   s.cameras = {"front", "front"};
-  EXPECT_EQ(DatasetWriter::Create(TempDir("bad1"), s, {}).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(DatasetWriter::Create(TestTempDir("bad1"), s, {}).status().code(), absl::StatusCode::kInvalidArgument);
   s = TinySchema();
   s.width = 0;
-  EXPECT_EQ(DatasetWriter::Create(TempDir("bad2"), s, {}).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(DatasetWriter::Create(TestTempDir("bad2"), s, {}).status().code(), absl::StatusCode::kInvalidArgument);
   s = TinySchema();
   s.cameras.clear();
-  EXPECT_EQ(DatasetWriter::Create(TempDir("bad3"), s, {}).status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_EQ(DatasetWriter::Create(TempDir("bad4"), TinySchema(), {"x", "[1,2]", 0}).status().code(),
+  EXPECT_EQ(DatasetWriter::Create(TestTempDir("bad3"), s, {}).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(DatasetWriter::Create(TestTempDir("bad4"), TinySchema(), {"x", "[1,2]", 0}).status().code(),
             absl::StatusCode::kInvalidArgument);
 }
 

@@ -7,16 +7,12 @@
 #include <set>
 
 #include "absl/strings/str_cat.h"
+#include "core/testing.h"
 #include "data/synthetic.h"
 #include "gtest/gtest.h"
 
 namespace carnet::data {
 namespace {
-
-std::string TempDir(const std::string& name) {
-  const char* base = std::getenv("TEST_TMPDIR");
-  return absl::StrCat(base != nullptr ? base : "/tmp", "/", name);
-}
 
 SyntheticOptions Options() {
   SyntheticOptions o;
@@ -33,7 +29,7 @@ SyntheticOptions Options() {
 class LoaderTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = TempDir("loader");
+    dir_ = TestTempDir("loader");
     ASSERT_TRUE(WriteSyntheticDataset(dir_, Options()).ok());
     auto ds = Dataset::Open(dir_);
     ASSERT_TRUE(ds.ok());

@@ -4,6 +4,7 @@
 #include <set>
 
 #include "absl/strings/str_cat.h"
+#include "core/testing.h"
 #include "data/permutation.h"
 #include "data/synthetic.h"
 #include "gtest/gtest.h"
@@ -54,8 +55,7 @@ TEST(SplitsTest, SmallCounts) {
 }
 
 TEST(SplitsTest, SummaryCountsWindowsAndClasses) {
-  const char* tmp = std::getenv("TEST_TMPDIR");
-  const std::string dir = absl::StrCat(tmp != nullptr ? tmp : "/tmp", "/splits_summary");
+  const std::string dir = TestTempDir("splits_summary");
   SyntheticOptions o;
   o.num_logs = 3;
   o.steps_per_log = 30;

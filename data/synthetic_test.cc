@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/atomic_file.h"
+#include "core/testing.h"
 #include "data/action_classes.h"
 #include "data/dataset.h"
 #include "gtest/gtest.h"
@@ -12,25 +13,20 @@
 namespace carnet::data {
 namespace {
 
-std::string TempDir(const std::string& name) {
-  const char* base = std::getenv("TEST_TMPDIR");
-  return absl::StrCat(base != nullptr ? base : "/tmp", "/", name);
-}
-
 TEST(SyntheticTest, SameSeedSameBytesAndEveryClassAppears) {
   SyntheticOptions o;
   o.num_logs = 2;
   o.steps_per_log = 60;
   o.width = o.height = 4;
-  ASSERT_TRUE(WriteSyntheticDataset(TempDir("syn_a"), o).ok());
-  ASSERT_TRUE(WriteSyntheticDataset(TempDir("syn_b"), o).ok());
+  ASSERT_TRUE(WriteSyntheticDataset(TestTempDir("syn_a"), o).ok());
+  ASSERT_TRUE(WriteSyntheticDataset(TestTempDir("syn_b"), o).ok());
   o.seed = 2;
-  ASSERT_TRUE(WriteSyntheticDataset(TempDir("syn_c"), o).ok());
-  const std::string a = *ReadFile(TempDir("syn_a") + "/shard_000001.bin");
-  EXPECT_EQ(a, *ReadFile(TempDir("syn_b") + "/shard_000001.bin"));
-  EXPECT_NE(a, *ReadFile(TempDir("syn_c") + "/shard_000001.bin"));  // other controls
+  ASSERT_TRUE(WriteSyntheticDataset(TestTempDir("syn_c"), o).ok());
+  const std::string a = *ReadFile(TestTempDir("syn_a") + "/shard_000001.bin");
+  EXPECT_EQ(a, *ReadFile(TestTempDir("syn_b") + "/shard_000001.bin"));
+  EXPECT_NE(a, *ReadFile(TestTempDir("syn_c") + "/shard_000001.bin"));  // other controls
 
-  auto ds = Dataset::Open(TempDir("syn_a"));
+  auto ds = Dataset::Open(TestTempDir("syn_a"));
   ASSERT_TRUE(ds.ok());
   std::set<int> classes;
   for (int log = 0; log < 2; ++log) {

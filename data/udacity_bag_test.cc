@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/atomic_file.h"
+#include "core/testing.h"
 #include "data/dataset.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -19,13 +20,8 @@ using testing::TestBagSpec;
 
 constexpr int64_t kT0 = kBagT0;
 
-std::string TempDir(const std::string& name) {
-  const char* base = std::getenv("TEST_TMPDIR");
-  return absl::StrCat(base != nullptr ? base : "/tmp", "/", name);
-}
-
 std::string MakeBag(const std::string& name, const TestBagSpec& spec) {
-  const std::string path = TempDir(name + ".bag");
+  const std::string path = TestTempDir(name + ".bag");
   EXPECT_TRUE(testing::WriteTestBag(path, spec)) << path;
   return path;
 }
@@ -51,7 +47,7 @@ TEST(UdacityBagTest, ImportsEveryCompressionIdentically) {
     spec.compression = compression;
     const std::string bag = MakeBag(absl::StrCat("ok_", compression), spec);
     bag_sizes.push_back(ReadFile(bag)->size());
-    const std::string out = TempDir(absl::StrCat("bag_out_", compression));
+    const std::string out = TestTempDir(absl::StrCat("bag_out_", compression));
     ImportStats stats;
     const absl::Status st = Import(bag, out, &stats);
     ASSERT_TRUE(st.ok()) << st;
@@ -95,13 +91,13 @@ TEST(UdacityBagTest, ClearErrors) {
   {
     TestBagSpec spec;
     spec.with_brake = false;
-    const absl::Status st = Import(MakeBag("no_brake", spec), TempDir("e1"), &stats);
+    const absl::Status st = Import(MakeBag("no_brake", spec), TestTempDir("e1"), &stats);
     EXPECT_THAT(std::string(st.message()), HasSubstr("no_brake.bag: missing topic /vehicle/brake_report; the bag has: "));
   }
   {
     TestBagSpec spec;
     spec.out_of_order = true;
-    const absl::Status st = Import(MakeBag("disorder", spec), TempDir("e2"), &stats);
+    const absl::Status st = Import(MakeBag("disorder", spec), TestTempDir("e2"), &stats);
     EXPECT_THAT(std::string(st.message()),
                 HasSubstr(absl::StrCat("/center_camera/image_color/compressed: out-of-order stamps: image 2 has stamp ",
                                        kT0 + 50000000, " ns")));
@@ -109,12 +105,12 @@ TEST(UdacityBagTest, ClearErrors) {
   {
     TestBagSpec spec;
     spec.junk_image = true;
-    const absl::Status st = Import(MakeBag("junk", spec), TempDir("e3"), &stats);
+    const absl::Status st = Import(MakeBag("junk", spec), TestTempDir("e3"), &stats);
     EXPECT_THAT(std::string(st.message()),
                 HasSubstr(absl::StrCat("/center_camera/image_color/compressed stamp ", kT0 + 100000000,
                                        ": undecodable image: cv::imdecode failed on 4 bytes of format \"png\"")));
   }
-  EXPECT_THAT(std::string(Import(TempDir("nonexistent.bag"), TempDir("e4"), &stats).message()),
+  EXPECT_THAT(std::string(Import(TestTempDir("nonexistent.bag"), TestTempDir("e4"), &stats).message()),
               HasSubstr("cannot open bag"));
 }
 

@@ -4,6 +4,7 @@
 #include <cstdlib>
 
 #include "absl/strings/str_cat.h"
+#include "core/testing.h"
 #include "data/dataset.h"
 #include "gtest/gtest.h"
 #include "opencv2/imgproc.hpp"
@@ -68,8 +69,7 @@ TEST(UdacityCommonTest, ToGrayIsNearestResize) {
 }
 
 TEST(UdacityCommonTest, WritesOneLogWithNearestSamplesAndGaps) {
-  const char* tmp = std::getenv("TEST_TMPDIR");
-  const std::string dir = absl::StrCat(tmp != nullptr ? tmp : "/tmp", "/udacity_common");
+  const std::string dir = TestTempDir("udacity_common");
   auto writer = DatasetWriter::Create(dir, UdacitySchema({"front", "left"}, 4), {"udacity_csv", "", 0});
   ASSERT_TRUE(writer.ok());
   auto camera = [](std::string name, std::vector<int64_t> stamps, int base) {
@@ -117,8 +117,7 @@ TEST(UdacityCommonTest, WritesOneLogWithNearestSamplesAndGaps) {
 }
 
 TEST(UdacityCommonTest, ErrorsNameTopicAndStamp) {
-  const char* tmp = std::getenv("TEST_TMPDIR");
-  auto writer = DatasetWriter::Create(absl::StrCat(tmp != nullptr ? tmp : "/tmp", "/udacity_err"),
+  auto writer = DatasetWriter::Create(TestTempDir("udacity_err"),
                                       UdacitySchema({"front"}, 4), {"udacity_csv", "", 0});
   ASSERT_TRUE(writer.ok());
   CameraStream c;

@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "absl/strings/str_cat.h"
+#include "core/testing.h"
 #include "data/dataset.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -16,11 +17,6 @@ namespace {
 
 using ::testing::HasSubstr;
 
-std::string TempDir(const std::string& name) {
-  const char* base = std::getenv("TEST_TMPDIR");
-  return absl::StrCat(base != nullptr ? base : "/tmp", "/", name);
-}
-
 void WriteText(const std::string& path, const std::string& text) {
   std::ofstream(path) << text;
 }
@@ -30,7 +26,7 @@ cv::Mat Uniform(int v) { return cv::Mat(8, 12, CV_8UC3, cv::Scalar(v, v, v)); }
 
 // rostopic form: 3 center PNGs at 1000, 2000, 3000 ns (+ a JPEG left camera).
 std::string MakeRostopicTree(const std::string& name) {
-  const std::string dir = TempDir(name);
+  const std::string dir = TestTempDir(name);
   ::mkdir(dir.c_str(), 0755);
   ::mkdir((dir + "/center").c_str(), 0755);
   ::mkdir((dir + "/left").c_str(), 0755);
@@ -56,7 +52,7 @@ std::string MakeRostopicTree(const std::string& name) {
 
 TEST(UdacityCsvTest, RostopicFormImportsNearestQuantisedSamples) {
   const std::string src = MakeRostopicTree("rostopic_tree");
-  const std::string out = TempDir("rostopic_out");
+  const std::string out = TestTempDir("rostopic_out");
   UdacityCsvOptions o;
   o.size = 4;
   o.cameras = {"center", "left"};
@@ -93,7 +89,7 @@ TEST(UdacityCsvTest, RostopicFormImportsNearestQuantisedSamples) {
 }
 
 TEST(UdacityCsvTest, InterpolatedForm) {
-  const std::string dir = TempDir("interp_tree");
+  const std::string dir = TestTempDir("interp_tree");
   ::mkdir(dir.c_str(), 0755);
   ::mkdir((dir + "/center").c_str(), 0755);
   cv::imwrite(dir + "/center/10.png", Uniform(30));
@@ -105,7 +101,7 @@ TEST(UdacityCsvTest, InterpolatedForm) {
             "2,30,12,8,center_camera,center/30.png,-1.48,0,3.7,0,0,0\n");
   UdacityCsvOptions o;
   o.size = 2;
-  const std::string out = TempDir("interp_out");
+  const std::string out = TestTempDir("interp_out");
   {
     auto writer = DatasetWriter::Create(out, UdacitySchema({"front"}, 2), {"udacity_csv", "", 0});
     ImportStats stats;
@@ -136,7 +132,7 @@ TEST(UdacityCsvTest, ClearErrors) {
   UdacityCsvOptions o;
   o.size = 4;
   auto import = [&](const std::string& src) {
-    auto writer = DatasetWriter::Create(TempDir(src.substr(src.rfind('/') + 1) + "_out"), UdacitySchema({"front"}, 4),
+    auto writer = DatasetWriter::Create(TestTempDir(src.substr(src.rfind('/') + 1) + "_out"), UdacitySchema({"front"}, 4),
                                         {"udacity_csv", "", 0});
     ImportStats stats;
     return ImportUdacityCsv(src, "x", o, **writer, &stats);

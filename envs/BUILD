@@ -1,9 +1,11 @@
 load("//bazel:defs.bzl", "carnet_cc_binary", "carnet_cc_library", "carnet_cc_test", "carnet_fuzz_target")
 
-package(default_visibility = ["//visibility:public"])
+# Private by default; the targets other packages use say so.
+package(default_visibility = ["//visibility:private"])
 
 carnet_cc_library(
     name = "offscreen_renderer",
+    visibility = ["//visibility:public"],
     srcs = ["offscreen_renderer.cc"],
     hdrs = ["offscreen_renderer.h"],
     deps = [
@@ -34,6 +36,7 @@ carnet_cc_test(
 
 filegroup(
     name = "specs",
+    visibility = ["//visibility:public"],
     srcs = glob(["towns/*.json", "appearances/*.json"]),
 )
 
@@ -61,6 +64,7 @@ carnet_cc_test(
 
 carnet_cc_library(
     name = "vehicle",
+    visibility = ["//visibility:public"],
     srcs = ["vehicle.cc"],
     hdrs = ["vehicle.h"],
     deps = [
@@ -117,6 +121,7 @@ carnet_cc_library(
 
 carnet_cc_library(
     name = "driving_env",
+    visibility = ["//visibility:public"],
     srcs = ["driving_env.cc"],
     hdrs = ["driving_env.h"],
     deps = [
@@ -171,6 +176,7 @@ carnet_cc_test(
 
 carnet_cc_library(
     name = "recorder",
+    visibility = ["//visibility:public"],
     srcs = ["recorder.cc"],
     hdrs = ["recorder.h"],
     deps = [
@@ -196,6 +202,7 @@ carnet_cc_test(
 
 carnet_cc_binary(
     name = "record",
+    visibility = ["//visibility:public"],
     srcs = ["record_main.cc"],
     deps = [
         "//core:flag_checks",
@@ -207,6 +214,7 @@ carnet_cc_binary(
 
 carnet_cc_binary(
     name = "snapshot",
+    visibility = ["//visibility:public"],
     srcs = ["snapshot_main.cc"],
     deps = [
         "//core:flag_checks",

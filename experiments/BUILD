@@ -1,10 +1,12 @@
 load("//bazel:defs.bzl", "carnet_cc_binary", "carnet_cc_library", "carnet_cc_test", "carnet_fuzz_target")
 
-package(default_visibility = ["//visibility:public"])
+# Private by default; the targets other packages use say so.
+package(default_visibility = ["//visibility:private"])
 
 # One spec per paper experiment; planner_test plans every profile of each.
 filegroup(
     name = "specs",
+    visibility = ["//visibility:public"],
     srcs = glob(["specs/*.json"]),
 )
 
@@ -99,6 +101,7 @@ carnet_cc_test(
     name = "slurm_launcher_test",
     srcs = ["slurm_launcher_test.cc"],
     deps = [
+        "//core:testing",
         ":slurm_launcher",
         "//core:atomic_file",
     ],
@@ -106,6 +109,7 @@ carnet_cc_test(
 
 carnet_cc_binary(
     name = "runner",
+    visibility = ["//visibility:public"],
     srcs = ["runner_main.cc"],
     data = [
         ":specs",
@@ -134,6 +138,7 @@ carnet_cc_test(
     name = "runner_test",
     srcs = ["runner_test.cc"],
     deps = [
+        "//core:testing",
         ":runner_lib",
         "//core:atomic_file",
     ],

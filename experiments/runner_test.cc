@@ -5,15 +5,15 @@
 #include <cstdlib>
 
 #include "core/atomic_file.h"
+#include "core/testing.h"
 #include "gtest/gtest.h"
 
 namespace carnet::experiments {
 namespace {
 
-std::string Tmp(const std::string& name) { return std::string(std::getenv("TEST_TMPDIR")) + "/" + name; }
 
 TEST(RunnerTest, StateOfTellsNewInterruptedAndFinishedApart) {
-  const std::string out = Tmp("state");
+  const std::string out = TestTempDir("state");
   PlannedRun run;
   run.dir = "runs/a/s0-12345678";
   EXPECT_EQ(StateOf(out, run), RunState::kNew);
@@ -42,10 +42,10 @@ TEST(RunnerTest, MissingToolsAndDatasetsAreClearErrors) {
   DatasetPlan d;
   d.name = "sim";
   d.tool = "simulator";
-  d.dir = Tmp("data/simulator-00");
+  d.dir = TestTempDir("data/simulator-00");
   plan.datasets.push_back(d);
   RunnerOptions options;
-  options.out_dir = Tmp("out");
+  options.out_dir = TestTempDir("out");
   absl::Status s = BuildDatasets(plan, options);
   EXPECT_EQ(s.code(), absl::StatusCode::kFailedPrecondition);
   EXPECT_NE(s.message().find("dataset 'sim' needs data tool 'simulator' (//envs:record)"), std::string::npos) << s;
@@ -54,7 +54,7 @@ TEST(RunnerTest, MissingToolsAndDatasetsAreClearErrors) {
   ASSERT_TRUE(WriteFileAtomically(d.dir + "/manifest.json", "{}").ok());
   EXPECT_TRUE(BuildDatasets(plan, options).ok());
   plan.datasets[0].external = true;
-  plan.datasets[0].dir = Tmp("not_a_dataset");
+  plan.datasets[0].dir = TestTempDir("not_a_dataset");
   EXPECT_EQ(BuildDatasets(plan, options).code(), absl::StatusCode::kNotFound);
 }
 
@@ -65,7 +65,7 @@ void Script(const std::string& path, const std::string& body) {
 }
 
 TEST(RunnerTest, ADqnStepRunsOnTheFinishedTrainingRunAndItsDirectoryIsTheOutcome) {
-  const std::string out = Tmp("dqn_step");
+  const std::string out = TestTempDir("dqn_step");
   ASSERT_TRUE(MakeDirs(out).ok());
   // Stand-ins for //train:run and //rl:train_dqn with their command lines.
   Script(out + "/train", R"(for a; do case $a in --out=*) o=${a#--out=};; esac; done

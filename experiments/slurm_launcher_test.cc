@@ -7,12 +7,12 @@
 #include <filesystem>
 
 #include "core/atomic_file.h"
+#include "core/testing.h"
 #include "gtest/gtest.h"
 
 namespace carnet::experiments {
 namespace {
 
-std::string Tmp(const std::string& name) { return std::string(std::getenv("TEST_TMPDIR")) + "/" + name; }
 
 TEST(SlurmLauncherTest, PathsUnderTmpAreRefusedOnlyWithMoreThanOneNode) {
   const std::vector<std::pair<std::string, std::string>> paths = {{"--out", "/shared/out"},
@@ -32,7 +32,7 @@ TEST(SlurmLauncherTest, ParseQueueReadsOneTaskPerLine) {
 }
 
 TEST(SlurmLauncherTest, StatusTableTellsFinishedRunningPendingFailedAndUnsubmittedApart) {
-  const std::string out = Tmp("status");
+  const std::string out = TestTempDir("status");
   Plan plan;
   for (int i = 0; i < 5; ++i) {
     PlannedRun run;
@@ -66,7 +66,7 @@ TEST(SlurmLauncherTest, StatusTableTellsFinishedRunningPendingFailedAndUnsubmitt
 }
 
 TEST(SlurmLauncherTest, StageBinariesCopiesARunfilesTreeNamedByItsBytes) {
-  const std::string runfiles = Tmp("runfiles");
+  const std::string runfiles = TestTempDir("runfiles");
   for (const std::string& f : StagedFiles(runfiles)) {
     ASSERT_TRUE(MakeDirs(std::filesystem::path(runfiles + "/" + f).parent_path().string()).ok());
     ASSERT_TRUE(WriteFileAtomically(runfiles + "/" + f, "#!/bin/sh\necho " + f + "\n").ok());
@@ -74,26 +74,26 @@ TEST(SlurmLauncherTest, StageBinariesCopiesARunfilesTreeNamedByItsBytes) {
   }
   // Runfiles are symlinks: the town is staged under its runfiles name.
   ASSERT_TRUE(MakeDirs(runfiles + "/envs/towns").ok());
-  ASSERT_TRUE(WriteFileAtomically(Tmp("town01.json"), "{}").ok());
-  std::filesystem::create_symlink(Tmp("town01.json"), runfiles + "/envs/towns/town01.json");
+  ASSERT_TRUE(WriteFileAtomically(TestTempDir("town01.json"), "{}").ok());
+  std::filesystem::create_symlink(TestTempDir("town01.json"), runfiles + "/envs/towns/town01.json");
   const std::vector<std::string> staged = StagedFiles(runfiles);
   EXPECT_NE(std::find(staged.begin(), staged.end(), "envs/towns/town01.json"), staged.end());
-  auto bin = StageBinaries(runfiles, Tmp("slurm"));
+  auto bin = StageBinaries(runfiles, TestTempDir("slurm"));
   ASSERT_TRUE(bin.ok()) << bin.status();
   EXPECT_EQ(*ReadFile(*bin + "/envs/towns/town01.json"), "{}");
   struct stat st;
   ASSERT_EQ(stat((*bin + "/train/run").c_str(), &st), 0);
   EXPECT_TRUE(st.st_mode & S_IXUSR);
   // The same build: the same directory; a rebuild: another one, the old kept.
-  EXPECT_EQ(*StageBinaries(runfiles, Tmp("slurm")), *bin);
+  EXPECT_EQ(*StageBinaries(runfiles, TestTempDir("slurm")), *bin);
   ASSERT_TRUE(WriteFileAtomically(runfiles + "/train/run", "#!/bin/sh\necho rebuilt\n").ok());
-  auto rebuilt = StageBinaries(runfiles, Tmp("slurm"));
+  auto rebuilt = StageBinaries(runfiles, TestTempDir("slurm"));
   ASSERT_TRUE(rebuilt.ok()) << rebuilt.status();
   EXPECT_NE(*rebuilt, *bin);
   EXPECT_EQ(*ReadFile(*bin + "/train/run"), "#!/bin/sh\necho train/run\n");
   // A missing binary is an error naming it.
   std::filesystem::remove(runfiles + "/rl/train_dqn");
-  auto missing = StageBinaries(runfiles, Tmp("slurm"));
+  auto missing = StageBinaries(runfiles, TestTempDir("slurm"));
   EXPECT_FALSE(missing.ok());
   EXPECT_NE(missing.status().message().find("rl/train_dqn"), std::string::npos) << missing.status();
 }

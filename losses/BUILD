@@ -1,11 +1,13 @@
 load("//bazel:defs.bzl", "carnet_cc_library", "carnet_cc_test")
 
-package(default_visibility = ["//visibility:public"])
+# Private by default; the targets other packages use say so.
+package(default_visibility = ["//visibility:private"])
 
 # MS-SSIM / SSIM and the MS-SSIM loss (SPEC 1.6): the public API, the
 # reference implementation (torch ops) and the fast one (the kernel below).
 carnet_cc_library(
     name = "ms_ssim",
+    visibility = ["//visibility:public"],
     srcs = [
         "ms_ssim.cc",
         "ms_ssim_fast.cc",

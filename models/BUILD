@@ -1,10 +1,12 @@
 load("//bazel:defs.bzl", "carnet_cc_library", "carnet_cc_test")
 
-package(default_visibility = ["//visibility:public"])
+# Private by default; the targets other packages use say so.
+package(default_visibility = ["//visibility:private"])
 
 # Architectures as data (SPEC 1.1 notation); no torch here.
 carnet_cc_library(
     name = "architecture",
+    visibility = ["//visibility:public"],
     srcs = [
         "architecture.cc",
         "builtin_architectures.cc",
@@ -22,6 +24,7 @@ carnet_cc_test(
     name = "architecture_test",
     srcs = ["architecture_test.cc"],
     deps = [
+        "//core:testing",
         ":architecture",
         "//core:atomic_file",
     ],
@@ -63,6 +66,7 @@ carnet_cc_test(
 # Faster CPU forms of the autoencoder's layers (same function, oneDNN paths).
 carnet_cc_library(
     name = "fast_layers",
+    visibility = ["//visibility:public"],
     srcs = ["fast_layers.cc"],
     hdrs = ["fast_layers.h"],
     # Vectorised batch-norm loops; no FMA contraction, so that the ReLU mask
@@ -90,6 +94,7 @@ carnet_cc_test(
 # The convolutional autoencoder built from an Architecture.
 carnet_cc_library(
     name = "autoencoder",
+    visibility = ["//visibility:public"],
     srcs = ["autoencoder.cc"],
     hdrs = ["autoencoder.h"],
     deps = [
@@ -116,6 +121,7 @@ carnet_cc_test(
 # Reference state dicts -> our modules (name mapping), our checkpoints.
 carnet_cc_library(
     name = "state_dict",
+    visibility = ["//visibility:public"],
     srcs = ["state_dict.cc"],
     hdrs = ["state_dict.h"],
     deps = [
@@ -131,6 +137,7 @@ carnet_cc_test(
     srcs = ["state_dict_test.cc"],
     data = ["@shared//:golden"],
     deps = [
+        "//core:testing",
         ":autoencoder",
         ":testing",
         ":state_dict",
@@ -141,6 +148,7 @@ carnet_cc_test(
 # SPEC 1.3: autoencoder + GRU/LSTM, sensor fusion, action conditioning.
 carnet_cc_library(
     name = "carnet",
+    visibility = ["//visibility:public"],
     srcs = ["carnet.cc"],
     hdrs = ["carnet.h"],
     deps = [
@@ -166,6 +174,7 @@ carnet_cc_test(
 # SPEC 1.4: imitation controller on a frozen CARNet.
 carnet_cc_library(
     name = "controller",
+    visibility = ["//visibility:public"],
     srcs = ["controller.cc"],
     hdrs = ["controller.h"],
     deps = [
@@ -189,6 +198,7 @@ carnet_cc_test(
 # SPEC 1.3's loss (reference and paper forms) on MS-SSIM from //losses.
 carnet_cc_library(
     name = "carnet_loss",
+    visibility = ["//visibility:public"],
     srcs = ["carnet_loss.cc"],
     hdrs = ["carnet_loss.h"],
     deps = [
@@ -228,6 +238,7 @@ carnet_cc_test(
 # Trainable parameters per model variant, as rows of (name, factory).
 carnet_cc_library(
     name = "param_table",
+    visibility = ["//visibility:public"],
     srcs = ["param_table.cc"],
     hdrs = ["param_table.h"],
     deps = [
@@ -251,6 +262,7 @@ carnet_cc_test(
 # training engine, World Models' stages, DQN's backbone).
 carnet_cc_library(
     name = "freeze",
+    visibility = ["//visibility:public"],
     srcs = ["freeze.cc"],
     hdrs = ["freeze.h"],
     deps = [
@@ -271,6 +283,7 @@ carnet_cc_test(
 # CARNet's open-loop dream rollout and the options every dream shares.
 carnet_cc_library(
     name = "dream",
+    visibility = ["//visibility:public"],
     srcs = ["dream.cc"],
     hdrs = ["dream.h"],
     deps = [

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/atomic_file.h"
+#include "core/testing.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 
@@ -114,7 +115,7 @@ TEST(LoadArchitecture, FromBuiltinOrFile) {
   auto builtin = LoadArchitecture("ae_64_64");
   ASSERT_TRUE(builtin.ok()) << builtin.status();
   EXPECT_EQ(builtin->input_size, 64);
-  const std::string path = std::string(getenv("TEST_TMPDIR")) + "/tiny.arch";
+  const std::string path = TestTempDir("tiny.arch");
   ASSERT_TRUE(WriteFileAtomically(path, "name: tiny\ninput: 4\nenc: C(1>3,3,2,0) BN3 R\ndec: T(3>1,3,2,0,1)\n").ok());
   auto from_file = LoadArchitecture(path);
   ASSERT_TRUE(from_file.ok()) << from_file.status();

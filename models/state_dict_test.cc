@@ -3,6 +3,7 @@
 #include <stdlib.h>
 #include <torch/torch.h>
 
+#include "core/testing.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "models/autoencoder.h"
@@ -59,7 +60,7 @@ TEST(Checkpoint, RoundTripIsBitwise) {
     torch::NoGradGuard no_grad;
     a->forward(torch::rand({2, 1, 64, 64}));  // moves the BN running statistics
   }
-  const std::string path = std::string(getenv("TEST_TMPDIR")) + "/ae.pt";
+  const std::string path = TestTempDir("ae.pt");
   ASSERT_TRUE(SaveCheckpoint(*a, path).ok());
   torch::manual_seed(4);
   Autoencoder b = MakeAe("ae_64_64");

@@ -1,6 +1,7 @@
 load("//bazel:defs.bzl", "carnet_cc_binary", "carnet_cc_library", "carnet_cc_test")
 
-package(default_visibility = ["//visibility:public"])
+# Private by default; the targets other packages use say so.
+package(default_visibility = ["//visibility:private"])
 
 carnet_cc_library(
     name = "stats",
@@ -21,6 +22,7 @@ carnet_cc_test(
 
 carnet_cc_library(
     name = "published",
+    visibility = ["//visibility:public"],
     srcs = ["published.cc"],
     hdrs = ["published.h"],
     deps = [
@@ -40,6 +42,7 @@ carnet_cc_test(
 
 carnet_cc_library(
     name = "run_dir",
+    visibility = ["//visibility:public"],
     srcs = ["run_dir.cc"],
     hdrs = ["run_dir.h"],
     deps = [
@@ -56,6 +59,7 @@ carnet_cc_test(
     name = "run_dir_test",
     srcs = ["run_dir_test.cc"],
     deps = [
+        "//core:testing",
         ":run_dir",
         "//core:atomic_file",
         "//train:metrics_columns",
@@ -82,6 +86,7 @@ carnet_cc_test(
     srcs = ["table_writer_test.cc"],
     data = ["@shared//:spec"],
     deps = [
+        "//core:testing",
         ":table_writer",
         "//core:atomic_file",
     ],
@@ -107,6 +112,7 @@ carnet_cc_test(
     name = "figures_test",
     srcs = ["figures_test.cc"],
     deps = [
+        "//core:testing",
         ":figures",
         "//core:atomic_file",
         "@opencv",
@@ -115,6 +121,7 @@ carnet_cc_test(
 
 carnet_cc_library(
     name = "experiment_record",
+    visibility = ["//visibility:public"],
     srcs = ["experiment_record.cc"],
     hdrs = ["experiment_record.h"],
     deps = [
@@ -163,6 +170,7 @@ carnet_cc_test(
     name = "claims_index_test",
     srcs = ["claims_index_test.cc"],
     deps = [
+        "//core:testing",
         ":claims_index",
         "//core:atomic_file",
     ],
@@ -170,6 +178,7 @@ carnet_cc_test(
 
 carnet_cc_library(
     name = "render_lib",
+    visibility = ["//visibility:public"],
     srcs = ["render.cc"],
     hdrs = ["render.h"],
     deps = [
@@ -193,6 +202,7 @@ carnet_cc_test(
     srcs = ["render_test.cc"],
     data = ["@shared//:spec"],
     deps = [
+        "//core:testing",
         ":render_lib",
         "//core:atomic_file",
         "@nlohmann_json",
@@ -252,6 +262,7 @@ carnet_cc_test(
     name = "provenance_test",
     srcs = ["provenance_test.cc"],
     deps = [
+        "//core:testing",
         ":provenance_lib",
         "//core:atomic_file",
     ],

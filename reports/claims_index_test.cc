@@ -4,6 +4,7 @@
 #include <string>
 
 #include "core/atomic_file.h"
+#include "core/testing.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 
@@ -55,8 +56,7 @@ TEST(ClaimsIndexTest, OneLinePerClaimInThePapersOrder) {
 }
 
 TEST(ClaimsIndexTest, ReadsTheParameterClaim) {
-  const char* t = std::getenv("TEST_TMPDIR");
-  const std::string dir = std::string(t != nullptr ? t : "/tmp") + "/params";
+  const std::string dir = TestTempDir("params");
   EXPECT_TRUE(ReadParamClaims(dir, "params")->empty());
   ASSERT_TRUE(MakeDirs(dir + "/tables").ok());
   ASSERT_TRUE(WriteFileAtomically(dir + "/tables/params_claims.csv",

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/atomic_file.h"
+#include "core/testing.h"
 #include "gtest/gtest.h"
 
 namespace carnet::reports {
@@ -15,7 +16,7 @@ namespace {
 std::string OutDir() {
   // Undeclared outputs survive the test, so the PNGs can be looked at.
   const char* dir = std::getenv("TEST_UNDECLARED_OUTPUTS_DIR");
-  return dir != nullptr ? dir : std::getenv("TEST_TMPDIR");
+  return dir != nullptr ? dir : TestTempDir("figures");
 }
 
 EpochRow Row(const std::string& stage, int epoch, double train, double val) {

@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/atomic_file.h"
+#include "core/testing.h"
 #include "gtest/gtest.h"
 
 namespace carnet::reports {
@@ -19,7 +20,7 @@ constexpr char kClean[] = R"({"stamped": true, "git_commit": "aaaa", "git_dirty"
 constexpr char kDirty[] = R"({"stamped": true, "git_commit": "aaaa", "git_dirty": "true"})";
 
 TEST(ProvenanceTest, OneCleanBuildIsPublishable) {
-  const std::string out = absl::StrCat(std::getenv("TEST_TMPDIR"), "/clean");
+  const std::string out = TestTempDir("clean");
   for (const char* run : {"runs/a/s0/r/run.json", "runs/b/s0/r/run.json", "runs/b/s0/dqn/run.json"}) {
     WriteRunJson(out, run, absl::StrCat(R"({"git_commit": "cccc", "git_dirty": false, "builds": [)", kClean, "]}"));
   }
@@ -37,7 +38,7 @@ TEST(ProvenanceTest, OneCleanBuildIsPublishable) {
 }
 
 TEST(ProvenanceTest, MixedDirtyOrUnstampedBuildsAreListed) {
-  const std::string out = absl::StrCat(std::getenv("TEST_TMPDIR"), "/mixed");
+  const std::string out = TestTempDir("mixed");
   WriteRunJson(out, "runs/a/s0/r/run.json", absl::StrCat(R"({"git_commit": "cccc", "builds": [)", kClean, "]}"));
   WriteRunJson(out, "runs/a/s1/r/run.json",
                absl::StrCat(R"({"git_commit": "dddd", "git_dirty": true, "builds": [)", kClean, ",", kDirty, "]}"));
@@ -54,7 +55,7 @@ TEST(ProvenanceTest, MixedDirtyOrUnstampedBuildsAreListed) {
             std::string::npos)
       << p->Markdown();
   // A dirty single build is not publishable either.
-  const std::string dirty = absl::StrCat(std::getenv("TEST_TMPDIR"), "/dirty");
+  const std::string dirty = TestTempDir("dirty");
   WriteRunJson(dirty, "runs/a/s0/r/run.json", absl::StrCat(R"({"builds": [)", kDirty, "]}"));
   EXPECT_FALSE(CollectProvenance(dirty)->SingleCleanBuild());
   // Malformed builds are an error naming the file.

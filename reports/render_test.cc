@@ -7,6 +7,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/atomic_file.h"
+#include "core/testing.h"
 #include "gtest/gtest.h"
 #include "nlohmann/json.hpp"
 
@@ -76,7 +77,7 @@ json Record(const std::string& profile = "cpu") {
 }
 
 std::string MakeExperiment(const std::string& name, const std::string& profile = "cpu") {
-  const std::string out = absl::StrCat(std::getenv("TEST_TMPDIR"), "/", name);
+  const std::string out = TestTempDir(name);
   Write(out + "/experiment.json", Record(profile).dump(2));
   MakeRun(out, "runs/wm/s0", 11, 70.5, true);
   MakeRun(out, "runs/wm/s1", 12, 71.5, false);
@@ -155,7 +156,7 @@ TEST(RenderTest, TheSmokeProfileAssessesNoClaim) {
 }
 
 TEST(RenderTest, ATreeGetsOneClaimsPageWithPooling) {
-  const std::string tree = absl::StrCat(std::getenv("TEST_TMPDIR"), "/tree");
+  const std::string tree = TestTempDir("tree");
   const std::string a = MakeExperiment("tree/imitation_sim/cpu");
   const std::string b = MakeExperiment("tree/again/cpu");
   auto published = LoadPublished(kDefaultPublishedPath);
@@ -227,7 +228,7 @@ TEST(RenderTest, ATableBesideNoPublishedTableListsNoPaperValueAndCurvesTakeAnXLa
 }
 
 TEST(RenderTest, ATableWithoutFinishedRunsIsAnError) {
-  const std::string out = absl::StrCat(std::getenv("TEST_TMPDIR"), "/empty");
+  const std::string out = TestTempDir("empty");
   Write(out + "/experiment.json", Record().dump());
   auto published = LoadPublished(kDefaultPublishedPath);
   auto summary = RenderExperiment(out, *published);

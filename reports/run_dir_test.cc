@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/atomic_file.h"
+#include "core/testing.h"
 #include "gtest/gtest.h"
 #include "train/metrics_columns.h"
 #include "train/run_dir.h"
@@ -14,7 +15,7 @@ namespace carnet::reports {
 namespace {
 
 std::string MakeRunDir(const std::string& name, const std::string& result, const std::string& metrics) {
-  const std::string dir = std::string(std::getenv("TEST_TMPDIR")) + "/" + name;
+  const std::string dir = TestTempDir(name);
   EXPECT_TRUE(MakeDirs(dir).ok());
   if (!result.empty()) {
     EXPECT_TRUE(WriteFileAtomically(dir + "/result.json", result).ok());
@@ -72,7 +73,7 @@ TEST(RunDirTest, ReadsWhatTheTrainingRunDirectoryWrites) {
            {"lr", 1e-3}, {"epoch_seconds", 1.0}, {"val_accuracy", 61.5}},
       Json{{"stage", "dqn"}, {"epoch", 2000}, {"train_loss", nullptr}, {"val_loss", nullptr}, {"val_metric", -12.5},
            {"lr", 5e-3}, {"epoch_seconds", nullptr}, {"reward_total", -12.5}}};
-  const std::string dir = std::string(std::getenv("TEST_TMPDIR")) + "/written";
+  const std::string dir = TestTempDir("written");
   auto written = train::RunDirectory::Open(dir);
   ASSERT_TRUE(written.ok()) << written.status();
   ASSERT_TRUE((*written)->WriteMetrics(rows).ok());

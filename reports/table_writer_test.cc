@@ -3,6 +3,7 @@
 #include <cstdlib>
 
 #include "core/atomic_file.h"
+#include "core/testing.h"
 #include "gtest/gtest.h"
 
 namespace carnet::reports {
@@ -214,7 +215,7 @@ TEST(TableWriterTest, RejectsWhatDoesNotTraceToThePaperOrTheRuns) {
 TEST(TableWriterTest, WritesAllFourFiles) {
   auto table = RenderTable(ImitationInput(), LoadSharedPublished());
   ASSERT_TRUE(table.ok());
-  const std::string dir = std::string(std::getenv("TEST_TMPDIR")) + "/tables";
+  const std::string dir = TestTempDir("tables");
   ASSERT_TRUE(WriteTable(dir, "imitation_sim", *table).ok());
   EXPECT_EQ(*ReadFile(dir + "/imitation_sim.md"), table->markdown);
   EXPECT_EQ(*ReadFile(dir + "/imitation_sim.tex"), table->latex);

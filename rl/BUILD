@@ -1,6 +1,7 @@
 load("//bazel:defs.bzl", "carnet_cc_binary", "carnet_cc_library", "carnet_cc_test")
 
-package(default_visibility = ["//visibility:public"])
+# Private by default; the targets other packages use say so.
+package(default_visibility = ["//visibility:private"])
 
 carnet_cc_library(
     name = "sum_tree",
@@ -48,12 +49,14 @@ carnet_cc_library(
 
 carnet_cc_library(
     name = "chain_task",
+    visibility = ["//visibility:public"],
     srcs = ["chain_task.cc"],
     hdrs = ["chain_task.h"],
 )
 
 carnet_cc_library(
     name = "dqn_agent",
+    visibility = ["//visibility:public"],
     srcs = ["dqn_agent.cc"],
     hdrs = ["dqn_agent.h"],
     deps = [
@@ -74,6 +77,7 @@ carnet_cc_test(
     size = "medium",
     srcs = ["dqn_agent_test.cc"],
     deps = [
+        "//core:testing",
         ":chain_task",
         ":dqn_agent",
         "//core:torch_runtime",
@@ -95,6 +99,7 @@ carnet_cc_test(
 
 carnet_cc_library(
     name = "driving_backbone",
+    visibility = ["//visibility:public"],
     srcs = ["driving_backbone.cc"],
     hdrs = ["driving_backbone.h"],
     deps = [
@@ -116,6 +121,7 @@ carnet_cc_library(
 
 carnet_cc_library(
     name = "observation_pipeline",
+    visibility = ["//visibility:public"],
     srcs = ["observation_pipeline.cc"],
     hdrs = ["observation_pipeline.h"],
     deps = [
@@ -311,6 +317,7 @@ carnet_cc_test(
 # DQN on a frozen backbone from a finished //train:run directory (SPEC 4).
 carnet_cc_binary(
     name = "train_dqn",
+    visibility = ["//visibility:public"],
     srcs = ["train_dqn_main.cc"],
     data = ["//envs:specs"],
     deps = [

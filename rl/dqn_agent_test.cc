@@ -6,6 +6,7 @@
 #include <map>
 #include <tuple>
 
+#include "core/testing.h"
 #include "core/torch_runtime.h"
 #include "gtest/gtest.h"
 #include "rl/chain_task.h"
@@ -14,11 +15,6 @@ namespace carnet::rl {
 namespace {
 
 at::Tensor Obs(const std::vector<float>& v) { return torch::tensor(v); }
-
-std::string TempPath(const std::string& name) {
-  const char* dir = std::getenv("TEST_TMPDIR");
-  return std::string(dir ? dir : "/tmp") + "/" + name;
-}
 
 // The chain task of rl/chain_task.h with 2 actions (0 left, 1 right).
 DqnConfig ChainConfig2() {
@@ -195,7 +191,7 @@ TEST(DqnAgent, ResumeEqualsUninterrupted) {
   auto first = MakeAgent(c, MakeIdentityExtractor(8), 8, 9);
   RunSteps(*first, first_task, 117);
   ASSERT_NE(first_task.steps(), 0);  // mid-episode, so the pending n-step rewards matter
-  const std::string path = TempPath("dqn_resume.pt");
+  const std::string path = TestTempDir("dqn_resume.pt");
   ASSERT_TRUE(first->Save(path).ok());
   const int state = first_task.state(), episode_steps = first_task.steps();
   first.reset();

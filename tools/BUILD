@@ -1,6 +1,7 @@
 load("//bazel:defs.bzl", "carnet_cc_binary", "carnet_cc_library", "carnet_cc_test")
 
-package(default_visibility = ["//visibility:public"])
+# Private by default; the targets other packages use say so.
+package(default_visibility = ["//visibility:private"])
 
 # Fixture directory -> per-output parity checks against models and losses.
 carnet_cc_library(
@@ -27,6 +28,7 @@ carnet_cc_test(
     srcs = ["parity_test.cc"],
     data = ["@shared//:golden"],
     deps = [
+        "//core:testing",
         ":parity",
         "//core:atomic_file",
         "//core:pt_file",
@@ -50,6 +52,7 @@ carnet_cc_binary(
 
 carnet_cc_binary(
     name = "param_count",
+    visibility = ["//visibility:public"],
     srcs = ["param_count_main.cc"],
     deps = [
         "//baselines/world_models:param_rows",

@@ -8,6 +8,7 @@
 #include "absl/strings/match.h"
 #include "core/atomic_file.h"
 #include "core/pt_file.h"
+#include "core/testing.h"
 #include "gtest/gtest.h"
 
 namespace carnet::tools {
@@ -55,7 +56,7 @@ TEST(CheckFixtureFile, ReadsExpectationsFromTheFile) {
   (*dict)["latent"] = dict->at("latent").clone();
   (*dict)["latent"].index_put_({0, 3}, dict->at("latent").index({0, 3}) + 1e-3);
   (*dict)["num_params"] = torch::tensor(int64_t{120916});
-  const std::string path = std::string(getenv("TEST_TMPDIR")) + "/ae_256_64.pt";
+  const std::string path = TestTempDir("ae_256_64.pt");
   ASSERT_TRUE(SaveTensorDict(path, *dict).ok());
   std::map<std::string, bool> pass;
   for (const ParityCheck& c : CheckFixtureFile(path)) pass[c.output] = c.pass;
@@ -66,7 +67,7 @@ TEST(CheckFixtureFile, ReadsExpectationsFromTheFile) {
 }
 
 TEST(CheckFixtureFile, UnrunnableFileIsOneFailure) {
-  const std::string path = std::string(getenv("TEST_TMPDIR")) + "/ae_999_7.pt";
+  const std::string path = TestTempDir("ae_999_7.pt");
   ASSERT_TRUE(SaveTensorDict(path, {{"input", torch::zeros({1, 1, 999, 999})}}).ok());
   const std::vector<ParityCheck> checks = CheckFixtureFile(path);
   ASSERT_EQ(checks.size(), 1u);

@@ -1,6 +1,7 @@
 load("//bazel:defs.bzl", "carnet_cc_binary", "carnet_cc_library", "carnet_cc_test")
 
-package(default_visibility = ["//visibility:public"])
+# Private by default; the targets other packages use say so.
+package(default_visibility = ["//visibility:private"])
 
 # Run specs shipped with the harness; spec_test loads every one.
 filegroup(
@@ -10,6 +11,7 @@ filegroup(
 
 carnet_cc_library(
     name = "spec",
+    visibility = ["//visibility:public"],
     srcs = ["spec.cc"],
     hdrs = ["spec.h"],
     deps = [
@@ -48,11 +50,13 @@ carnet_cc_library(
 # The fixed columns of metrics.csv, for its writer and its reader (reports/).
 carnet_cc_library(
     name = "metrics_columns",
+    visibility = ["//visibility:public"],
     hdrs = ["metrics_columns.h"],
 )
 
 carnet_cc_library(
     name = "run_dir",
+    visibility = ["//visibility:public"],
     srcs = ["run_dir.cc"],
     hdrs = ["run_dir.h"],
     deps = [
@@ -98,6 +102,7 @@ carnet_cc_test(
     name = "stage_store_test",
     srcs = ["stage_store_test.cc"],
     deps = [
+        "//core:testing",
         ":stage_store",
         "//core:atomic_file",
         "@absl",
@@ -125,6 +130,7 @@ carnet_cc_test(
 
 carnet_cc_library(
     name = "engine",
+    visibility = ["//visibility:public"],
     srcs = ["engine.cc"],
     hdrs = ["engine.h"],
     deps = [
@@ -149,6 +155,7 @@ carnet_cc_test(
     size = "medium",
     srcs = ["engine_test.cc"],
     deps = [
+        "//core:testing",
         ":engine",
         ":testing",
         ":run_dir",
@@ -175,6 +182,7 @@ carnet_cc_library(
 
 carnet_cc_library(
     name = "builtin_stages",
+    visibility = ["//visibility:public"],
     srcs = ["builtin_stages.cc"],
     hdrs = ["builtin_stages.h"],
     deps = [
@@ -209,6 +217,7 @@ carnet_cc_library(
 # The run spec's model and data sections as models/ and data/ options.
 carnet_cc_library(
     name = "model_spec",
+    visibility = ["//visibility:public"],
     srcs = ["model_spec.cc"],
     hdrs = ["model_spec.h"],
     deps = [
@@ -292,6 +301,7 @@ carnet_cc_library(
 
 carnet_cc_binary(
     name = "run",
+    visibility = ["//visibility:public"],
     srcs = ["run_main.cc"],
     deps = [
         "//core:user_path",

@@ -12,6 +12,7 @@
 #include "absl/strings/str_split.h"
 #include "core/atomic_file.h"
 #include "core/pt_file.h"
+#include "core/testing.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "train/testing.h"
@@ -30,13 +31,6 @@ const StageRegistry& Toys() {
     return registry;
   }();
   return *r;
-}
-
-std::string FreshDir(const std::string& name) {
-  const char* t = std::getenv("TEST_TMPDIR");
-  const std::string dir = absl::StrCat(t != nullptr ? t : "/tmp", "/", name);
-  EXPECT_EQ(std::system(("rm -rf '" + dir + "'").c_str()), 0);
-  return dir;
 }
 
 RunSpec Spec(const std::string& text) {
@@ -66,7 +60,7 @@ using testing::Entries;
 TEST(EngineTest, ToyRegressionLearnsAndRecordsTheRun) {
   const RunSpec spec = Spec(R"({"name": "toy", "seed": 1, "stages": [{"name": "fit", "kind": "toy_regression",
                                 "epochs": 25}]})");
-  const auto outcome = RunToy(spec, FreshDir("learns"));
+  const auto outcome = RunToy(spec, FreshTestDir("learns"));
   ASSERT_TRUE(outcome.ok()) << outcome.status();
   EXPECT_FALSE(outcome->already_finished);
   const Json& r = outcome->result;
@@ -113,7 +107,7 @@ TEST(EngineTest, ScheduleHalvesTheLrOnAPlateauAndStopsEarly) {
   const RunSpec spec = Spec(R"({"seed": 2, "stages": [{"name": "fit", "kind": "toy_regression", "epochs": 40,
       "patience_lr": 1, "patience_es": 3, "optimizer": {"lr": 0.05},
       "options": {"noise": 1.0, "examples": 100}}]})");
-  const auto outcome = RunToy(spec, FreshDir("schedule"));
+  const auto outcome = RunToy(spec, FreshTestDir("schedule"));
   ASSERT_TRUE(outcome.ok()) << outcome.status();
   const std::vector<Json> rows = MetricRows(outcome->run_dir);
   ASSERT_LT(rows.size(), 40u) << "expected an early stop";
@@ -141,8 +135,8 @@ TEST(EngineTest, MinImprovementCountsSmallGainsAsAPlateau) {
   const char* kStage = R"({"seed": 2, "stages": [{"name": "fit", "kind": "toy_regression", "epochs": 60,
       "patience_lr": 2, "patience_es": 4, "min_improvement": %s, "optimizer": {"lr": 0.003},
       "options": {"noise": 0.0, "examples": 100}}]})";
-  const auto strict = RunToy(Spec(absl::StrFormat(kStage, "0")), FreshDir("min_improvement_0"));
-  const auto coarse = RunToy(Spec(absl::StrFormat(kStage, "0.05")), FreshDir("min_improvement_5"));
+  const auto strict = RunToy(Spec(absl::StrFormat(kStage, "0")), FreshTestDir("min_improvement_0"));
+  const auto coarse = RunToy(Spec(absl::StrFormat(kStage, "0.05")), FreshTestDir("min_improvement_5"));
   ASSERT_TRUE(strict.ok()) << strict.status();
   ASSERT_TRUE(coarse.ok()) << coarse.status();
   const std::vector<Json> rows = MetricRows(coarse->run_dir);
@@ -175,7 +169,7 @@ TEST(EngineTest, RejectsAMinImprovementOutsideZeroToOne) {
 TEST(EngineTest, ClassifierIsSelectedByAccuracyAndLearnsAboveChance) {
   const RunSpec spec = Spec(R"({"seed": 3, "stages": [{"name": "cls", "kind": "toy_classification",
                                 "epochs": 15}]})");
-  const auto outcome = RunToy(spec, FreshDir("classifier"));
+  const auto outcome = RunToy(spec, FreshTestDir("classifier"));
   ASSERT_TRUE(outcome.ok()) << outcome.status();
   const Json& m = outcome->result.at("metrics");
   EXPECT_GT(m.at("val_accuracy").get<double>(), 85.0);  // chance is 33%
@@ -194,7 +188,7 @@ TEST(EngineTest, FrozenPartsStayBitwiseUnchangedAndTheRestTrains) {
       {"name": "fit", "kind": "toy_regression", "epochs": 3},
       {"name": "head", "kind": "toy_regression", "init_from": "fit", "epochs": 3,
        "options": {"frozen": ["l1.", "bn."]}}]})");
-  const auto outcome = RunToy(spec, FreshDir("frozen"));
+  const auto outcome = RunToy(spec, FreshTestDir("frozen"));
   ASSERT_TRUE(outcome.ok()) << outcome.status();
   const auto fit = LoadFinishedStageWeights(outcome->run_dir, "fit");
   const auto head = LoadFinishedStageWeights(outcome->run_dir, "head");
@@ -214,7 +208,7 @@ TEST(EngineTest, FrozenPartsStayBitwiseUnchangedAndTheRestTrains) {
 
 TEST(EngineTest, FinishedRunIsNotRunAgain) {
   const RunSpec spec = Spec(R"({"seed": 5, "stages": [{"kind": "toy_regression", "epochs": 2}]})");
-  const std::string out = FreshDir("finished");
+  const std::string out = FreshTestDir("finished");
   const auto first = RunToy(spec, out);
   ASSERT_TRUE(first.ok()) << first.status();
   const std::string result = *ReadFile(first->run_dir + "/result.json");
@@ -227,7 +221,7 @@ TEST(EngineTest, FinishedRunIsNotRunAgain) {
 
 TEST(EngineTest, SecondProcessOnTheSameRunDirectoryIsRefused) {
   const RunSpec spec = Spec(R"({"seed": 6, "stages": [{"kind": "toy_regression", "epochs": 2}]})");
-  const std::string out = FreshDir("locked");
+  const std::string out = FreshTestDir("locked");
   auto holder = RunDirectory::Open(out + "/" + spec.RunName());  // flock, as another process would hold it
   ASSERT_TRUE(holder.ok());
   const auto outcome = RunToy(spec, out);
@@ -240,7 +234,7 @@ TEST(EngineTest, NanLossStopsNamingStageEpochStepAndKeepsTheLastCheckpoint) {
   // 280 training examples in batches of 16: 18 batches an epoch, so batch 31 is epoch 2, step 13.
   const RunSpec spec = Spec(R"({"seed": 8, "stages": [{"name": "fit", "kind": "toy_regression", "epochs": 5,
       "options": {"poison": "loss", "poison_after_batches": 30}}]})");
-  const auto outcome = RunToy(spec, FreshDir("nan_loss"));
+  const auto outcome = RunToy(spec, FreshTestDir("nan_loss"));
   ASSERT_FALSE(outcome.ok());
   EXPECT_THAT(std::string(outcome.status().message()),
               HasSubstr("stage \"fit\" (toy_regression), epoch 2, step 13: loss is nan"));
@@ -249,7 +243,7 @@ TEST(EngineTest, NanLossStopsNamingStageEpochStepAndKeepsTheLastCheckpoint) {
 TEST(EngineTest, NanGradientStopsAndTheLastGoodCheckpointStays) {
   const RunSpec spec = Spec(R"({"seed": 8, "stages": [{"name": "fit", "kind": "toy_regression", "epochs": 5,
       "options": {"poison": "grad", "poison_after_batches": 30}}]})");
-  const std::string out = FreshDir("nan_grad");
+  const std::string out = FreshTestDir("nan_grad");
   const auto outcome = RunToy(spec, out);
   ASSERT_FALSE(outcome.ok());
   EXPECT_THAT(std::string(outcome.status().message()),
@@ -261,20 +255,20 @@ TEST(EngineTest, NanGradientStopsAndTheLastGoodCheckpointStays) {
 }
 
 TEST(EngineTest, MissingOrCorruptDatasetFailsBeforeAnythingIsWritten) {
-  const std::string out = FreshDir("bad_data");
+  const std::string out = FreshTestDir("bad_data");
   const auto missing = RunToy(Spec(R"({"data": {"dataset": "/nonexistent/toy.pt"},
                                      "stages": [{"kind": "toy_regression"}]})"), out);
   ASSERT_FALSE(missing.ok());
   EXPECT_THAT(std::string(missing.status().message()), HasSubstr("/nonexistent/toy.pt"));
 
-  const std::string corrupt = FreshDir("corrupt.pt");
+  const std::string corrupt = TestTempDir("corrupt.pt");
   ASSERT_TRUE(WriteFileAtomically(corrupt, "PK\x03\x04 this is not a zip archive").ok());
   const auto bad = RunToy(Spec(absl::StrCat(R"({"data": {"dataset": ")", corrupt, R"("},
                                          "stages": [{"kind": "toy_regression"}]})")), out);
   ASSERT_FALSE(bad.ok());
   EXPECT_THAT(std::string(bad.status().message()), HasSubstr(corrupt));
 
-  const std::string wrong = FreshDir("wrong.pt");
+  const std::string wrong = TestTempDir("wrong.pt");
   ASSERT_TRUE(SaveTensorDict(wrong, {{"x", torch::zeros({30, 4})}, {"y", torch::zeros({29, 1})}}).ok());
   const auto mismatched = RunToy(Spec(absl::StrCat(R"({"data": {"dataset": ")", wrong, R"("},
                                                 "stages": [{"kind": "toy_regression"}]})")), out);
@@ -284,11 +278,11 @@ TEST(EngineTest, MissingOrCorruptDatasetFailsBeforeAnythingIsWritten) {
 }
 
 TEST(EngineTest, DatasetFileIsUsedWhenGiven) {
-  const std::string file = FreshDir("toy.pt");
+  const std::string file = TestTempDir("toy.pt");
   const at::Tensor x = torch::linspace(-1, 1, 100).index({torch::randperm(100, torch::kLong)}).unsqueeze(1);
   ASSERT_TRUE(SaveTensorDict(file, {{"x", x}, {"y", 10 + x}}).ok());
   const auto outcome = RunToy(Spec(absl::StrCat(R"({"data": {"dataset": ")", file, R"("},
-      "stages": [{"kind": "toy_regression", "epochs": 40, "options": {"inputs": 1}}]})")), FreshDir("file"));
+      "stages": [{"kind": "toy_regression", "epochs": 40, "options": {"inputs": 1}}]})")), FreshTestDir("file"));
   ASSERT_TRUE(outcome.ok()) << outcome.status();
   // Targets near 10 (the synthetic ones have variance about 1): the first epoch starts far off.
   EXPECT_GT(MetricRows(outcome->run_dir).front().at("train_loss").get<double>(), 10.0);
@@ -297,7 +291,7 @@ TEST(EngineTest, DatasetFileIsUsedWhenGiven) {
 
 TEST(EngineTest, CudaRequestedWithoutCudaFailsClearly) {
   if (torch::cuda::is_available()) GTEST_SKIP() << "this machine has CUDA";
-  const std::string out = FreshDir("cuda");
+  const std::string out = FreshTestDir("cuda");
   const auto outcome = RunToy(Spec(R"({"device": "cuda", "stages": [{"kind": "toy_regression"}]})"), out);
   ASSERT_FALSE(outcome.ok());
   EXPECT_THAT(std::string(outcome.status().message()), HasSubstr("\"cuda\" requested"));

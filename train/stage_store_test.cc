@@ -11,6 +11,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/atomic_file.h"
+#include "core/testing.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 
@@ -18,14 +19,6 @@ namespace carnet::train {
 namespace {
 
 using ::testing::HasSubstr;
-
-std::string FreshDir(const std::string& name) {
-  const char* t = std::getenv("TEST_TMPDIR");
-  const std::string dir = absl::StrCat(t != nullptr ? t : "/tmp", "/", name);
-  std::filesystem::remove_all(dir);
-  EXPECT_TRUE(MakeDirs(dir).ok());
-  return dir;
-}
 
 // A resolved-looking spec of two stages on `dataset`.
 Json Spec(const std::string& dataset) {
@@ -74,7 +67,7 @@ TEST(StageStoreTest, EveryPartOfTheKeyChangesIt) {
 }
 
 TEST(StageStoreTest, DatasetsEnterByContentNotPath) {
-  const std::string root = FreshDir("datasets");
+  const std::string root = FreshTestDir("datasets");
   for (const char* d : {"one", "two", "three"}) ASSERT_TRUE(MakeDirs(root + "/" + d).ok());
   ASSERT_TRUE(WriteFileAtomically(root + "/one/manifest.json", "{\"total_steps\": 10}").ok());
   ASSERT_TRUE(WriteFileAtomically(root + "/two/manifest.json", "{\"total_steps\": 10}").ok());
@@ -91,7 +84,7 @@ TEST(StageStoreTest, DatasetsEnterByContentNotPath) {
 }
 
 TEST(StageStoreTest, SecondProcessWaitsForTheLockAndTakesOverAKilledHolder) {
-  const std::string root = FreshDir("store");
+  const std::string root = FreshTestDir("store");
   const StageEntry entry(root, "ae_pretrain", "0123456789abcdef");
   EXPECT_EQ(entry.path(), root + "/ae_pretrain-0123456789abcdef");
   EXPECT_FALSE(entry.Finished());
@@ -123,7 +116,7 @@ TEST(StageStoreTest, SecondProcessWaitsForTheLockAndTakesOverAKilledHolder) {
 }
 
 TEST(StageStoreTest, ArtifactsAreCopiedAndFinalIsLinked) {
-  const std::string root = FreshDir("artifacts");
+  const std::string root = FreshTestDir("artifacts");
   const StageEntry entry(root, "toy", "00000000000000aa");
   ASSERT_TRUE(entry.Acquire(Json::object()).ok());
   ASSERT_TRUE(MakeDirs(entry.artifacts_dir() + "/samples/reconstructions").ok());

@@ -1,6 +1,7 @@
 load("//bazel:defs.bzl", "carnet_cc_binary", "carnet_cc_library", "carnet_cc_test")
 
-package(default_visibility = ["//visibility:public"])
+# Private by default; the targets other packages use say so.
+package(default_visibility = ["//visibility:private"])
 
 carnet_cc_library(
     name = "mdn_rnn",
@@ -22,6 +23,7 @@ carnet_cc_test(
 # The VAE: models::Autoencoder + mu / log-sigma heads, its loss.
 carnet_cc_library(
     name = "vae",
+    visibility = ["//visibility:public"],
     srcs = ["vae.cc"],
     hdrs = ["vae.h"],
     deps = [
@@ -58,6 +60,7 @@ carnet_cc_library(
 # VAE + MDN-RNN + controller, and each stage's per-batch loss.
 carnet_cc_library(
     name = "world_model",
+    visibility = ["//visibility:public"],
     srcs = ["world_model.cc"],
     hdrs = ["world_model.h"],
     deps = [
@@ -88,6 +91,7 @@ carnet_cc_test(
 # World Models' open-loop dream rollout (CARNet's is //models:dream).
 carnet_cc_library(
     name = "dream_rollout",
+    visibility = ["//visibility:public"],
     srcs = ["dream.cc"],
     hdrs = ["dream.h"],
     deps = [
@@ -110,6 +114,7 @@ carnet_cc_test(
 
 carnet_cc_binary(
     name = "dream",
+    visibility = ["//visibility:public"],
     srcs = ["dream_main.cc"],
     deps = [
         "//core:flag_checks",
@@ -131,6 +136,7 @@ carnet_cc_binary(
 # The baseline's rows for //tools:param_count and the CARNet / WM ratio.
 carnet_cc_library(
     name = "param_rows",
+    visibility = ["//visibility:public"],
     srcs = ["param_rows.cc"],
     hdrs = ["param_rows.h"],
     deps = [

@@ -34,6 +34,7 @@ carnet_cc_test(
     name = "stack_check_test",
     srcs = ["stack_check_test.cc"],
     deps = [
+        "//core:testing",
         ":stack_check_lib",
         "//core:atomic_file",
         "@opencv",

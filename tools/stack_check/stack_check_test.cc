@@ -4,13 +4,14 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "core/testing.h"
 #include "gtest/gtest.h"
 
 namespace carnet {
 namespace {
 
 TEST(StackCheck, RendersFiltersAndWritesPng) {
-  const std::string path = std::string(getenv("TEST_TMPDIR")) + "/stack.png";
+  const std::string path = TestTempDir("stack.png");
   auto result = RunStackCheck(path, 96);
   ASSERT_TRUE(result.ok()) << result.status();
   EXPECT_GT(result->render_stddev, 5.0);  // a scene, not a blank frame
