@@ -81,6 +81,9 @@ carnet_cc_library(
 carnet_cc_test(
     name = "fast_layers_test",
     srcs = ["fast_layers_test.cc"],
+    # Under --config=asan gcc reads LibTorch's optional<Generator>
+    # (intrusive_ptr.h) as maybe-uninitialized, an error under -Werror.
+    copts = ["-Wno-maybe-uninitialized"],
     tags = ["isa"],  # fast vs LibTorch layers in float32
     deps = [
         ":architecture",
