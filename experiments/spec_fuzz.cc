@@ -78,6 +78,10 @@ int main(int argc, char** argv) {
   target.run = carnet::experiments::Run;
   target.seeds = carnet::experiments::Seeds;
   target.text_members = {"spec.json", "_common.json", "run.json"};
+  // Planning every profile and parsing every planned run copies JSON
+  // thousands of times: under AddressSanitizer's allocator an input that
+  // takes 0.7 s takes 15 s (fuzz_corpus/spec_fuzz/many_runs_slow_under_asan).
+  target.timeout_s = 60;
   target.dictionary = {"\"include\"", "\"pipelines\"", "\"variants\"", "\"profiles\"", "\"stages\"", "\"kind\"",
                        "\"epochs\"", "\"batch_size\"", "\"init_from\"", "\"options\"", "\"model\"", "\"data\"",
                        "\"seeds\"", "\"claims\"", "\"tables\"", "\"datasets\"", "\"recipe\"", "null", "true",
