@@ -357,8 +357,12 @@ carnet_cc_library(
     srcs = ["testing.cc"],
     hdrs = ["testing.h"],
     deps = [
+        ":stage",
+        ":toy_stage",
         "//core:atomic_file",
+        "//core:testing",
         "@absl",
+        "@gtest",
         "@nlohmann_json",
     ],
 )

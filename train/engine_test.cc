@@ -24,17 +24,8 @@ namespace {
 
 using ::testing::HasSubstr;
 
-const StageRegistry& Toys() {
-  static const StageRegistry* r = [] {
-    auto* registry = new StageRegistry;
-    EXPECT_TRUE(RegisterToyStages(*registry).ok());
-    return registry;
-  }();
-  return *r;
-}
-
 RunSpec Spec(const std::string& text) {
-  auto spec = ParseRunSpecText(text, Toys().DefaultsLookup(), "test spec");
+  auto spec = ParseRunSpecText(text, testing::ToyStages().DefaultsLookup(), "test spec");
   EXPECT_TRUE(spec.ok()) << spec.status();
   return *spec;
 }
@@ -42,7 +33,7 @@ RunSpec Spec(const std::string& text) {
 absl::StatusOr<RunOutcome> RunToy(const RunSpec& spec, const std::string& out) {
   EngineOptions options;
   options.out_dir = out;
-  return RunTraining(spec, Toys(), options);
+  return RunTraining(spec, testing::ToyStages(), options);
 }
 
 std::vector<Json> MetricRows(const std::string& run_dir) {
@@ -161,7 +152,7 @@ TEST(EngineTest, MinImprovementCountsSmallGainsAsAPlateau) {
 
 TEST(EngineTest, RejectsAMinImprovementOutsideZeroToOne) {
   const auto spec = ParseRunSpecText(R"({"stages": [{"kind": "toy_regression", "min_improvement": 1.5}]})",
-                                     Toys().DefaultsLookup(), "test spec");
+                                     testing::ToyStages().DefaultsLookup(), "test spec");
   ASSERT_FALSE(spec.ok());
   EXPECT_THAT(std::string(spec.status().message()), HasSubstr("min_improvement"));
 }

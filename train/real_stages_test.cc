@@ -18,6 +18,7 @@
 #include "data/synthetic.h"
 #include "envs/recorder.h"
 #include "gmock/gmock.h"
+#include "core/testing.h"
 #include "gtest/gtest.h"
 #include "train/builtin_stages.h"
 #include "train/engine.h"
@@ -27,11 +28,10 @@ namespace carnet::train {
 namespace {
 
 using ::testing::HasSubstr;
-using testing::TempPath;
 
 std::string SyntheticDataset() {
   static const std::string* dir = [] {
-    auto* d = new std::string(TempPath("synthetic64"));
+    auto* d = new std::string(TestTempDir("synthetic64"));
     data::SyntheticOptions o;
     o.num_logs = 6;
     o.steps_per_log = 40;
@@ -84,7 +84,7 @@ bool SameTensors(const TensorDict& a, const std::string& prefix, const TensorDic
 }
 
 TEST(RealStages, CarnetPipelineTrainsFreezesAndWritesSamples) {
-  const std::string out = TempPath("carnet_pipeline");
+  const std::string out = TestTempDir("carnet_pipeline");
   auto outcome = Train(WithData(kCarnetSpec, SyntheticDataset()), out);
   ASSERT_TRUE(outcome.ok()) << outcome.status();
   const Json& r = outcome->result;
@@ -127,7 +127,7 @@ TEST(RealStages, CarnetPipelineTrainsFreezesAndWritesSamples) {
 }
 
 TEST(RealStages, WorldModelsPipelineFreezesEachEarlierStage) {
-  const std::string out = TempPath("wm_pipeline");
+  const std::string out = TestTempDir("wm_pipeline");
   auto outcome = Train(WithData(R"({
     "name": "wm_tiny", "seed": 12,
     "model": {"architecture": "ae_64_64", "ms_ssim_levels": 3, "actions": true, "wm_rnn_hidden": 32},
@@ -166,14 +166,14 @@ std::string SimulatorDataset() {
   o.steps = 1500;
   o.seed = 5;
   o.progress = false;
-  o.out = TempPath("sim64");
+  o.out = TestTempDir("sim64");
   auto summary = envs::RecordDataset(o);
   EXPECT_TRUE(summary.ok()) << summary.status();
   return o.out;
 }
 
 TEST(RealStages, ImitationOnSimulatorDataBeatsTheMajorityClass) {
-  const std::string out = TempPath("sim_imitation");
+  const std::string out = TestTempDir("sim_imitation");
   auto outcome = Train(WithData(R"({
     "name": "sim_imitation", "seed": 13,
     "model": {"architecture": "ae_64_64", "ms_ssim_levels": 3, "sensors": true},
@@ -193,7 +193,7 @@ TEST(RealStages, ImitationOnSimulatorDataBeatsTheMajorityClass) {
 }
 
 TEST(RealStages, BadSpecsAndDataFailNamingTheCauseAndWriteNothing) {
-  const std::string out = TempPath("bad");
+  const std::string out = TestTempDir("bad");
   auto expect_error = [&](const std::string& text, const std::string& message) {
     auto outcome = Train(text, out);
     ASSERT_FALSE(outcome.ok()) << text;
@@ -212,7 +212,7 @@ TEST(RealStages, BadSpecsAndDataFailNamingTheCauseAndWriteNothing) {
   ASSERT_FALSE(unknown.ok());
   EXPECT_THAT(std::string(unknown.status().message()), HasSubstr("model.ms_ssim_level"));
   // A truncated shard: the dataset does not open.
-  const std::string broken = TempPath("broken64");
+  const std::string broken = TestTempDir("broken64");
   data::SyntheticOptions o;
   o.num_logs = 4;
   o.steps_per_log = 20;

@@ -9,6 +9,7 @@
 #include "absl/strings/str_replace.h"
 #include "core/atomic_file.h"
 #include "data/synthetic.h"
+#include "core/testing.h"
 #include "gtest/gtest.h"
 #include "train/testing.h"
 
@@ -19,7 +20,6 @@ using testing::HasTemporaries;
 using testing::OnlyRunDir;
 using testing::RowsWithoutTimes;
 using testing::RunChild;
-using testing::TempPath;
 
 constexpr char kBinary[] = "train/run";
 constexpr char kSpec[] = "train/specs/toy_tiny.json";
@@ -33,14 +33,14 @@ testing::ChildExit RunTiny(const std::string& out, const std::string& kill_at) {
 class ResumeTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    const testing::ChildExit e = RunTiny(TempPath("reference"), "");
+    const testing::ChildExit e = RunTiny(TestTempDir("reference"), "");
     ASSERT_EQ(e.code, 0) << e.log;
   }
-  static std::string ReferenceDir() { return OnlyRunDir(TempPath("reference")); }
+  static std::string ReferenceDir() { return OnlyRunDir(TestTempDir("reference")); }
 
   // Kills a fresh run at each of `points` in turn, then lets it finish.
   static void KillThenResume(const std::string& name, const std::vector<std::string>& points) {
-    const std::string out = TempPath(name);
+    const std::string out = TestTempDir(name);
     for (const std::string& point : points) {
       const testing::ChildExit killed = RunTiny(out, point);
       ASSERT_TRUE(killed.killed) << point << " was never reached:\n" << killed.log;
@@ -72,16 +72,16 @@ TEST_F(ResumeTest, KilledRepeatedly) {
 
 TEST_F(ResumeTest, FinishedRunIsReportedNotRerun) {
   const std::string before = ReadFile(ReferenceDir() + "/metrics.jsonl").value();
-  const testing::ChildExit again = RunTiny(TempPath("reference"), "");
+  const testing::ChildExit again = RunTiny(TestTempDir("reference"), "");
   ASSERT_EQ(again.code, 0) << again.log;
   EXPECT_TRUE(absl::StrContains(again.log, "already finished")) << again.log;
   EXPECT_EQ(ReadFile(ReferenceDir() + "/metrics.jsonl").value(), before);
 }
 
 TEST_F(ResumeTest, BadSpecFailsWithTheKeyAndWritesNothing) {
-  const std::string spec = TempPath("bad.json");
+  const std::string spec = TestTempDir("bad.json");
   ASSERT_TRUE(WriteFileAtomically(spec, R"({"stages": [{"kind": "toy_regression", "batchsize": 3}]})").ok());
-  const std::string out = TempPath("bad_out");
+  const std::string out = TestTempDir("bad_out");
   const testing::ChildExit e = RunChild(kBinary, {"--spec=" + spec, "--out=" + out});
   EXPECT_EQ(e.code, 1);
   EXPECT_TRUE(absl::StrContains(e.log, spec + ": stages[0].batchsize: unknown key")) << e.log;
@@ -110,27 +110,27 @@ class CarnetResumeTest : public ::testing::Test {
     o.steps_per_log = 30;
     o.width = o.height = 64;
     o.seed = 4;
-    ASSERT_TRUE(data::WriteSyntheticDataset(TempPath("carnet_data"), o).ok());
-    ASSERT_TRUE(WriteFileAtomically(SpecPath(), absl::StrReplaceAll(kCarnetSpec, {{"$DATA", TempPath("carnet_data")}}))
+    ASSERT_TRUE(data::WriteSyntheticDataset(TestTempDir("carnet_data"), o).ok());
+    ASSERT_TRUE(WriteFileAtomically(SpecPath(), absl::StrReplaceAll(kCarnetSpec, {{"$DATA", TestTempDir("carnet_data")}}))
                     .ok());
-    const testing::ChildExit e = Run(TempPath("carnet_reference"), "");
+    const testing::ChildExit e = Run(TestTempDir("carnet_reference"), "");
     ASSERT_EQ(e.code, 0) << e.log;
   }
-  static std::string SpecPath() { return TempPath("carnet_resume.json"); }
+  static std::string SpecPath() { return TestTempDir("carnet_resume.json"); }
   static testing::ChildExit Run(const std::string& out, const std::string& kill_at) {
     std::vector<std::string> args = {"--spec=" + SpecPath(), "--out=" + out};
     if (!kill_at.empty()) args.push_back("--kill_at=" + kill_at);
     return RunChild(kBinary, args);
   }
   static void KillThenResume(const std::string& name, const std::vector<std::string>& points) {
-    const std::string out = TempPath(name);
+    const std::string out = TestTempDir(name);
     for (const std::string& point : points) {
       const testing::ChildExit killed = Run(out, point);
       ASSERT_TRUE(killed.killed) << point << " was never reached:\n" << killed.log;
     }
     const testing::ChildExit resumed = Run(out, "");
     ASSERT_EQ(resumed.code, 0) << resumed.log;
-    const std::string reference = OnlyRunDir(TempPath("carnet_reference"));
+    const std::string reference = OnlyRunDir(TestTempDir("carnet_reference"));
     EXPECT_EQ(ReadFile(OnlyRunDir(out) + "/result.json").value(), ReadFile(reference + "/result.json").value());
     EXPECT_EQ(RowsWithoutTimes(OnlyRunDir(out)), RowsWithoutTimes(reference));
     EXPECT_FALSE(HasTemporaries(OnlyRunDir(out)));

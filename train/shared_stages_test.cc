@@ -9,6 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_replace.h"
 #include "core/atomic_file.h"
+#include "core/testing.h"
 #include "gtest/gtest.h"
 #include "train/engine.h"
 #include "train/testing.h"
@@ -19,16 +20,6 @@ namespace {
 
 using testing::RowsWithoutTimes;
 using testing::RunChild;
-using testing::TempPath;
-
-const StageRegistry& Toys() {
-  static const StageRegistry* r = [] {
-    auto* registry = new StageRegistry;
-    EXPECT_TRUE(RegisterToyStages(*registry).ok());
-    return registry;
-  }();
-  return *r;
-}
 
 // Two stages, as a representation stage and a head; `head_epochs` varies the
 // second stage only.
@@ -40,7 +31,7 @@ std::string SpecText(const std::string& name, int seed, int head_epochs) {
 }
 
 RunSpec Spec(const std::string& name, int seed, int head_epochs) {
-  auto spec = ParseRunSpecText(SpecText(name, seed, head_epochs), Toys().DefaultsLookup(), "test spec");
+  auto spec = ParseRunSpecText(SpecText(name, seed, head_epochs), testing::ToyStages().DefaultsLookup(), "test spec");
   EXPECT_TRUE(spec.ok()) << spec.status();
   return *spec;
 }
@@ -49,7 +40,7 @@ Json Train(const RunSpec& spec, const std::string& out, const std::string& store
   EngineOptions options;
   options.out_dir = out;
   options.stage_store = store;
-  auto outcome = RunTraining(spec, Toys(), options);
+  auto outcome = RunTraining(spec, testing::ToyStages(), options);
   EXPECT_TRUE(outcome.ok()) << outcome.status();
   return outcome.ok() ? Json::parse(*ReadFile(outcome->run_dir + "/run.json")) : Json();
 }
@@ -63,7 +54,7 @@ Json Result(const RunSpec& spec, const std::string& out) {
 Json Numbers(const Json& result) { return Json{{"stages", result.at("stages")}, {"metrics", result.at("metrics")}}; }
 
 TEST(SharedStagesTest, TwoRunsSharingAStageTrainItOnceAndReportItsNumbers) {
-  const std::string store = TempPath("share/store"), out = TempPath("share/runs"), alone = TempPath("share/alone");
+  const std::string store = TestTempDir("share/store"), out = TestTempDir("share/runs"), alone = TestTempDir("share/alone");
   const RunSpec a = Spec("exp1-carnet-s0", 11, 3);
   const RunSpec b = Spec("exp2-latent128-s0", 11, 2);  // the same "fit", another head
   const Json run_a = Train(a, out, store);
@@ -86,14 +77,14 @@ TEST(SharedStagesTest, TwoRunsSharingAStageTrainItOnceAndReportItsNumbers) {
   EXPECT_EQ(RowsWithoutTimes(RunDir(b, out)), RowsWithoutTimes(RunDir(b, alone)));
   EXPECT_FALSE(Json::parse(*ReadFile(RunDir(b, alone) + "/run.json")).contains("shared_stages"));
   // The same run again in another output directory reuses both stages.
-  const Json again = Train(b, TempPath("share/again"), store);
+  const Json again = Train(b, TestTempDir("share/again"), store);
   EXPECT_FALSE(again["shared_stages"]["fit"]["trained"]);
   EXPECT_FALSE(again["shared_stages"]["head"]["trained"]);
-  EXPECT_EQ(Numbers(Result(b, TempPath("share/again"))), Numbers(rb));
+  EXPECT_EQ(Numbers(Result(b, TestTempDir("share/again"))), Numbers(rb));
 }
 
 TEST(SharedStagesTest, ChangingAPartOfTheKeyRetrains) {
-  const std::string store = TempPath("keys/store"), out = TempPath("keys/runs");
+  const std::string store = TestTempDir("keys/store"), out = TestTempDir("keys/runs");
   const Json base = Train(Spec("base", 21, 2), out, store);
   ASSERT_TRUE(base["shared_stages"]["fit"]["trained"]);
   // Seed, threads, fast_layers, a stage's schedule, its options: each a new key.
@@ -105,7 +96,7 @@ TEST(SharedStagesTest, ChangingAPartOfTheKeyRetrains) {
            {R"("patience_es": 3})", R"("patience_es": 3, "options": {"noise": 0.2}})"}}) {
     const std::string text = absl::StrReplaceAll(SpecText("changed", 21, 2), {{from, to}});
     ASSERT_NE(text, SpecText("changed", 21, 2)) << from;
-    auto spec = ParseRunSpecText(text, Toys().DefaultsLookup(), "changed spec");
+    auto spec = ParseRunSpecText(text, testing::ToyStages().DefaultsLookup(), "changed spec");
     ASSERT_TRUE(spec.ok()) << spec.status();
     const Json run = Train(*spec, out, store);
     EXPECT_TRUE(run["shared_stages"]["fit"]["trained"]) << to;
@@ -118,7 +109,7 @@ TEST(SharedStagesTest, ChangingAPartOfTheKeyRetrains) {
 // //train:run as a child, so it can be killed with SIGKILL.
 testing::ChildExit RunBinary(const std::string& name, const std::string& out, const std::string& store,
                              const std::string& kill_at) {
-  const std::string spec = TempPath(name + ".json");
+  const std::string spec = TestTempDir(name + ".json");
   EXPECT_TRUE(WriteFileAtomically(spec, SpecText(name, 31, 3)).ok());
   std::vector<std::string> args = {"--spec=" + spec, "--out=" + out};
   if (!store.empty()) args.push_back("--stage_store=" + store);
@@ -127,9 +118,9 @@ testing::ChildExit RunBinary(const std::string& name, const std::string& out, co
 }
 
 TEST(SharedStagesTest, AKillInsideASharedStageIsResumedForBothUsers) {
-  const std::string store = TempPath("kill/store"), out = TempPath("kill/runs");
-  ASSERT_EQ(RunBinary("reference", TempPath("kill/reference"), "", "").code, 0);
-  const Json reference = Json::parse(*ReadFile(testing::OnlyRunDir(TempPath("kill/reference")) + "/result.json"));
+  const std::string store = TestTempDir("kill/store"), out = TestTempDir("kill/runs");
+  ASSERT_EQ(RunBinary("reference", TestTempDir("kill/reference"), "", "").code, 0);
+  const Json reference = Json::parse(*ReadFile(testing::OnlyRunDir(TestTempDir("kill/reference")) + "/result.json"));
 
   const testing::ChildExit killed = RunBinary("first", out, store, "step:fit:2:3");
   ASSERT_TRUE(killed.killed) << killed.log;

@@ -12,16 +12,23 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "core/atomic_file.h"
+#include "core/testing.h"
+#include "gtest/gtest.h"
+#include "train/toy_stage.h"
 
 namespace carnet::train::testing {
 
-std::string TempPath(const std::string& name) {
-  const char* t = std::getenv("TEST_TMPDIR");
-  return absl::StrCat(t != nullptr ? t : "/tmp", "/", name);
+const StageRegistry& ToyStages() {
+  static const StageRegistry* registry = [] {
+    auto* r = new StageRegistry;
+    EXPECT_TRUE(RegisterToyStages(*r).ok());
+    return r;
+  }();
+  return *registry;
 }
 
 ChildExit RunChild(const std::string& binary, const std::vector<std::string>& args) {
-  const std::string log = TempPath(absl::StrCat("child.", ::getpid(), ".log"));
+  const std::string log = TestTempDir(absl::StrCat("child.", ::getpid(), ".log"));
   std::vector<std::string> argv_strings = {binary};
   argv_strings.insert(argv_strings.end(), args.begin(), args.end());
   const pid_t pid = ::fork();

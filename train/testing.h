@@ -1,6 +1,7 @@
-// The train package's test helpers (core/testing.h has the shared ones):
-// running //train:run as a child process (so a test can SIGKILL it at a
-// chosen point with --kill_at) and reading run directories.
+// The train package's test helpers (core/testing.h has the shared ones, such
+// as TestTempDir): the toy stages' registry, running //train:run as a child
+// process (so a test can SIGKILL it at a chosen point with --kill_at) and
+// reading run directories.
 #ifndef CARNET_TRAIN_TESTING_H_
 #define CARNET_TRAIN_TESTING_H_
 
@@ -8,8 +9,12 @@
 #include <vector>
 
 #include "nlohmann/json.hpp"
+#include "train/stage.h"
 
 namespace carnet::train::testing {
+
+// A registry of the toy stages (train/toy_stage.h), made once.
+const StageRegistry& ToyStages();
 
 struct ChildExit {
   bool killed = false;  // by SIGKILL
@@ -19,9 +24,6 @@ struct ChildExit {
 
 // Runs `binary` with `args`, waits, and returns how it ended.
 ChildExit RunChild(const std::string& binary, const std::vector<std::string>& args);
-
-// $TEST_TMPDIR/name (or /tmp/name).
-std::string TempPath(const std::string& name);
 
 // Names in `dir` (without . and ..); empty when it does not exist.
 std::vector<std::string> Entries(const std::string& dir);
