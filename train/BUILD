@@ -117,6 +117,7 @@ carnet_cc_test(
     srcs = ["shared_stages_test.cc"],
     data = [":run"],
     deps = [
+        "//core:testing",
         ":engine",
         ":testing",
         ":spec",
@@ -327,6 +328,7 @@ carnet_cc_test(
         ":specs",
     ],
     deps = [
+        "//core:testing",
         ":testing",
         "//core:atomic_file",
         "//data:synthetic",
@@ -339,6 +341,7 @@ carnet_cc_test(
     size = "medium",
     srcs = ["real_stages_test.cc"],
     deps = [
+        "//core:testing",
         ":builtin_stages",
         ":engine",
         ":testing",
