@@ -1,6 +1,9 @@
 #include "rl/dqn_config.h"
 
+#include <functional>
+
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_replace.h"
 #include "core/status_macros.h"
 #include "data/action_classes.h"
 #include "rl/prioritized_replay.h"
@@ -9,57 +12,116 @@
 namespace carnet::rl {
 namespace {
 
-Json IntList(std::vector<int64_t> values) {
+// The paper's configuration as a struct: the members' own defaults (SPEC 4,
+// stable-baselines) plus the few that differ for DQN training.
+DqnTrainingConfig DefaultConfig() {
+  DqnTrainingConfig c;
+  c.eval_seeds = {9001, 9002, 9003, 9004, 9005};
+  c.env.width = c.env.height = 0;  // rendered frame side; 0: the backbone's input size
+  c.dqn.replay.storage = ObsStorage::kFloat16;
+  return c;
+}
+
+// One row per config key: its path in the document, how it is written from and
+// read into the struct, and its range. Both the defaults document and the
+// parser are made from these rows, so each key is spelled once.
+struct Key {
+  std::string path;  // dotted
+  std::function<Json(DqnTrainingConfig&)> write;
+  std::function<absl::Status(const Json&, DqnTrainingConfig&)> read;
+  std::function<std::string(DqnTrainingConfig&)> problem;  // "" when the value is in range
+};
+
+template <typename T>
+using Member = std::function<T&(DqnTrainingConfig&)>;
+
+template <typename T>
+Json Written(const T& value) {
+  return Json(value);
+}
+template <typename T>
+Json Written(const std::vector<T>& values) {  // a typed list (train/spec.h)
   return Json{{"$array_of", "integer"}, {"default", values}};
 }
 
-Json BuildDefaults() {
-  const DqnConfig d;  // SPEC 4 / stable-baselines values
-  return Json{
-      {"seed", 1},
-      {"threads", 1},
-      {"total_steps", 500000},
-      {"checkpoint_period", 5000},
-      {"warm_start", false},
-      {"strip_frames", 8},
-      {"eval", {{"period", 25000}, {"seeds", IntList({9001, 9002, 9003, 9004, 9005})}}},
-      {"window", {{"frames", 5}, {"delta", 4}}},
-      {"env",
-       {{"town", "town01"},
-        {"appearance", "default"},
-        {"layout_seed", 0},
-        {"size", 0},  // rendered frame side; 0: the backbone's input size
-        {"max_steps", 1000},
-        {"traffic_vehicles", -1}}},
-      {"dqn",
-       {{"hidden", IntList(d.hidden)},
-        {"learning_rate", d.learning_rate},
-        {"batch_size", d.batch_size},
-        {"n_step", d.n_step},
-        {"gamma", d.gamma},
-        {"learning_starts", d.learning_starts},
-        {"train_period", d.train_period},
-        {"target_update_period", d.target_update_period},
-        {"huber", d.huber},
-        {"double_q", d.double_q},
-        {"grad_clip_norm", d.grad_clip_norm},
-        {"epsilon_start", d.epsilon_start},
-        {"epsilon_end", d.epsilon_end},
-        // epsilon decays over this fraction of total_steps (stable-baselines'
-        // exploration_fraction); beta anneals over the whole run.
-        {"exploration_fraction", 0.1}}},
-      {"replay",
-       {{"capacity", d.replay.capacity},
-        {"alpha", d.replay.alpha},
-        {"beta_start", d.replay.beta_start},
-        {"beta_end", d.replay.beta_end},
-        {"priority_epsilon", d.replay.priority_epsilon},
-        {"storage", "float16"}}},
-  };
+template <typename T>
+Key Field(std::string path, Member<T> member, std::function<std::string(const T&)> problem = nullptr) {
+  return Key{std::move(path), [member](DqnTrainingConfig& c) { return Written(member(c)); },
+             [member](const Json& v, DqnTrainingConfig& c) {
+               member(c) = v.get<T>();
+               return absl::OkStatus();
+             },
+             [member, problem](DqnTrainingConfig& c) { return problem ? problem(member(c)) : std::string(); }};
 }
 
-absl::Status Require(bool ok, const std::string& where, const std::string& what) {
-  return ok ? absl::OkStatus() : absl::InvalidArgumentError(absl::StrCat(where, ": ", what));
+template <typename T>
+std::function<std::string(const T&)> AtLeast(T minimum) {
+  return [minimum](const T& v) { return v >= minimum ? std::string() : absl::StrCat("must be >= ", minimum); };
+}
+
+const std::vector<Key>& Keys() {
+  using C = DqnTrainingConfig;
+  static const std::vector<Key>* keys = new std::vector<Key>{
+      Field<uint64_t>("seed", [](C& c) -> uint64_t& { return c.seed; }),
+      Field<int>("threads", [](C& c) -> int& { return c.threads; }, AtLeast(1)),
+      Field<int64_t>("total_steps", [](C& c) -> int64_t& { return c.total_steps; }, AtLeast<int64_t>(1)),
+      Field<int64_t>("checkpoint_period", [](C& c) -> int64_t& { return c.checkpoint_period; }, AtLeast<int64_t>(1)),
+      Field<bool>("warm_start", [](C& c) -> bool& { return c.warm_start; }),
+      Field<int>("strip_frames", [](C& c) -> int& { return c.strip_frames; }),
+      Field<int64_t>("eval.period", [](C& c) -> int64_t& { return c.eval_period; }, AtLeast<int64_t>(1)),
+      Field<std::vector<uint64_t>>("eval.seeds", [](C& c) -> std::vector<uint64_t>& { return c.eval_seeds; },
+                                   [](const std::vector<uint64_t>& v) {
+                                     return v.empty() ? "must list at least one seed" : "";
+                                   }),
+      Field<int>("window.frames", [](C& c) -> int& { return c.window.frames; }),
+      Field<int>("window.delta", [](C& c) -> int& { return c.window.delta; }),
+      Field<std::string>("env.town", [](C& c) -> std::string& { return c.env.town; }),
+      Field<std::string>("env.appearance", [](C& c) -> std::string& { return c.env.appearance; }),
+      Field<uint64_t>("env.layout_seed", [](C& c) -> uint64_t& { return c.env.layout_seed; }),
+      Field<int>("env.size", [](C& c) -> int& { return c.env.width; }, AtLeast(0)),
+      Field<int>("env.max_steps", [](C& c) -> int& { return c.env.max_steps; }, AtLeast(1)),
+      Field<int>("env.traffic_vehicles", [](C& c) -> int& { return c.env.traffic_vehicles; }),
+      Field<std::vector<int64_t>>("dqn.hidden", [](C& c) -> std::vector<int64_t>& { return c.dqn.hidden; }),
+      Field<double>("dqn.learning_rate", [](C& c) -> double& { return c.dqn.learning_rate; }),
+      Field<int64_t>("dqn.batch_size", [](C& c) -> int64_t& { return c.dqn.batch_size; }),
+      Field<int>("dqn.n_step", [](C& c) -> int& { return c.dqn.n_step; }),
+      Field<double>("dqn.gamma", [](C& c) -> double& { return c.dqn.gamma; }),
+      Field<int64_t>("dqn.learning_starts", [](C& c) -> int64_t& { return c.dqn.learning_starts; }),
+      Field<int64_t>("dqn.train_period", [](C& c) -> int64_t& { return c.dqn.train_period; }),
+      Field<int64_t>("dqn.target_update_period", [](C& c) -> int64_t& { return c.dqn.target_update_period; }),
+      Field<bool>("dqn.huber", [](C& c) -> bool& { return c.dqn.huber; }),
+      Field<bool>("dqn.double_q", [](C& c) -> bool& { return c.dqn.double_q; }),
+      Field<double>("dqn.grad_clip_norm", [](C& c) -> double& { return c.dqn.grad_clip_norm; }),
+      Field<double>("dqn.epsilon_start", [](C& c) -> double& { return c.dqn.epsilon_start; }),
+      Field<double>("dqn.epsilon_end", [](C& c) -> double& { return c.dqn.epsilon_end; }),
+      Field<double>("dqn.exploration_fraction", [](C& c) -> double& { return c.exploration_fraction; },
+                    [](const double& v) { return v >= 0 && v <= 1 ? "" : "must be in [0, 1]"; }),
+      Field<int64_t>("replay.capacity", [](C& c) -> int64_t& { return c.dqn.replay.capacity; }),
+      Field<double>("replay.alpha", [](C& c) -> double& { return c.dqn.replay.alpha; }),
+      Field<double>("replay.beta_start", [](C& c) -> double& { return c.dqn.replay.beta_start; }),
+      Field<double>("replay.beta_end", [](C& c) -> double& { return c.dqn.replay.beta_end; }),
+      Field<double>("replay.priority_epsilon", [](C& c) -> double& { return c.dqn.replay.priority_epsilon; }),
+      Key{"replay.storage", [](C& c) { return Json(ObsStorageName(c.dqn.replay.storage)); },
+          [](const Json& v, C& c) {
+            ASSIGN_OR_RETURN(c.dqn.replay.storage, ParseObsStorage(v.get<std::string>()));
+            return absl::OkStatus();
+          },
+          [](C& c) {
+            return c.dqn.replay.storage == ObsStorage::kUint8 ? "features need float16 or float32" : "";
+          }},
+  };
+  return *keys;
+}
+
+Json::json_pointer Pointer(const std::string& dotted) {
+  return Json::json_pointer("/" + absl::StrReplaceAll(dotted, {{".", "/"}}));
+}
+
+Json BuildDefaults() {
+  DqnTrainingConfig defaults = DefaultConfig();
+  Json document = Json::object();
+  for (const Key& key : Keys()) document[Pointer(key.path)] = key.write(defaults);
+  return document;
 }
 
 }  // namespace
@@ -70,63 +132,24 @@ const Json& DqnTrainingDefaults() {
 }
 
 absl::StatusOr<DqnTrainingConfig> ParseDqnTrainingConfig(const Json& document, const std::string& origin) {
-  ASSIGN_OR_RETURN(Json r, train::ResolveAgainst(document, DqnTrainingDefaults(), origin));
-  DqnTrainingConfig c;
-  c.resolved = r;
-  c.seed = r.at("seed").get<uint64_t>();
-  c.threads = r.at("threads").get<int>();
-  c.total_steps = r.at("total_steps").get<int64_t>();
-  c.checkpoint_period = r.at("checkpoint_period").get<int64_t>();
-  c.warm_start = r.at("warm_start").get<bool>();
-  c.strip_frames = r.at("strip_frames").get<int>();
-  c.eval_period = r.at("eval").at("period").get<int64_t>();
-  for (int64_t s : r.at("eval").at("seeds").get<std::vector<int64_t>>()) c.eval_seeds.push_back(s);
-  c.window.frames = r.at("window").at("frames").get<int>();
-  c.window.delta = r.at("window").at("delta").get<int>();
-  const Json& e = r.at("env");
-  c.env.town = e.at("town").get<std::string>();
-  c.env.appearance = e.at("appearance").get<std::string>();
-  c.env.layout_seed = e.at("layout_seed").get<uint64_t>();
-  c.env.width = c.env.height = e.at("size").get<int>();
-  c.env.max_steps = e.at("max_steps").get<int>();
-  c.env.traffic_vehicles = e.at("traffic_vehicles").get<int>();
+  ASSIGN_OR_RETURN(Json resolved, train::ResolveAgainst(document, DqnTrainingDefaults(), origin));
+  DqnTrainingConfig c = DefaultConfig();
+  for (const Key& key : Keys()) {
+    const std::string where = absl::StrCat(origin, ": ", key.path);
+    if (absl::Status s = key.read(resolved.at(Pointer(key.path)), c); !s.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat(where, ": ", s.message()));
+    }
+    if (const std::string problem = key.problem(c); !problem.empty()) {
+      return absl::InvalidArgumentError(absl::StrCat(where, ": ", problem));
+    }
+  }
+  // What follows from the keys rather than being one.
+  c.resolved = std::move(resolved);
+  c.env.height = c.env.width;
   c.env.cameras = {"front"};
-  const Json& q = r.at("dqn");
   c.dqn.num_actions = data::kNumActionClasses;
-  c.dqn.hidden = q.at("hidden").get<std::vector<int64_t>>();
-  c.dqn.learning_rate = q.at("learning_rate").get<double>();
-  c.dqn.batch_size = q.at("batch_size").get<int64_t>();
-  c.dqn.n_step = q.at("n_step").get<int>();
-  c.dqn.gamma = q.at("gamma").get<double>();
-  c.dqn.learning_starts = q.at("learning_starts").get<int64_t>();
-  c.dqn.train_period = q.at("train_period").get<int64_t>();
-  c.dqn.target_update_period = q.at("target_update_period").get<int64_t>();
-  c.dqn.huber = q.at("huber").get<bool>();
-  c.dqn.double_q = q.at("double_q").get<bool>();
-  c.dqn.grad_clip_norm = q.at("grad_clip_norm").get<double>();
-  c.dqn.epsilon_start = q.at("epsilon_start").get<double>();
-  c.dqn.epsilon_end = q.at("epsilon_end").get<double>();
-  const double fraction = q.at("exploration_fraction").get<double>();
-  c.dqn.epsilon_decay_steps = static_cast<int64_t>(fraction * c.total_steps);
-  const Json& p = r.at("replay");
-  c.dqn.replay.capacity = p.at("capacity").get<int64_t>();
-  c.dqn.replay.alpha = p.at("alpha").get<double>();
-  c.dqn.replay.beta_start = p.at("beta_start").get<double>();
-  c.dqn.replay.beta_end = p.at("beta_end").get<double>();
+  c.dqn.epsilon_decay_steps = static_cast<int64_t>(c.exploration_fraction * c.total_steps);
   c.dqn.replay.beta_anneal_steps = c.total_steps;
-  c.dqn.replay.priority_epsilon = p.at("priority_epsilon").get<double>();
-  ASSIGN_OR_RETURN(c.dqn.replay.storage, ParseObsStorage(p.at("storage").get<std::string>()));
-
-  RETURN_IF_ERROR(Require(c.threads >= 1, origin + ": threads", "must be >= 1"));
-  RETURN_IF_ERROR(Require(c.total_steps >= 1, origin + ": total_steps", "must be >= 1"));
-  RETURN_IF_ERROR(Require(c.checkpoint_period >= 1, origin + ": checkpoint_period", "must be >= 1"));
-  RETURN_IF_ERROR(Require(c.eval_period >= 1, origin + ": eval.period", "must be >= 1"));
-  RETURN_IF_ERROR(Require(!c.eval_seeds.empty(), origin + ": eval.seeds", "must list at least one seed"));
-  RETURN_IF_ERROR(Require(c.env.width >= 0, origin + ": env.size", "must be >= 0"));
-  RETURN_IF_ERROR(Require(c.env.max_steps >= 1, origin + ": env.max_steps", "must be >= 1"));
-  RETURN_IF_ERROR(Require(fraction >= 0 && fraction <= 1, origin + ": dqn.exploration_fraction", "must be in [0, 1]"));
-  RETURN_IF_ERROR(Require(c.dqn.replay.storage != ObsStorage::kUint8, origin + ": replay.storage",
-                          "features need float16 or float32"));
   if (absl::Status s = ValidateDqnConfig(c.dqn); !s.ok()) return absl::InvalidArgumentError(absl::StrCat(origin, ": ", s.message()));
   return c;
 }

@@ -27,6 +27,8 @@ struct DqnTrainingConfig {
   std::vector<uint64_t> eval_seeds;    // M episodes per evaluation, always these
   int64_t checkpoint_period = 5000;
   bool warm_start = false;             // the head starts from the imitation head
+  double exploration_fraction = 0.1;   // epsilon decays over this fraction of total_steps
+                                       // (stable-baselines'); beta anneals over the whole run
   int strip_frames = 8;
   FrameWindowConfig window;
   envs::EnvConfig env;
@@ -34,7 +36,8 @@ struct DqnTrainingConfig {
   Json resolved;  // the whole resolved document
 };
 
-// Every key with its default (the paper's scale).
+// Every key with its default (the paper's scale). Each key is spelled once, in
+// dqn_config.cc's table, which writes this document and parses against it.
 const Json& DqnTrainingDefaults();
 
 // Resolves `document` against the defaults (unknown keys and wrong types are
