@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The training step beside the PyTorch reference, in one sitting on one
 # machine: //benchmarks:train_step and ../shared/bench/ref_train_step.py with
-# the same batch, size and threads, alternating (ours, reference, ours, ...)
+# the same batch, size, threads and BLAS library, alternating (ours, reference, ours, ...)
 # so that load drifts hit both. Prints one JSON line: both figures (the
 # median over --rounds), the ratio, the CPU and the load average.
 #
@@ -28,19 +28,31 @@ ref_py="$runfiles/shared/bench/ref_train_step.py"
 py=/usr/bin/python3
 has_ref=1
 "$py" -c "import torch" 2>/dev/null || has_ref=0
+# The reference runs on the BLAS ours links (Debian's PyTorch takes whatever
+# libblas.so.3 points at, which may be the slow reference BLAS): put the
+# folder of our BLAS first on its library path. Both libraries are recorded.
+ours_blas=$(OMP_NUM_THREADS=1 "$ours_bin" --batch=1 --size=64 --threads=1 --steps=1 --inference_frames=0 "${extra[@]}" |
+              tail -1 | "$py" -c "import json, sys; print(json.load(sys.stdin).get('blas', ''))")
+ref_env=()
+case "$ours_blas" in /*) ref_env=(LD_LIBRARY_PATH="$(dirname "$ours_blas")${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}") ;; esac
+ref_blas=""
+if [ "$has_ref" -eq 1 ]; then
+  ref_blas=$(env "${ref_env[@]}" "$py" -c "import os, torch; torch.mm(torch.ones(2, 2), torch.ones(2, 2))
+print(next((os.path.realpath(l.split()[-1]) for l in open('/proc/self/maps') if 'blas' in l.split()[-1]), 'builtin'))")
+fi
 ours=() refs=()
 for ((r = 0; r < rounds; ++r)); do
   line=$(OMP_NUM_THREADS=$threads "$ours_bin" --batch="$batch" --size="$size" --threads="$threads" \
            --steps="$steps" --inference_frames=0 "${extra[@]}" | tail -1)
   ours+=("$line")
   if [ "$has_ref" -eq 1 ]; then
-    refs+=("$(OMP_NUM_THREADS=$threads "$py" "$ref_py" --batch "$batch" --size "$size" --threads "$threads" \
+    refs+=("$(env "${ref_env[@]}" OMP_NUM_THREADS=$threads "$py" "$ref_py" --batch "$batch" --size "$size" --threads "$threads" \
                 --steps "$steps" | tail -1)")
   fi
 done
 printf '%s\n' "${ours[@]}" > "${TMPDIR:-/tmp}/tsvr_ours.$$"
 printf '%s\n' "${refs[@]:-}" > "${TMPDIR:-/tmp}/tsvr_ref.$$"
-"$py" - "${TMPDIR:-/tmp}/tsvr_ours.$$" "${TMPDIR:-/tmp}/tsvr_ref.$$" "$has_ref" <<'PY'
+"$py" - "${TMPDIR:-/tmp}/tsvr_ours.$$" "${TMPDIR:-/tmp}/tsvr_ref.$$" "$has_ref" "$ref_blas" <<'PY'
 import json, os, statistics, sys
 ours = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
 refs = [json.loads(l) for l in open(sys.argv[2]) if l.strip()]
@@ -51,11 +63,12 @@ out = {"bench": "train_step_vs_reference", "cpu": cpu, "cpu_isa": isa, "loadavg"
        "batch_windows": ours[0].get("batch_windows", ours[0].get("batch")), "size": ours[0].get("size"),
        "threads": ours[0].get("threads"), "rounds": len(ours),
        "ours_frames_per_s": round(statistics.median(o["frames_per_s"] for o in ours), 2),
-       "ours_runs": [round(o["frames_per_s"], 2) for o in ours]}
+       "ours_runs": [round(o["frames_per_s"], 2) for o in ours], "ours_blas": ours[0].get("blas", "?")}
 if sys.argv[3] == "1" and refs:
     out["reference_frames_per_s"] = round(statistics.median(r["frames_per_s"] for r in refs), 2)
     out["reference_runs"] = [r["frames_per_s"] for r in refs]
     out["reference_torch"] = refs[0]["torch"]
+    out["reference_blas"] = sys.argv[4]
     out["speedup"] = round(out["ours_frames_per_s"] / out["reference_frames_per_s"], 2)
 else:
     out["reference"] = "not run: /usr/bin/python3 has no torch (apt-get install python3-torch)"

@@ -143,6 +143,7 @@ carnet_cc_test(
     deps = [
         ":torch_runtime",
         "@libtorch",
+        "@libtorch//:linked_blas",
     ],
 )
 

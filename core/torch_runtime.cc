@@ -5,6 +5,7 @@
 #include <torch/torch.h>
 #include <torch/version.h>
 
+#include <dlfcn.h>
 #include <malloc.h>
 #include <unistd.h>
 
@@ -47,6 +48,14 @@ void ReexecWithPassiveOmpWait(char** argv) {
 int TorchThreads() { return at::get_num_threads(); }
 
 std::string TorchVersion() { return TORCH_VERSION; }
+
+std::string BlasLibrary() {
+  void* sgemm = dlsym(RTLD_DEFAULT, "sgemm_");
+  Dl_info info;
+  if (sgemm == nullptr || dladdr(sgemm, &info) == 0 || info.dli_fname == nullptr) return "builtin";
+  char resolved[4096];
+  return realpath(info.dli_fname, resolved) != nullptr ? resolved : info.dli_fname;
+}
 
 bool CudaAvailable() { return torch::cuda::is_available(); }
 

@@ -37,6 +37,12 @@ void ReexecWithPassiveOmpWait(char** argv);
 // linked libraries, for run records.
 std::string TorchVersion();
 
+// The shared library that LibTorch's BLAS calls (sgemm_) bind to, e.g.
+// "/usr/lib/x86_64-linux-gnu/openblas-openmp/libopenblas.so.0", for run
+// records: it decides the float32 results of every Linear, GRU and LSTM.
+// "builtin" when no separate BLAS library provides sgemm_ (MKL linked in).
+std::string BlasLibrary();
+
 // True when the linked LibTorch can use a CUDA device right now.
 bool CudaAvailable();
 

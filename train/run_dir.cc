@@ -228,6 +228,7 @@ Json RunBuilds(const Json* previous, const BuildStamp& build) {
 
 Json LibraryVersions() {
   return Json{{"libtorch", TorchVersion()},
+              {"blas", BlasLibrary()},
               {"mujoco", absl::StrCat(mjVERSION_HEADER / 100, ".", mjVERSION_HEADER / 10 % 10, ".",
                                       mjVERSION_HEADER % 10)},
               {"opencv", CV_VERSION},

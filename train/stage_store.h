@@ -27,8 +27,9 @@ namespace carnet::train {
 using Json = nlohmann::json;
 
 // Bump when the numerics of any stage change (a loss, an initialisation, the
-// loader's order, the schedule): every stored stage is then trained again.
-inline constexpr int kStageCodeVersion = 1;
+// loader's order, the schedule, the BLAS): every stored stage is then
+// trained again. 2: GEMMs moved from the reference BLAS to OpenBLAS.
+inline constexpr int kStageCodeVersion = 2;
 
 // What stage `index` of the resolved run spec `resolved` depends on: the
 // spec without its "name" and with only stages 0..index (model, data, seed,
