@@ -4,6 +4,7 @@ carnet_cc_binary(
     name = "loader",
     srcs = ["loader_main.cc"],
     deps = [
+        "//core:process_memory",
         "//core:flag_checks",
         "//core:progress",
         "//data:dataset",
@@ -20,6 +21,7 @@ carnet_cc_binary(
     name = "env_step",
     srcs = ["env_step_main.cc"],
     deps = [
+        "//core:process_memory",
         "//core:flag_checks",
         "//envs:driving_env",
         "@absl",
@@ -32,6 +34,7 @@ carnet_cc_binary(
     name = "dqn",
     srcs = ["dqn_main.cc"],
     deps = [
+        "//core:process_memory",
         "//core:flag_checks",
         "//core:torch_runtime",
         "//rl:chain_task",
@@ -46,6 +49,7 @@ carnet_cc_binary(
     name = "ms_ssim",
     srcs = ["ms_ssim_main.cc"],
     deps = [
+        "//core:process_memory",
         "//core:flag_checks",
         "//core:torch_runtime",
         "//losses:ms_ssim",
@@ -60,6 +64,7 @@ carnet_cc_binary(
     name = "train_step",
     srcs = ["train_step_main.cc"],
     deps = [
+        "//core:process_memory",
         "//core:flag_checks",
         "//core:torch_runtime",
         "//losses:ms_ssim",
@@ -80,6 +85,7 @@ carnet_cc_binary(
     srcs = ["dqn_driving_main.cc"],
     data = ["//envs:specs"],
     deps = [
+        "//core:process_memory",
         "//core:flag_checks",
         "//baselines/world_models:world_model",
         "//core:pt_file",

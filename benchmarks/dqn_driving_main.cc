@@ -17,6 +17,7 @@
 #include "absl/flags/parse.h"
 #include "baselines/world_models/world_model.h"
 #include "core/flag_checks.h"
+#include "core/process_memory.h"
 #include "core/pt_file.h"
 #include "core/torch_runtime.h"
 #include "data/action_classes.h"
@@ -144,6 +145,8 @@ int main(int argc, char** argv) {
   const double cpu = CpuSeconds() - cpu_start;
   nlohmann::json out;
   out["benchmark"] = "dqn_driving";
+  out["peak_rss_mib"] = carnet::PeakRssMiB();
+  out["blas"] = carnet::BlasLibrary();
   out["backbone"] = absl::GetFlag(FLAGS_backbone);
   out["architecture"] = absl::GetFlag(FLAGS_architecture);
   out["frame_size"] = arch->input_size;

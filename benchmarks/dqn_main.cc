@@ -17,6 +17,7 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "core/flag_checks.h"
+#include "core/process_memory.h"
 #include "core/torch_runtime.h"
 #include "nlohmann/json.hpp"
 #include "rl/chain_task.h"
@@ -104,6 +105,8 @@ int main(int argc, char** argv) {
   const int64_t act_steps = std::min<int64_t>(steps, config.learning_starts);
   nlohmann::json out;
   out["benchmark"] = "dqn";
+  out["peak_rss_mib"] = carnet::PeakRssMiB();
+  out["blas"] = carnet::BlasLibrary();
   out["task"] = "chain";
   out["steps"] = steps;
   out["obs_dim"] = obs_dim;

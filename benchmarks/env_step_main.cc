@@ -14,6 +14,7 @@
 #include "absl/flags/parse.h"
 #include "absl/strings/str_split.h"
 #include "core/flag_checks.h"
+#include "core/process_memory.h"
 #include "envs/driving_env.h"
 #include "nlohmann/json.hpp"
 
@@ -111,6 +112,7 @@ int main(int argc, char** argv) {
                                      &bare_cpu);
   nlohmann::json out;
   out["benchmark"] = "env_step";
+  out["peak_rss_mib"] = carnet::PeakRssMiB();
   out["town"] = config.town;
   out["cameras"] = config.cameras;
   out["width"] = config.width;

@@ -21,6 +21,7 @@
 #include "absl/flags/parse.h"
 #include "absl/strings/str_cat.h"
 #include "core/flag_checks.h"
+#include "core/process_memory.h"
 #include "core/progress.h"
 #include "data/dataset.h"
 #include "data/loader.h"
@@ -39,17 +40,6 @@ ABSL_FLAG(std::string, camera, "front", "camera of the windows");
 ABSL_FLAG(int, synthetic_steps, 16384, "steps of the synthetic dataset written when no DIR is given");
 
 namespace {
-
-// A /proc/self/status memory field ("VmHWM": peak resident set, "VmRSS":
-// current), in MiB.
-double StatusMiB(const std::string& field) {
-  std::ifstream in("/proc/self/status");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind(field + ":", 0) == 0) return std::atof(line.c_str() + field.size() + 1) / 1024.0;
-  }
-  return -1;
-}
 
 void RemoveDataset(const std::string& dir) {
   DIR* d = opendir(dir.c_str());
@@ -126,7 +116,7 @@ int main(int argc, char** argv) {
   auto windows = carnet::data::MakeWindows((*ds)->LogLengths(), logs, o.window, *camera);
   if (!windows.ok()) return Fail(windows.status());
   const int64_t num_windows = static_cast<int64_t>(windows->size());
-  const double rss_before_loader = StatusMiB("VmRSS");  // libraries, dataset index: no batches yet
+  const double rss_before_loader = carnet::RssMiB();  // libraries, dataset index: no batches yet
   auto loader = carnet::data::Loader::Create(**ds, std::move(*windows), o);
   if (!loader.ok()) return Fail(loader.status());
 
@@ -156,7 +146,7 @@ int main(int argc, char** argv) {
   nlohmann::json out = {
       {"benchmark", "loader"},
       {"windows_per_s", delivered / seconds},
-      {"peak_rss_mib", StatusMiB("VmHWM")},
+      {"peak_rss_mib", carnet::PeakRssMiB()},
       {"rss_before_loader_mib", rss_before_loader},
       // CPU the whole process spent per window: on a busy machine the wall
       // rate understates what 2 free cores give (about 2 * this).

@@ -23,6 +23,7 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "core/flag_checks.h"
+#include "core/process_memory.h"
 #include "core/torch_runtime.h"
 #include "nlohmann/json.hpp"
 
@@ -128,6 +129,7 @@ int main(int argc, char** argv) {
 
   nlohmann::json line = {
       {"benchmark", "ms_ssim"},
+      {"peak_rss_mib", carnet::PeakRssMiB()},
       {"n", n},
       {"size", size},
       {"levels", options.levels},

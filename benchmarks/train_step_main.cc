@@ -30,6 +30,7 @@
 #include "absl/flags/parse.h"
 #include "absl/strings/str_cat.h"
 #include "core/flag_checks.h"
+#include "core/process_memory.h"
 #include "core/torch_runtime.h"
 #include "losses/ms_ssim.h"
 #include "models/architecture.h"
@@ -197,6 +198,7 @@ int Run() {
   const char* wait_policy = std::getenv("OMP_WAIT_POLICY");
   nlohmann::json line = {
       {"benchmark", "train_step"},
+      {"peak_rss_mib", carnet::PeakRssMiB()},
       {"arch", arch_name},
       {"recurrent", recurrent},
       {"size", size},
@@ -216,6 +218,7 @@ int Run() {
       {"ms_ssim_levels", loss_options.ms_ssim.levels},
       {"last_loss", last_loss},
       {"torch", TorchVersion()},
+      {"blas", BlasLibrary()},
   };
   // Per step: each part forward and backward, and each part's total.
   nlohmann::json wall, cpu;

@@ -130,6 +130,20 @@ carnet_cc_test(
 )
 
 carnet_cc_library(
+    name = "process_memory",
+    visibility = ["//visibility:public"],
+    srcs = ["process_memory.cc"],
+    hdrs = ["process_memory.h"],
+)
+
+carnet_cc_test(
+    name = "process_memory_test",
+    size = "small",
+    srcs = ["process_memory_test.cc"],
+    deps = [":process_memory"],
+)
+
+carnet_cc_library(
     name = "torch_runtime",
     visibility = ["//visibility:public"],
     srcs = ["torch_runtime.cc"],
