@@ -42,5 +42,19 @@ TEST(TorchRuntime, ReportsTheBuiltVersionAtLeast113) {
   EXPECT_GE(TORCH_VERSION_MAJOR * 100 + TORCH_VERSION_MINOR, 113) << TorchVersion();
 }
 
+// Debian builds link OpenBLAS ahead of LibTorch (third_party/system_libs.bzl),
+// so GEMMs never fall to the reference BLAS that libblas.so.3 may point at.
+TEST(TorchRuntime, GemmsRunOnTheLinkedBlas) {
+  const std::string blas = BlasLibrary();
+#ifdef CARNET_LINKS_OPENBLAS
+  EXPECT_NE(blas.find("openblas-openmp"), std::string::npos) << blas;
+#endif
+  EXPECT_FALSE(blas.empty());
+  // And a GEMM through it is right.
+  const torch::Tensor a = torch::arange(6, torch::kFloat).reshape({2, 3});
+  const torch::Tensor b = torch::arange(12, torch::kFloat).reshape({3, 4});
+  EXPECT_TRUE(torch::equal(torch::mm(a, b), torch::mm(a.to(torch::kDouble), b.to(torch::kDouble)).to(torch::kFloat)));
+}
+
 }  // namespace
 }  // namespace carnet
