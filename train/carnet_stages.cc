@@ -2,6 +2,8 @@
 
 #include <torch/torch.h>
 
+#include <functional>
+
 #include "absl/strings/str_cat.h"
 #include "core/image_strip.h"
 #include "core/status_macros.h"
@@ -58,6 +60,23 @@ at::Tensor ImageLossAndTerms(const at::Tensor& images, const at::Tensor& targets
   return loss;
 }
 
+// The reconstructions of `images` with every BatchNorm on the batch's own
+// statistics (train mode), the running statistics left exactly as they were:
+// beside the eval-mode ones, this shows how much of an evaluation's quality
+// the running statistics cost (they lag the weights early in training).
+at::Tensor BatchStatisticsForward(torch::nn::Module& model, const std::function<at::Tensor()>& forward) {
+  torch::NoGradGuard no_grad;
+  std::vector<at::Tensor> saved;
+  for (const at::Tensor& b : model.buffers()) saved.push_back(b.clone());
+  const bool was_training = model.is_training();
+  model.train(true);
+  at::Tensor out = forward();
+  model.train(was_training);
+  std::vector<at::Tensor> buffers = model.buffers();
+  for (size_t i = 0; i < buffers.size(); ++i) buffers[i].copy_(saved[i]);
+  return out;
+}
+
 // ---- ae_pretrain ------------------------------------------------------------
 
 class AePretrainStage : public Stage {
@@ -74,6 +93,10 @@ class AePretrainStage : public Stage {
     BatchOutput out;
     out.loss = ImageLossAndTerms(model_->forward(images), images, spec_.loss, &out.terms);
     out.count = images.size(0);
+    if (!torch::GradMode::is_enabled()) {  // evaluation: also 1 - MS-SSIM on batch statistics
+      const at::Tensor batch_stats = BatchStatisticsForward(*model_, [&] { return model_->forward(images); });
+      out.terms["ms_ssim_batch_stats"] = 1.0 - losses::MsSsimLoss(batch_stats, images, spec_.loss.ms_ssim).item<double>();
+    }
     return out;
   }
   absl::Status WriteArtifacts(const std::string& run_dir) override {

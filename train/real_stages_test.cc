@@ -96,7 +96,14 @@ TEST(RealStages, CarnetPipelineTrainsFreezesAndWritesSamples) {
   std::vector<double> ae_train;
   for (std::string line; std::getline(rows, line);) {
     const Json row = Json::parse(line);
-    if (row.at("stage") == "ae") ae_train.push_back(row.at("train_loss").get<double>());
+    if (row.at("stage") != "ae") continue;
+    ae_train.push_back(row.at("train_loss").get<double>());
+    // Evaluation also scores the reconstructions on batch statistics: a
+    // different measure of the same weights, not the eval-mode one.
+    const double batch_stats = row.at("val_ms_ssim_batch_stats").get<double>();
+    EXPECT_GT(batch_stats, 0.0);
+    EXPECT_LE(batch_stats, 1.0);
+    EXPECT_NE(batch_stats, row.at("val_ms_ssim").get<double>());
   }
   ASSERT_EQ(ae_train.size(), 3u);
   EXPECT_LT(ae_train[2], ae_train[0] - 0.02);
