@@ -103,7 +103,10 @@ class AePretrainStage : public Stage {
     ASSIGN_OR_RETURN(std::unique_ptr<data::Loader> loader, data_->OrderedLoader(Split::kTest, kSampleImages));
     ASSIGN_OR_RETURN(data::Batch batch, loader->Next());
     const at::Tensor images = batch.frames.flatten(0, 1).to(device_);
-    return WriteFrameStrip(run_dir + "/samples/reconstructions/ae.png", {images, model_->forward(images)});
+    RETURN_IF_ERROR(WriteFrameStrip(run_dir + "/samples/reconstructions/ae.png", {images, model_->forward(images)}));
+    // The same weights on the strip's own batch statistics, for comparison.
+    const at::Tensor batch_stats = BatchStatisticsForward(*model_, [&] { return model_->forward(images); });
+    return WriteFrameStrip(run_dir + "/samples/reconstructions/ae_batch_stats.png", {images, batch_stats});
   }
 
  private:

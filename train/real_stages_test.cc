@@ -120,7 +120,7 @@ TEST(RealStages, CarnetPipelineTrainsFreezesAndWritesSamples) {
   ASSERT_TRUE(ae.ok() && joint.ok() && imitation.ok());
   EXPECT_TRUE(SameTensors(*imitation, "backbone.", *joint));
   EXPECT_FALSE(SameTensors(*joint, "autoencoder.", *ae)) << "the joint stage trains the autoencoder too";
-  for (const char* png : {"reconstructions/ae.png", "predictions/joint.png", "dreams/joint.png"}) {
+  for (const char* png : {"reconstructions/ae.png", "reconstructions/ae_batch_stats.png", "predictions/joint.png", "dreams/joint.png"}) {
     EXPECT_TRUE(ReadFile(outcome->run_dir + "/samples/" + png).ok()) << png;
   }
   // The class counts of the imitation windows, per split, for the histogram.
