@@ -79,10 +79,12 @@ TEST(PlannerTest, EveryShippedSpecPlansInEveryProfileAgainstThePaper) {
 TEST(PlannerTest, ExpandsVariantsTimesSeedsWithProfilePatches) {
   auto plan = MakePlanFromFile("experiments/specs/imitation_sim.json", Options("smoke"));
   ASSERT_TRUE(plan.ok()) << plan.status();
-  ASSERT_EQ(plan->runs.size(), 8u);  // 4 variants x 2 smoke seeds
+  ASSERT_EQ(plan->runs.size(), 10u);  // 5 variants x 2 smoke seeds
   EXPECT_EQ(plan->runs[0].variant, "wm");
   EXPECT_EQ(plan->runs[1].variant, "wm");
-  EXPECT_EQ(plan->runs[2].variant, "carnet128");
+  EXPECT_EQ(plan->runs[2].variant, "wm_kl_per_dim");
+  EXPECT_EQ(plan->runs[2].document["model"]["wm_kl_weight"], 1.0 / 128);
+  EXPECT_EQ(plan->runs[4].variant, "carnet128");
   const PlannedRun& run = Find(*plan, "carnet256", 1);
   EXPECT_EQ(run.seed, DeriveSeed(6001, "repeat1"));
   EXPECT_EQ(run.seed, RepeatSeed(6001, 1));
