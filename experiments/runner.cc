@@ -92,6 +92,44 @@ absl::StatusOr<std::string> FinishedDirFromLog(const std::string& log, const std
   return rel;
 }
 
+// The local scheduler's children, for the stop handler: SIGTERM, SIGINT or
+// SIGHUP to the runner is passed on to every training and DQN step it
+// started, which stop at their checkpoints (core/stop_signal.h), so that
+// killing the runner leaves no orphans and the next start resumes them.
+constexpr int kMaxLocalJobs = 64;
+std::atomic<pid_t> local_children[kMaxLocalJobs];
+std::atomic<bool> local_stop{false};
+
+void StopLocalChildren(int) {
+  local_stop.store(true);
+  for (std::atomic<pid_t>& child : local_children) {
+    const pid_t pid = child.load();
+    if (pid > 0) kill(pid, SIGTERM);
+  }
+}
+
+void WatchLocalChild(pid_t pid) {
+  for (std::atomic<pid_t>& child : local_children) {
+    pid_t empty = 0;
+    if (child.compare_exchange_strong(empty, pid)) break;
+  }
+  if (local_stop.load()) kill(pid, SIGTERM);  // a signal between Spawn and here
+}
+
+void ForgetLocalChild(pid_t pid) {
+  for (std::atomic<pid_t>& child : local_children) {
+    pid_t expected = pid;
+    if (child.compare_exchange_strong(expected, 0)) break;
+  }
+}
+
+void StopChildrenOnSignals() {
+  struct sigaction action = {};
+  action.sa_handler = StopLocalChildren;
+  action.sa_flags = SA_RESTART;  // wait() carries on and reaps them
+  for (int signal : {SIGTERM, SIGINT, SIGHUP}) sigaction(signal, &action, nullptr);
+}
+
 std::string RunDir(const RunnerOptions& options, const PlannedRun& run) { return absl::StrCat(options.out_dir, "/", run.dir); }
 std::string LogOf(const RunnerOptions& options, const PlannedRun& run) { return RunDir(options, run) + "/train.log"; }
 
@@ -328,9 +366,11 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
     return false;
   };
   int done = 0;
-  const int jobs = std::max(1, common.jobs);
-  while (!pending.empty() || !running.empty()) {
-    while (static_cast<int>(running.size()) < jobs) {
+  int interrupted = 0;
+  const int jobs = std::clamp(common.jobs, 1, kMaxLocalJobs);
+  StopChildrenOnSignals();
+  while ((!pending.empty() && !local_stop.load()) || !running.empty()) {
+    while (static_cast<int>(running.size()) < jobs && !local_stop.load()) {
       auto next = std::find_if(pending.begin(), pending.end(), [&](const WorkItem& w) { return !blocked(w); });
       if (next == pending.end()) break;
       Job job{*next, common, false, ""};
@@ -339,11 +379,14 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
       ASSIGN_OR_RETURN(std::vector<std::string> command, TrainCommand(*job.item.run, job.options));
       auto pid = Spawn(command, LogOf(job.options, *job.item.run));
       if (!pid.ok()) return pid.status();
+      WatchLocalChild(*pid);
       running[*pid] = std::move(job);
     }
+    if (running.empty()) break;  // stopped before anything started
     int status = 0;
     const pid_t pid = wait(&status);
     if (pid < 0) return absl::InternalError("wait() failed with runs outstanding");
+    ForgetLocalChild(pid);
     auto it = running.find(pid);
     if (it == running.end()) continue;
     Job job = std::move(it->second);
@@ -351,6 +394,10 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
     const PlannedRun& run = *job.item.run;
     const std::string log = LogOf(job.options, run);
     const std::string where = absl::StrCat(job.options.out_dir, "/", run.dir);
+    if (local_stop.load() && WIFEXITED(status) && WEXITSTATUS(status) == kRequeueExit) {
+      ++interrupted;  // stopped at its checkpoint on the runner's signal
+      continue;
+    }
     if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
       summary.failures.push_back(absl::StrCat(where, job.dqn ? ": DQN failed (" : ": training failed (",
                                               WIFEXITED(status) ? absl::StrCat("exit ", WEXITSTATUS(status))
@@ -364,8 +411,13 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
     } else if (!run.dqn.is_null()) {
       // The DQN step on the finished training run; it resumes by itself.
       ASSIGN_OR_RETURN(std::vector<std::string> command, DqnCommand(run, *rel, job.options));
+      if (local_stop.load()) {
+        ++interrupted;  // its DQN step starts on the next start
+        continue;
+      }
       auto dqn_pid = Spawn(command, log);
       if (!dqn_pid.ok()) return dqn_pid.status();
+      WatchLocalChild(*dqn_pid);
       job.dqn = true;
       job.train_dir = *rel;
       running[*dqn_pid] = std::move(job);
@@ -376,6 +428,12 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
     }
     ++done;
     progress.Update(done, absl::StrCat(summary.failures.size(), " failed"));
+  }
+  if (local_stop.load()) {
+    return absl::CancelledError(absl::StrCat("stopped by a signal: ", interrupted,
+                                             " run(s) stopped at their checkpoints, ", pending.size(),
+                                             " not started, ", summary.trained,
+                                             " finished; the same command resumes them"));
   }
   progress.Finish(absl::StrCat(summary.trained, " trained, ", summary.reused, " reused, ", summary.failures.size(),
                                " failed"));
