@@ -29,26 +29,24 @@ py=/usr/bin/python3
 has_ref=1
 "$py" -c "import torch" 2>/dev/null || has_ref=0
 # The reference runs on the BLAS ours links (Debian's PyTorch takes whatever
-# libblas.so.3 points at, which may be the slow reference BLAS): put the
-# folder of our BLAS first on its library path. Both libraries are recorded.
-ours_blas=$(OMP_NUM_THREADS=1 "$ours_bin" --batch=1 --size=64 --threads=1 --steps=1 --inference_frames=0 "${extra[@]}" |
-              tail -1 | "$py" -c "import json, sys; print(json.load(sys.stdin).get('blas', ''))")
-ref_env=()
-case "$ours_blas" in /*) ref_env=(LD_LIBRARY_PATH="$(dirname "$ours_blas")${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}") ;; esac
-ref_blas=""
-if [ "$has_ref" -eq 1 ]; then
-  ref_blas=$(env "${ref_env[@]}" "$py" -c "import os, torch; torch.mm(torch.ones(2, 2), torch.ones(2, 2))
-print(next((os.path.realpath(l.split()[-1]) for l in open('/proc/self/maps') if 'blas' in l.split()[-1]), 'builtin'))")
-fi
+# libblas.so.3 points at, which may be the slow reference BLAS): the folder
+# of our BLAS, named by our first round, goes first on its library path.
+# Both libraries are recorded.
+ref_env=() ref_blas=""
 ours=() refs=()
 for ((r = 0; r < rounds; ++r)); do
   line=$(OMP_NUM_THREADS=$threads "$ours_bin" --batch="$batch" --size="$size" --threads="$threads" \
            --steps="$steps" --inference_frames=0 "${extra[@]}" | tail -1)
   ours+=("$line")
-  if [ "$has_ref" -eq 1 ]; then
-    refs+=("$(env "${ref_env[@]}" OMP_NUM_THREADS=$threads "$py" "$ref_py" --batch "$batch" --size "$size" --threads "$threads" \
-                --steps "$steps" | tail -1)")
+  [ "$has_ref" -eq 1 ] || continue
+  if [ "$r" -eq 0 ]; then
+    ours_blas=$("$py" -c "import json, sys; print(json.loads(sys.argv[1]).get('blas', ''))" "$line")
+    case "$ours_blas" in /*) ref_env=(LD_LIBRARY_PATH="$(dirname "$ours_blas")${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}") ;; esac
+    ref_blas=$(env "${ref_env[@]}" "$py" -c "import os, torch; torch.mm(torch.ones(2, 2), torch.ones(2, 2))
+print(next((os.path.realpath(l.split()[-1]) for l in open('/proc/self/maps') if 'blas' in l.split()[-1]), 'builtin'))")
   fi
+  refs+=("$(env "${ref_env[@]}" OMP_NUM_THREADS=$threads "$py" "$ref_py" --batch "$batch" --size "$size" --threads "$threads" \
+              --steps "$steps" | tail -1)")
 done
 printf '%s\n' "${ours[@]}" > "${TMPDIR:-/tmp}/tsvr_ours.$$"
 printf '%s\n' "${refs[@]:-}" > "${TMPDIR:-/tmp}/tsvr_ref.$$"
