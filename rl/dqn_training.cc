@@ -310,6 +310,7 @@ absl::StatusOr<DqnTrainingOutcome> TrainDqn(const DqnTrainingConfig& config, Dri
   RETURN_IF_ERROR(run.Setup());
   ASSIGN_OR_RETURN(outcome.resumed_at_step, run.Restore());
   RETURN_IF_ERROR(run.Train());
+  RETURN_IF_ERROR(dir->RecordPeakRss("dqn"));  // the replay buffer is full by now
   ASSIGN_OR_RETURN(outcome.result, run.Finish());
   return outcome;
 }

@@ -87,6 +87,8 @@ TEST(DqnTrainingTest, ResumeEqualsUninterruptedAndTheBackboneStaysBitwiseTheSame
                            "metrics.csv", "checkpoints/state.json"}) {
     EXPECT_EQ(Read(TestTempDir("uninterrupted/") + file), Read(TestTempDir("interrupted/") + file)) << file;
   }
+  // The run record holds the peak memory, which result.json must not.
+  EXPECT_GT(Json::parse(Read(TestTempDir("interrupted/run.json")))["peak_rss_mib"].value("dqn", 0.0), 1.0);
   // The final agents (a torch archive's bytes carry per-process names, so
   // compare what they hold): both heads, counters and the replay buffer,
   // down to the next batch it samples.

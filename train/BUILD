@@ -64,6 +64,7 @@ carnet_cc_library(
         ":spec",
         "//core:build_stamp",
         "//core:atomic_file",
+        "//core:process_memory",
         "//core:status_macros",
         "//core:torch_runtime",
         "@absl",
@@ -79,6 +80,7 @@ carnet_cc_test(
         "//core:testing",
         ":run_dir",
         "//core:atomic_file",
+        "//core:process_memory",
         "//core:torch_runtime",
     ],
 )

@@ -633,15 +633,17 @@ absl::StatusOr<RunOutcome> RunTraining(const RunSpec& spec, const StageRegistry&
                                         absl::StrCat("stage \"", s.name, "\" init_from \"", s.init_from, "\"")));
       }
       const uint64_t torch_seed = seeds.Seed("stage/" + s.name + "/torch");
+      bool trained = true;
       if (options.stage_store.empty()) {
         StageTrainer trainer(s, files, stage, torch_seed, device, *dir, options, rows);
         RETURN_IF_ERROR(trainer.Run());
       } else {
         const StageEntry entry(options.stage_store, s.kind, keys[i]);
-        ASSIGN_OR_RETURN(bool trained, TrainShared(entry, key_documents[i], s, stage, torch_seed, device, *dir,
-                                                   options, rows, files.final));
+        ASSIGN_OR_RETURN(trained, TrainShared(entry, key_documents[i], s, stage, torch_seed, device, *dir,
+                                              options, rows, files.final));
         RETURN_IF_ERROR(RecordSharedStage(*dir, s.name, entry, trained));
       }
+      if (trained) RETURN_IF_ERROR(dir->RecordPeakRss(s.name));
     }
     // Read back what was written, so resumed, reused and uninterrupted runs
     // assemble result.json from the same bytes.

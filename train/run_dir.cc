@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -17,6 +18,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/strip.h"
 #include "core/atomic_file.h"
+#include "core/process_memory.h"
 #include "core/status_macros.h"
 #include "core/torch_runtime.h"
 #include "mujoco/mujoco.h"
@@ -184,6 +186,17 @@ absl::Status RunDirectory::WriteRunRecord(const Json& fields) const {
   record["versions"] = LibraryVersions();
   record["torch_threads"] = TorchThreads();
   record["host"] = HostName();
+  return WriteFileAtomically(file, record.dump(2) + "\n");
+}
+
+absl::Status RunDirectory::RecordPeakRss(const std::string& part) const {
+  const std::string file = File("run.json");
+  ASSIGN_OR_RETURN(Json record, ReadJsonObject(file));
+  const double peak = PeakRssMiB();
+  if (peak < 0) return absl::OkStatus();  // no /proc here: nothing to record
+  Json& entry = record["peak_rss_mib"][part];
+  if (entry.is_number() && entry.get<double>() >= peak) return absl::OkStatus();
+  entry = std::round(peak * 10) / 10;  // to 0.1 MiB, for the people who read run.json
   return WriteFileAtomically(file, record.dump(2) + "\n");
 }
 

@@ -76,6 +76,12 @@ class RunDirectory {
   // then). Call after the thread count is set.
   absl::Status WriteRunRecord(const Json& fields) const;
 
+  // run.json "peak_rss_mib"[part]: the peak resident set (VmHWM) of this
+  // process so far, recorded when it has trained `part` (a stage, or "dqn");
+  // a part trained over several processes (resumed) keeps the largest
+  // figure. It sits in run.json, not result.json: it varies from run to run.
+  absl::Status RecordPeakRss(const std::string& part) const;
+
   // result.json, atomically: written last, it marks the run finished.
   absl::Status WriteResult(const Json& result) const;
 

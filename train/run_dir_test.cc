@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/atomic_file.h"
+#include "core/process_memory.h"
 #include "core/testing.h"
 #include "core/torch_runtime.h"
 #include "gmock/gmock.h"
@@ -121,6 +122,28 @@ TEST(RunDirTest, LifecycleStartsOnceReadsBackTheFinishedResultAndRefusesAnotherR
   const auto refused = RunDirectory::Start(path, other);
   EXPECT_EQ(refused.status().code(), absl::StatusCode::kFailedPrecondition);
   EXPECT_THAT(std::string(refused.status().message()), HasSubstr(path + "/spec.json differs"));
+}
+
+TEST(RunDirTest, RecordPeakRssKeepsTheLargestFigurePerPart) {
+  const std::string path = TestTempDir("peak_rss");
+  auto dir = RunDirectory::Start(path, RunIdentity{"spec.json", "{}\n"});
+  ASSERT_TRUE(dir.ok()) << dir.status();
+  ASSERT_TRUE((*dir)->WriteRunRecord(Json{{"seed", 1}}).ok());
+  ASSERT_TRUE((*dir)->RecordPeakRss("ae").ok());
+  Json run = Json::parse(*ReadFile(path + "/run.json"));
+  const double ae = run.at("peak_rss_mib").at("ae").get<double>();
+  EXPECT_GT(ae, 1.0);  // a test binary linking LibTorch is tens of MiB
+  EXPECT_GE(ae, RssMiB() - 1);
+  EXPECT_EQ(run.at("seed"), 1);  // the rest of the record is kept
+
+  // A resumed part keeps the larger of its processes' peaks.
+  run["peak_rss_mib"]["joint"] = 1e9;
+  ASSERT_TRUE(WriteFileAtomically(path + "/run.json", run.dump(2)).ok());
+  ASSERT_TRUE((*dir)->RecordPeakRss("joint").ok());
+  ASSERT_TRUE((*dir)->RecordPeakRss("ae").ok());
+  run = Json::parse(*ReadFile(path + "/run.json"));
+  EXPECT_EQ(run.at("peak_rss_mib").at("joint").get<double>(), 1e9);
+  EXPECT_GE(run.at("peak_rss_mib").at("ae").get<double>(), ae);
 }
 
 }  // namespace

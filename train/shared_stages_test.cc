@@ -64,6 +64,10 @@ TEST(SharedStagesTest, TwoRunsSharingAStageTrainItOnceAndReportItsNumbers) {
   EXPECT_EQ(run_a["shared_stages"]["fit"]["key"], run_b["shared_stages"]["fit"]["key"]);
   EXPECT_TRUE(run_b["shared_stages"]["head"]["trained"]) << "its head differs";
   EXPECT_NE(run_a["shared_stages"]["head"]["key"], run_b["shared_stages"]["head"]["key"]);
+  // Memory is recorded for the stages a run trained, not for those it reused.
+  EXPECT_GT(run_a["peak_rss_mib"].value("fit", 0.0), 1.0);
+  EXPECT_FALSE(run_b["peak_rss_mib"].contains("fit"));
+  EXPECT_GT(run_b["peak_rss_mib"].value("head", 0.0), 1.0);
   // The shared stage's numbers are the same bytes in both runs, metric rows included.
   const Json ra = Result(a, out), rb = Result(b, out);
   EXPECT_EQ(ra["stages"][0], rb["stages"][0]);
