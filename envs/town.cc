@@ -604,6 +604,16 @@ std::string MergedMeshXml(const Town& town, const std::string& material) {
   return absl::StrCat("<mesh name=\"merged_", material, "\" vertex=\"", vertices, "\" face=\"", faces, "\"/>\n");
 }
 
+// The MJCF name of each town.geoms entry drawn on its own ("" for merged ones).
+std::vector<std::string> StaticGeomNames(const Town& town) {
+  std::vector<std::string> names;
+  std::map<SegClass, int> count;
+  for (const StaticGeom& g : town.geoms) {
+    names.push_back(Merged(g) ? "" : g.name.empty() ? absl::StrCat(ClassPrefix(g.cls), "_", count[g.cls]++) : g.name);
+  }
+  return names;
+}
+
 }  // namespace
 
 std::string TownAssetsXml(const Town& town, const Appearance& a) {
@@ -638,6 +648,15 @@ std::string TownAssetsXml(const Town& town, const Appearance& a) {
   return x;
 }
 
+std::vector<std::string> TownSolidGeomNames(const Town& town) {
+  const std::vector<std::string> names = StaticGeomNames(town);
+  std::vector<std::string> solids;
+  for (size_t i = 0; i < town.geoms.size(); ++i) {
+    if (town.geoms[i].solid) solids.push_back(names[i]);
+  }
+  return solids;
+}
+
 std::string TownWorldXml(const Town& town, const Appearance& a) {
   std::string x;
   absl::StrAppend(&x, "<light name=\"sun\" directional=\"true\" castshadow=\"false\" pos=\"0 0 50\" dir=\"",
@@ -645,19 +664,21 @@ std::string TownWorldXml(const Town& town, const Appearance& a) {
                   "\" diffuse=\"", Rgb(a.light_diffuse), "\" ambient=\"", Rgb(a.light_ambient),
                   "\" specular=\"0.1 0.1 0.1\"/>\n");
   const double cx = (town.spec.cols - 1) * town.spec.block / 2, cy = (town.spec.rows - 1) * town.spec.block / 2;
-  absl::StrAppend(&x, "<geom name=\"other_ground\" type=\"plane\" pos=\"", cx, " ", cy, " 0\" size=\"",
+  // Collisions are explicit pairs (world.cc): no geom here collides by type.
+  absl::StrAppend(&x, "<geom name=\"", kGroundGeom, "\" type=\"plane\" pos=\"", cx, " ", cy, " 0\" size=\"",
                   town.spec.cols * town.spec.block * 2, " ", town.spec.rows * town.spec.block * 2,
-                  " 40\" material=\"ground\" contype=\"0\" conaffinity=\"1\" group=\"1\" friction=\"1.0 0.005 0.0001\"/>\n");
+                  " 40\" material=\"ground\" contype=\"0\" conaffinity=\"0\" group=\"1\" friction=\"1.0 0.005 0.0001\"/>\n");
   for (const char* m : {"mark", "walk"}) {
     if (MergedMeshXml(town, m).empty()) continue;
     absl::StrAppend(&x, "<geom name=\"", std::string(m) == "mark" ? "mark" : "walk", "_merged\" type=\"mesh\" mesh=\"merged_", m,
                     "\" material=\"", std::string(m) == "mark" ? "mark" : "walk_flat",
                     "\" contype=\"0\" conaffinity=\"0\" group=\"1\"/>\n");
   }
-  std::map<SegClass, int> count;
-  for (const StaticGeom& g : town.geoms) {
+  const std::vector<std::string> names = StaticGeomNames(town);
+  for (size_t i = 0; i < town.geoms.size(); ++i) {
+    const StaticGeom& g = town.geoms[i];
     if (Merged(g)) continue;
-    const std::string name = g.name.empty() ? absl::StrCat(ClassPrefix(g.cls), "_", count[g.cls]++) : g.name;
+    const std::string& name = names[i];
     std::string material = g.material;
     if (material == "building") material = absl::StrCat("building", g.variant % a.buildings.size());
     absl::StrAppend(&x, "<geom name=\"", name, "\" type=\"", g.type, "\" pos=\"",
@@ -665,7 +686,7 @@ std::string TownWorldXml(const Town& town, const Appearance& a) {
                     absl::StrFormat("%.6f 0 0 %.6f", std::cos(g.yaw / 2), std::sin(g.yaw / 2)),
                     "\" size=\"", absl::StrFormat("%.4f %.4f %.4f", g.sx, g.sy, g.sz), "\"",
                     material.empty() ? " rgba=\"0.1 0.1 0.1 1\"" : absl::StrCat(" material=\"", material, "\""),
-                    g.solid ? " contype=\"0\" conaffinity=\"2\" group=\"0\"" : " contype=\"0\" conaffinity=\"0\" group=\"1\"",
+                    " contype=\"0\" conaffinity=\"0\" group=\"", g.solid ? 0 : 1, "\"",
                     "/>\n");
   }
   return x;

@@ -115,6 +115,11 @@ absl::StatusOr<Town> BuildTown(const TownSpec& spec, uint64_t seed);
 // "light_lamp_<light>_<lane index in that light>").
 std::string TownAssetsXml(const Town& town, const Appearance& appearance);
 std::string TownWorldXml(const Town& town, const Appearance& appearance);
+// The names of the geoms the ego collides with (StaticGeom::solid), and of the
+// ground plane its wheels roll on: the world declares those contacts as
+// explicit pairs, and no town geom collides otherwise.
+std::vector<std::string> TownSolidGeomNames(const Town& town);
+inline constexpr const char* kGroundGeom = "other_ground";
 
 }  // namespace carnet::envs
 

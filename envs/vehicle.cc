@@ -46,8 +46,8 @@ std::string EgoBodyXml(const VehicleParams& p, const std::string& material) {
   const double r = p.wheel_radius, hx = p.wheelbase / 2, hy = p.track / 2;
   const double wheel_mass = 20, body_mass = p.mass - 4 * wheel_mass;
   std::string x = absl::StrCat("<body name=\"ego\" pos=\"0 0 ", r + 0.1, "\">\n<freejoint name=\"ego_root\"/>\n");
-  absl::StrAppend(&x, "<geom name=\"veh_ego_chassis\" type=\"box\" size=\"2.25 0.9 0.3\" pos=\"0 0 0.15\" mass=\"",
-                  body_mass * 0.9, "\" contype=\"2\" conaffinity=\"0\" group=\"2\" material=\"", material, "\"/>\n");
+  absl::StrAppend(&x, "<geom name=\"", kEgoChassisGeom, "\" type=\"box\" size=\"2.25 0.9 0.3\" pos=\"0 0 0.15\" mass=\"",
+                  body_mass * 0.9, "\" contype=\"0\" conaffinity=\"0\" group=\"2\" material=\"", material, "\"/>\n");
   absl::StrAppend(&x, "<geom name=\"veh_ego_cabin\" type=\"box\" size=\"1.2 0.8 0.3\" pos=\"-0.3 0 0.7\" mass=\"",
                   body_mass * 0.1, "\" contype=\"0\" conaffinity=\"0\" group=\"2\" material=\"", material, "\"/>\n");
   absl::StrAppend(&x, "<site name=\"ego_imu\" pos=\"0 0 0\"/>\n");
@@ -63,8 +63,8 @@ std::string EgoBodyXml(const VehicleParams& p, const std::string& material) {
     const std::string wheel = absl::StrCat(
         "<body name=\"ego_wheel_", name, "\"><joint name=\"ego_spin_", name,
         "\" type=\"hinge\" axis=\"0 1 0\" armature=\"0.5\" damping=\"0.3\"/>"
-        "<geom name=\"veh_ego_wheel_", name, "\" type=\"sphere\" size=\"", r, "\" mass=\"", wheel_mass,
-        "\" contype=\"1\" conaffinity=\"0\" condim=\"3\" friction=\"1.0 0.005 0.0001\" group=\"2\" rgba=\"0.05 0.05 0.05 1\"/></body>");
+        "<geom name=\"", EgoWheelGeomNames()[w], "\" type=\"sphere\" size=\"", r, "\" mass=\"", wheel_mass,
+        "\" contype=\"0\" conaffinity=\"0\" condim=\"3\" friction=\"1.0 0.005 0.0001\" group=\"2\" rgba=\"0.05 0.05 0.05 1\"/></body>");
     if (w < 2) {
       absl::StrAppend(&x, "<body name=\"ego_knuckle_", name, "\" pos=\"", wx, " ", wy, " -0.1\">",
                       "<joint name=\"ego_steer_", name,
@@ -77,6 +77,12 @@ std::string EgoBodyXml(const VehicleParams& p, const std::string& material) {
   }
   absl::StrAppend(&x, "</body>\n");
   return x;
+}
+
+std::vector<std::string> EgoWheelGeomNames() {
+  std::vector<std::string> names;
+  for (const char* w : kWheels) names.push_back(absl::StrCat("veh_ego_wheel_", w));
+  return names;
 }
 
 std::string EgoActuatorXml(const VehicleParams& p) {
@@ -107,7 +113,7 @@ absl::StatusOr<EgoVehicle> EgoVehicle::Bind(const mjModel* m, const VehicleParam
   };
   absl::Status s = id(mjOBJ_BODY, "ego", &v.body_);
   if (!s.ok()) return s;
-  if (!(s = id(mjOBJ_GEOM, "veh_ego_chassis", &v.chassis_geom_)).ok()) return s;
+  if (!(s = id(mjOBJ_GEOM, kEgoChassisGeom, &v.chassis_geom_)).ok()) return s;
   int joint = -1;
   if (!(s = id(mjOBJ_JOINT, "ego_root", &joint)).ok()) return s;
   v.qpos_adr_ = m->jnt_qposadr[joint];

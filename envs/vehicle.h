@@ -7,6 +7,7 @@
 #define CARNET_ENVS_VEHICLE_H_
 
 #include <string>
+#include <vector>
 
 #include <mujoco/mujoco.h>
 
@@ -44,6 +45,11 @@ struct VehicleParams {
 // MJCF: the ego <body> (cameras "cam_front/left/right/rear", IMU site), its
 // <actuator> and <sensor> children. Vehicle geoms are named "veh_ego_...".
 std::string EgoBodyXml(const VehicleParams& p, const std::string& material);
+// The geoms that touch the world, for its contact pairs: the chassis (what a
+// collision is) and the four wheels (on the ground). No ego geom collides by
+// type or affinity.
+inline constexpr const char* kEgoChassisGeom = "veh_ego_chassis";
+std::vector<std::string> EgoWheelGeomNames();
 std::string EgoActuatorXml(const VehicleParams& p);
 std::string EgoSensorXml();
 

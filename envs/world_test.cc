@@ -2,6 +2,9 @@
 
 #include <cstdlib>
 #include <set>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -49,6 +52,36 @@ TEST(WorldTest, CompilesAndRendersFrontView) {
     cv::cvtColor(img, bgr, cv::COLOR_RGB2BGR);
     cv::imwrite(std::string(dir) + "/front.png", bgr);
   }
+}
+
+TEST(WorldTest, ContactsAreTheDeclaredPairsOnly) {
+  auto spec = LoadTownSpec("town01");
+  auto appearance = LoadAppearance("default");
+  ASSERT_TRUE(spec.ok() && appearance.ok());
+  auto town = BuildTown(*spec, 0);
+  ASSERT_TRUE(town.ok());
+  WorldOptions options;
+  options.num_traffic = 3;
+  auto world = World::Create(*town, *appearance, options);
+  ASSERT_TRUE(world.ok()) << world.status();
+  const mjModel* m = (*world)->model();
+  for (int g = 0; g < m->ngeom; ++g) {
+    EXPECT_EQ(m->geom_contype[g] | m->geom_conaffinity[g], 0) << mj_id2name(m, mjOBJ_GEOM, g);
+  }
+  // Four wheels on the ground, the chassis against every solid and car.
+  const std::vector<std::string> solids = TownSolidGeomNames(*town);
+  ASSERT_GT(solids.size(), 10u);
+  ASSERT_EQ(m->npair, 4 + static_cast<int>(solids.size()) + 3);
+  std::multiset<std::string> pairs;
+  for (int p = 0; p < m->npair; ++p) {
+    std::string a = mj_id2name(m, mjOBJ_GEOM, m->pair_geom1[p]), b = mj_id2name(m, mjOBJ_GEOM, m->pair_geom2[p]);
+    if (a > b) std::swap(a, b);
+    pairs.insert(a + "+" + b);
+  }
+  EXPECT_EQ(pairs.count("other_ground+veh_ego_wheel_fl"), 1u);
+  EXPECT_EQ(pairs.count("other_ground+veh_ego_wheel_rr"), 1u);
+  EXPECT_EQ(pairs.count("veh_ego_chassis+veh_traffic_2_chassis"), 1u);
+  EXPECT_EQ(pairs.count(solids[0] + "+veh_ego_chassis"), 1u);
 }
 
 }  // namespace
