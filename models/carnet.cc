@@ -36,10 +36,19 @@ CarnetOutput CarnetImpl::PredictLatents(const at::Tensor& frames, const at::Tens
   TORCH_CHECK(frames.dim() == 5 && frames.size(1) >= 2, "CARNet: frames must be (B, T>=2, C, H, W), got ",
               frames.sizes());
   TORCH_CHECK((options_.num_sensors > 0) == sensors.defined(), "CARNet: sensors must be given iff num_sensors > 0");
-  const int64_t batch = frames.size(0), steps = frames.size(1);
+  return PredictFromLatents(autoencoder_->Encode(frames.flatten(0, 1)).view({frames.size(0), frames.size(1), latent_dim()}),
+                            sensors, actions);
+}
+
+CarnetOutput CarnetImpl::PredictFromLatents(const at::Tensor& latents, const at::Tensor& sensors,
+                                            const at::Tensor& actions) {
+  TORCH_CHECK(latents.dim() == 3 && latents.size(1) >= 2 && latents.size(2) == latent_dim(),
+              "CARNet: latents must be (B, T>=2, ", latent_dim(), "), got ", latents.sizes());
+  TORCH_CHECK((options_.num_sensors > 0) == sensors.defined(), "CARNet: sensors must be given iff num_sensors > 0");
+  const int64_t steps = latents.size(1);
   const int64_t latent = latent_dim();
   CarnetOutput out;
-  out.latents = autoencoder_->Encode(frames.flatten(0, 1)).view({batch, steps, latent});
+  out.latents = latents;
   at::Tensor states = out.latents;
   if (sensor_encoder_) states = torch::cat({states, sensor_encoder_(sensors.to(states.dtype()))}, 2);
   const at::Tensor predicted = Recur(states.index({Slice(), Slice(0, steps - 1)}), actions);

@@ -56,6 +56,10 @@ class CarnetImpl : public torch::nn::Module {
   // undefined): what the controller and RL need.
   CarnetOutput PredictLatents(const at::Tensor& frames, const at::Tensor& sensors = {},
                               const at::Tensor& actions = {});
+  // PredictLatents from latents (B, T, L) the encoder gave already: RL
+  // encodes each frame once, though it sits in T windows.
+  CarnetOutput PredictFromLatents(const at::Tensor& latents, const at::Tensor& sensors = {},
+                                  const at::Tensor& actions = {});
 
   // The recurrent step over a whole sequence: states (B, T', D) with
   // h0 = states[:, 0], inputs states[:, 0..T'-1] (+ actions (B, T', A)),

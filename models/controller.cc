@@ -25,6 +25,17 @@ ImitationControllerImpl::ImitationControllerImpl(Carnet backbone, ControllerOpti
   imitation_ = register_module("imitation", ImitationHead(2 * backbone_->latent_dim(), options));
 }
 
+namespace {
+
+// The head's input from the predicted latents (B, T-1, L): the last two.
+at::Tensor LastTwo(const at::Tensor& pred) {
+  TORCH_CHECK(pred.size(1) >= 2, "ImitationController: needs windows of at least 3 frames");
+  const int64_t steps = pred.size(1);
+  return torch::cat({pred.select(1, steps - 2), pred.select(1, steps - 1)}, 1);
+}
+
+}  // namespace
+
 void ImitationControllerImpl::train(bool on) {
   torch::nn::Module::train(on);
   backbone_->eval();
@@ -33,10 +44,13 @@ void ImitationControllerImpl::train(bool on) {
 at::Tensor ImitationControllerImpl::Features(const at::Tensor& frames, const at::Tensor& sensors,
                                              const at::Tensor& actions) {
   torch::NoGradGuard no_grad;
-  const at::Tensor pred = backbone_->PredictLatents(frames, sensors, actions).pred_latents;
-  TORCH_CHECK(pred.size(1) >= 2, "ImitationController: needs windows of at least 3 frames");
-  const int64_t steps = pred.size(1);
-  return torch::cat({pred.select(1, steps - 2), pred.select(1, steps - 1)}, 1);
+  return LastTwo(backbone_->PredictLatents(frames, sensors, actions).pred_latents);
+}
+
+at::Tensor ImitationControllerImpl::FeaturesFromLatents(const at::Tensor& latents, const at::Tensor& sensors,
+                                                        const at::Tensor& actions) {
+  torch::NoGradGuard no_grad;
+  return LastTwo(backbone_->PredictFromLatents(latents, sensors, actions).pred_latents);
 }
 
 at::Tensor ImitationControllerImpl::forward(const at::Tensor& frames, const at::Tensor& sensors,

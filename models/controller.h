@@ -43,6 +43,9 @@ class ImitationControllerImpl : public torch::nn::Module {
 
   // The head's input: [l(T-2|T-3), l(T-1|T-2)], (B, 2L).
   at::Tensor Features(const at::Tensor& frames, const at::Tensor& sensors = {}, const at::Tensor& actions = {});
+  // The same from the frames' latents (B, T, L) (Carnet::PredictFromLatents).
+  at::Tensor FeaturesFromLatents(const at::Tensor& latents, const at::Tensor& sensors = {},
+                                 const at::Tensor& actions = {});
 
   // Keeps the backbone in eval mode whatever `on` is.
   void train(bool on = true) override;

@@ -114,9 +114,19 @@ absl::StatusOr<at::Tensor> DrivingBackbone::Features(const BackboneWindow& windo
     if (!window.sensors.defined() || window.sensors.dim() != 3 || window.sensors.size(2) != data::kNumModelSensors) {
       return absl::InvalidArgumentError("carnet backbone: sensors must be (B, T, 4)");
     }
+    if (window.latents.defined()) return impl_->carnet->FeaturesFromLatents(window.latents, window.sensors);
     return impl_->carnet->Features(window.frames, window.sensors);
   }
+  if (window.latents.defined()) {
+    return world_models::ControllerFeaturesFromLatents(*impl_->world_model, window.latents, window.actions);
+  }
   return world_models::ControllerFeatures(*impl_->world_model, window.frames, window.actions);
+}
+
+at::Tensor DrivingBackbone::Encode(const at::Tensor& frames) {
+  torch::NoGradGuard no_grad;
+  if (impl_->kind == BackboneKind::kCarnet) return impl_->carnet->backbone()->autoencoder()->Encode(frames);
+  return impl_->world_model->vae()->Encode(frames).mu;
 }
 
 std::vector<at::Tensor> DrivingBackbone::StateTensors() const {

@@ -35,6 +35,9 @@ struct BackboneWindow {
   at::Tensor frames;   // (B, T, 1, H, W) float32 in [0, 1]
   at::Tensor sensors;  // (B, T, data::kNumModelSensors) float32, data/model_input.h
   at::Tensor actions;  // (B, T-1, data::kNumActionClasses) float32 one-hots of the actions taken at frames 0..T-2 (zeros: none)
+  // (B, T, L): the frames' latents (DrivingBackbone::Encode). When defined,
+  // Features takes them and `frames` may stay undefined.
+  at::Tensor latents;
 };
 
 // The model options a training run's spec.json may set ("model": "rnn",
@@ -63,6 +66,9 @@ class DrivingBackbone {
 
   // (B, feature_dim) float32, without autograd.
   absl::StatusOr<at::Tensor> Features(const BackboneWindow& window);
+  // The latents Features makes of frames (N, 1, H, W): (N, L), without
+  // autograd (CARNet's encoder output, the World Models VAE's mean).
+  at::Tensor Encode(const at::Tensor& frames);
 
   // Every parameter and buffer, to check that nothing changes.
   std::vector<at::Tensor> StateTensors() const;

@@ -42,6 +42,8 @@ class FrameWindow {
   std::vector<int> Actions() const;
 
   int frames() const { return config_.frames; }
+  // Steps kept, (T-1)*delta + 1: step s sits in slot s % span().
+  int64_t span() const { return span_; }
   int64_t frame_bytes() const { return frame_bytes_; }
   int sensor_dim() const { return sensor_dim_; }
 

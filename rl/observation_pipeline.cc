@@ -48,7 +48,8 @@ ObservationPipeline::ObservationPipeline(DrivingBackbone* backbone, const FrameW
       source_height_(source_height),
       sensor_indices_(std::move(sensor_indices)),
       frame_(static_cast<size_t>(backbone->input_size()) * backbone->input_size()),
-      sensors_(data::kNumModelSensors) {}
+      sensors_(data::kNumModelSensors),
+      latents_(window_.span()) {}
 
 absl::Status ObservationPipeline::Convert(const envs::Observation& obs) {
   if (camera_ >= static_cast<int>(obs.gray.size()) ||
@@ -71,16 +72,38 @@ absl::Status ObservationPipeline::Convert(const envs::Observation& obs) {
   return absl::OkStatus();
 }
 
+void ObservationPipeline::EncodeFrame() {
+  const int size = backbone_->input_size();
+  at::Tensor frame = torch::empty({1, 1, size, size});
+  data::GrayToUnit(frame_.data(), static_cast<int64_t>(frame_.size()), frame.data_ptr<float>());  // as the loader
+  latents_[window_.step() % window_.span()] = backbone_->Encode(frame);
+}
+
 absl::Status ObservationPipeline::Reset(const envs::Observation& obs) {
   RETURN_IF_ERROR(Convert(obs));
   window_.Reset(frame_.data(), sensors_);
+  EncodeFrame();
   return absl::OkStatus();
 }
 
 absl::Status ObservationPipeline::Push(int action, const envs::Observation& obs) {
   RETURN_IF_ERROR(Convert(obs));
   window_.Push(action, frame_.data(), sensors_);
+  EncodeFrame();
   return absl::OkStatus();
+}
+
+BackboneWindow ObservationPipeline::Conditioning() const {
+  const int t = window_.frames();
+  BackboneWindow w;
+  w.sensors = torch::tensor(window_.Sensors()).view({1, t, data::kNumModelSensors});
+  std::vector<float> one_hots(static_cast<size_t>(t - 1) * data::kNumActionClasses, 0.f);
+  const std::vector<int> actions = window_.Actions();
+  for (int i = 0; i + 1 < t; ++i) {
+    if (actions[i] >= 0) one_hots[static_cast<size_t>(i) * data::kNumActionClasses + actions[i]] = 1.f;
+  }
+  w.actions = torch::tensor(one_hots).view({1, t - 1, data::kNumActionClasses});
+  return w;
 }
 
 BackboneWindow ObservationPipeline::Window() const {
@@ -88,21 +111,18 @@ BackboneWindow ObservationPipeline::Window() const {
   const int size = backbone_->input_size();
   std::vector<uint8_t> bytes(static_cast<size_t>(t) * size * size);
   window_.Frames(bytes.data());
-  BackboneWindow w;
+  BackboneWindow w = Conditioning();
   w.frames = torch::empty({1, t, 1, size, size});
-  float* out = w.frames.data_ptr<float>();
-  data::GrayToUnit(bytes.data(), static_cast<int64_t>(bytes.size()), out);  // as the loader
-  w.sensors = torch::tensor(window_.Sensors()).view({1, t, data::kNumModelSensors});
-  w.actions = torch::zeros({1, t - 1, data::kNumActionClasses});
-  const std::vector<int> actions = window_.Actions();
-  for (int i = 0; i + 1 < t; ++i) {
-    if (actions[i] >= 0) w.actions[0][i][actions[i]] = 1.0f;
-  }
+  data::GrayToUnit(bytes.data(), static_cast<int64_t>(bytes.size()), w.frames.data_ptr<float>());  // as the loader
   return w;
 }
 
 absl::StatusOr<at::Tensor> ObservationPipeline::Features() {
-  ASSIGN_OR_RETURN(const at::Tensor features, backbone_->Features(Window()));
+  BackboneWindow w = Conditioning();
+  std::vector<at::Tensor> latents;
+  for (int64_t step : window_.WindowSteps()) latents.push_back(latents_[step % window_.span()]);
+  w.latents = torch::stack(latents, 1);  // (1, T, L)
+  ASSIGN_OR_RETURN(const at::Tensor features, backbone_->Features(w));
   return features.squeeze(0).to(torch::kHalf).to(torch::kFloat);
 }
 

@@ -37,7 +37,8 @@ class ObservationPipeline {
   // The action chosen at the current step, then the observation it led to.
   absl::Status Push(int action, const envs::Observation& obs);
 
-  // The current window as the backbone takes it (batch of one).
+  // The current window as the backbone takes it (batch of one), with its
+  // frames; Features uses the latents of the same frames instead.
   BackboneWindow Window() const;
   // The head's input for the current window: (feature_dim) float32 holding
   // float16 values.
@@ -50,8 +51,12 @@ class ObservationPipeline {
  private:
   ObservationPipeline(DrivingBackbone* backbone, const FrameWindowConfig& window, int camera, int source_width,
                       int source_height, std::vector<int> sensor_indices);
-  // The backbone-sized frame and the backbone's sensor vector of `obs`.
+  // The backbone-sized frame and the backbone's sensor vector of `obs`, and
+  // the frame's latent in the current step's slot.
   absl::Status Convert(const envs::Observation& obs);
+  void EncodeFrame();
+  // The window's sensors and actions (no frames).
+  BackboneWindow Conditioning() const;
 
   DrivingBackbone* backbone_;
   FrameWindow window_;
@@ -60,6 +65,9 @@ class ObservationPipeline {
   std::vector<int> sensor_indices_;  // throttle, steer, brake, speed in obs.sensors
   std::vector<uint8_t> frame_;       // input_size^2, the last converted frame
   std::vector<float> sensors_;       // 4, the last converted sensors
+  // Per step kept by the window (slot step % span): its frame's latent
+  // (1, L). Each frame is encoded once, though it sits in T windows.
+  std::vector<at::Tensor> latents_;
 };
 
 }  // namespace carnet::rl

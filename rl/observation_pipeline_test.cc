@@ -3,8 +3,10 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -236,6 +238,52 @@ TEST_F(ObservationPipelineTest, ActingPreparesStepsBitwiseAsTraining) {
     if (trained.sensors[0][4][3].item<float>() > 0) ++moving;
   }
   EXPECT_GT(moving, 10);  // speed / 23 is compared where it is not zero
+}
+
+// Features encodes each frame once and keeps its latent for the T windows
+// it sits in; the result is what the whole window's frames give, up to the
+// float16 rounding of the features (oneDNN may block a batch of one frame
+// differently from a batch of T).
+TEST(ObservationPipelineFeaturesTest, CachedLatentsGiveTheWholeWindowsFeatures) {
+  envs::EnvConfig config;
+  config.width = config.height = kSide;
+  auto env = envs::DrivingEnv::Create(config);
+  ASSERT_TRUE(env.ok());
+  models::CarnetOptions carnet_options;
+  carnet_options.num_sensors = data::kNumModelSensors;
+  world_models::WorldModelOptions wm_options;
+  wm_options.conditioning = data::kNumActionClasses;
+  const std::vector<std::pair<BackboneKind, TensorDict>> backbones = {
+      {BackboneKind::kCarnet, models::ModuleStateDict(*models::Carnet(Arch(), carnet_options))},
+      {BackboneKind::kWorldModels, models::ModuleStateDict(*world_models::WorldModel(Arch(), wm_options))}};
+  for (const auto& [kind, weights] : backbones) {
+    auto backbone = DrivingBackbone::Create(kind, Arch(), weights, "t");
+    ASSERT_TRUE(backbone.ok()) << backbone.status();
+    auto pipeline = ObservationPipeline::Create(**env, backbone->get(), FrameWindowConfig());
+    ASSERT_TRUE(pipeline.ok());
+    auto obs = (*env)->Reset(3);
+    ASSERT_TRUE(obs.ok());
+    ASSERT_TRUE((*pipeline)->Reset(*obs).ok());
+    int64_t equal = 0, total = 0;
+    for (int t = 0; t <= 20; ++t) {
+      if (t > 0) {
+        auto step = (*env)->Step((*env)->AutopilotControls());
+        ASSERT_TRUE(step.ok() && !step->done);
+        ASSERT_TRUE((*pipeline)->Push(t % 9, step->observation).ok());
+      }
+      auto cached = (*pipeline)->Features();
+      auto whole = (*backbone)->Features((*pipeline)->Window());
+      ASSERT_TRUE(cached.ok() && whole.ok()) << cached.status() << whole.status();
+      const at::Tensor expected = whole->squeeze(0).to(torch::kHalf).to(torch::kFloat);
+      ASSERT_EQ(cached->sizes(), expected.sizes());
+      EXPECT_TRUE(torch::allclose(*cached, expected, 2e-3, 1e-4))
+          << BackboneKindName(kind) << " step " << t << ": max |diff| " << (*cached - expected).abs().max().item<float>();
+      equal += cached->eq(expected).sum().item<int64_t>();
+      total += cached->numel();
+    }
+    std::printf("%s: %lld of %lld features bitwise equal\n", BackboneKindName(kind).c_str(),
+                static_cast<long long>(equal), static_cast<long long>(total));
+  }
 }
 
 TEST(DrivingBackboneTest, WrongWeightsAreRefusedNamingTheOrigin) {

@@ -12,11 +12,14 @@ namespace {
 using models::CheckFrozen;
 using models::FreezePrefixes;
 
-absl::Status CheckWindow(const at::Tensor& frames, const at::Tensor& conditioning, int conditioning_width,
-                         const char* what) {
-  if (frames.dim() != 5 || frames.size(1) < 2) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(what, ": frames must be (B, T >= 2, 1, H, W), got dim ", frames.dim()));
+// `window` is (B, T >= 2, ...) with `dims` dimensions (frames 5, latents 3),
+// `conditioning` (B, T-1, conditioning_width) or undefined when that is 0.
+absl::Status CheckWindow(const at::Tensor& window, int64_t dims, const at::Tensor& conditioning,
+                         int conditioning_width, const char* what) {
+  if (window.dim() != dims || window.size(1) < 2) {
+    return absl::InvalidArgumentError(absl::StrCat(what, dims == 5 ? ": frames must be (B, T >= 2, 1, H, W)"
+                                                                   : ": latents must be (B, T >= 2, L)",
+                                                   ", got dim ", window.dim()));
   }
   if (conditioning_width == 0) {
     if (conditioning.defined()) {
@@ -24,10 +27,10 @@ absl::Status CheckWindow(const at::Tensor& frames, const at::Tensor& conditionin
     }
     return absl::OkStatus();
   }
-  if (!conditioning.defined() || conditioning.dim() != 3 || conditioning.size(0) != frames.size(0) ||
-      conditioning.size(1) != frames.size(1) - 1 || conditioning.size(2) != conditioning_width) {
+  if (!conditioning.defined() || conditioning.dim() != 3 || conditioning.size(0) != window.size(0) ||
+      conditioning.size(1) != window.size(1) - 1 || conditioning.size(2) != conditioning_width) {
     return absl::InvalidArgumentError(absl::StrCat(what, ": conditioning must be (B, T-1, ", conditioning_width,
-                                                   ") = (", frames.size(0), ", ", frames.size(1) - 1, ", ",
+                                                   ") = (", window.size(0), ", ", window.size(1) - 1, ", ",
                                                    conditioning_width, ")"));
   }
   return absl::OkStatus();
@@ -101,7 +104,7 @@ absl::StatusOr<at::Tensor> SampleLatents(WorldModelImpl& model, const at::Tensor
 
 absl::StatusOr<at::Tensor> MdnRnnBatchLoss(WorldModelImpl& model, const at::Tensor& frames,
                                            const at::Tensor& conditioning, at::Generator& generator) {
-  RETURN_IF_ERROR(CheckWindow(frames, conditioning, model.options().conditioning, "MdnRnnBatchLoss"));
+  RETURN_IF_ERROR(CheckWindow(frames, 5, conditioning, model.options().conditioning, "MdnRnnBatchLoss"));
   ASSIGN_OR_RETURN(const at::Tensor z, SampleLatents(model, frames, generator));
   const MdnRnnOutput out = model.mdn_rnn()->Forward(RnnInputs(z, conditioning));
   return MixtureNegLogLikelihood(out.mixture, z.slice(1, 1, z.size(1))).mean();
@@ -109,11 +112,19 @@ absl::StatusOr<at::Tensor> MdnRnnBatchLoss(WorldModelImpl& model, const at::Tens
 
 absl::StatusOr<at::Tensor> ControllerFeatures(WorldModelImpl& model, const at::Tensor& frames,
                                               const at::Tensor& conditioning) {
-  RETURN_IF_ERROR(CheckWindow(frames, conditioning, model.options().conditioning, "ControllerFeatures"));
+  RETURN_IF_ERROR(CheckWindow(frames, 5, conditioning, model.options().conditioning, "ControllerFeatures"));
   RETURN_IF_ERROR(CheckFrozen(*model.vae(), "ControllerFeatures: the VAE"));
   RETURN_IF_ERROR(CheckFrozen(*model.mdn_rnn(), "ControllerFeatures: the MDN-RNN"));
   torch::NoGradGuard no_grad;
-  const at::Tensor z = EncodeFrames(model, frames).mu.view({frames.size(0), frames.size(1), -1});
+  return ControllerFeaturesFromLatents(model, EncodeFrames(model, frames).mu.view({frames.size(0), frames.size(1), -1}),
+                                       conditioning);
+}
+
+absl::StatusOr<at::Tensor> ControllerFeaturesFromLatents(WorldModelImpl& model, const at::Tensor& z,
+                                                         const at::Tensor& conditioning) {
+  RETURN_IF_ERROR(CheckWindow(z, 3, conditioning, model.options().conditioning, "ControllerFeaturesFromLatents"));
+  RETURN_IF_ERROR(CheckFrozen(*model.mdn_rnn(), "ControllerFeatures: the MDN-RNN"));
+  torch::NoGradGuard no_grad;
   const MdnRnnOutput out = model.mdn_rnn()->Forward(RnnInputs(z, conditioning));
   return torch::cat({z.select(1, z.size(1) - 1), out.hidden.select(1, out.hidden.size(1) - 1)}, -1);
 }

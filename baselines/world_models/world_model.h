@@ -103,6 +103,10 @@ absl::StatusOr<at::Tensor> MdnRnnBatchLoss(WorldModelImpl& model, const at::Tens
 // unless the VAE and the MDN-RNN are frozen.
 absl::StatusOr<at::Tensor> ControllerFeatures(WorldModelImpl& model, const at::Tensor& frames,
                                               const at::Tensor& conditioning);
+// The same from the frames' VAE means z (B, T, L), computed already (RL
+// encodes each frame once, though it sits in T windows).
+absl::StatusOr<at::Tensor> ControllerFeaturesFromLatents(WorldModelImpl& model, const at::Tensor& z,
+                                                         const at::Tensor& conditioning);
 
 struct ControllerBatch {
   at::Tensor loss;    // cross-entropy, mean over the batch (class-weighted if weights given)
