@@ -3,6 +3,7 @@
 #include <GL/osmesa.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 
 #include "absl/strings/str_cat.h"
@@ -39,6 +40,12 @@ absl::StatusOr<std::unique_ptr<OffscreenRenderer>> OffscreenRenderer::Create(
   r->model_ = model;
   r->options_ = options;
   r->gl_ = std::make_unique<Gl>();
+  // llvmpipe rasterises in the calling thread unless told otherwise: its
+  // helper threads cost more CPU than they save on frames this small (a
+  // dqn_driving step: 2.3 -> 1.7 CPU ms of simulator), and a job's core is
+  // its own. The frames are the same bytes either way. An LP_NUM_THREADS
+  // already set wins; llvmpipe reads it when the first context is made.
+  setenv("LP_NUM_THREADS", "0", /*overwrite=*/0);
   r->gl_->context = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
   if (r->gl_->context == nullptr) {
     return absl::InternalError("OffscreenRenderer: OSMesaCreateContextExt failed");

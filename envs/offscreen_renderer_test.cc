@@ -1,6 +1,7 @@
 #include "envs/offscreen_renderer.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <set>
@@ -82,6 +83,19 @@ TEST(OffscreenRendererTest, RendersBoxInFrontOfCamera) {
   std::vector<uint8_t> again(rgb.size());
   ASSERT_TRUE((*renderer)->Render(s.d, 0, 64, 64, again.data(), nullptr).ok());
   EXPECT_EQ(rgb, again);
+}
+
+// One thread per renderer: llvmpipe rasterises in the caller (the frames
+// are the same bytes with its helper threads, at more CPU per frame).
+TEST(OffscreenRendererTest, LlvmpipeRasterisesInTheCallingThread) {
+  const char* before = std::getenv("LP_NUM_THREADS");
+  const std::string expected = before != nullptr ? before : "0";
+  Scene s;
+  RenderOptions options;
+  options.width = options.height = 32;
+  ASSERT_TRUE(OffscreenRenderer::Create(s.m, options).ok());
+  ASSERT_NE(std::getenv("LP_NUM_THREADS"), nullptr);
+  EXPECT_EQ(std::string(std::getenv("LP_NUM_THREADS")), expected);
 }
 
 TEST(OffscreenRendererTest, RejectsTooLargeImagesAndBadCameras) {
