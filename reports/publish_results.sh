@@ -1,35 +1,64 @@
 #!/usr/bin/env bash
-# Copies an experiment's output (reports/runs/<experiment>/<profile>) to
-# reports/results/<experiment>/<profile>, the committed place, without what
-# only a resume needs (checkpoints, locks): tables, figures, README.md,
+# Copies experiment output to the committed place, reports/results, without
+# what only a resume needs (checkpoints, locks): tables, figures, README.md,
 # experiment.json and every run's spec, run record, metrics, result, splits
-# and sample PNGs. The copy keeps the layout, so
-#   bazel run //reports:render -- --out=reports/results/<experiment>/<profile>
-# redraws its tables and figures from it alone.
+# and sample PNGs. The copy keeps the layout, so //reports:render redraws its
+# tables and figures from it alone.
+#   bash reports/publish_results.sh [--allow-mixed-builds] EXPERIMENT PROFILE
+#     reports/runs/<experiment>/<profile> -> reports/results/<experiment>/<profile>
+#   bash reports/publish_results.sh [--allow-mixed-builds] --suite OUT PROFILE
+#     a whole //experiments:suite output tree (one folder per experiment and
+#     CLAIMS.md at the top) -> reports/results/<profile>
 #
 # It refuses runs that do not all come from one clean stamped build (the
 # binaries' git commit and dirty flag in each run.json, //reports:provenance)
 # unless given --allow-mixed-builds; either way the README.md it publishes
-# lists the builds (its Provenance section), and reports/results/CLAIMS.md is
-# rendered again across the committed experiments.
-#   bash reports/publish_results.sh [--allow-mixed-builds] imitation_sim cpu
+# lists the builds (its Provenance section), and CLAIMS.md is rendered again
+# across the published experiments.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 allow=()
 if [[ "${1:-}" == --allow-mixed-builds ]]; then allow=(--allow_mixed_builds); shift; fi
-[[ $# -eq 2 ]] || { echo "usage: publish_results.sh [--allow-mixed-builds] EXPERIMENT PROFILE" >&2; exit 2; }
+usage="usage: publish_results.sh [--allow-mixed-builds] EXPERIMENT PROFILE | --suite OUT PROFILE"
+
+# Checks one experiment output directory's provenance and renders it.
+check_and_render() {
+  local dir="$1"
+  [[ -f "$dir/README.md" ]] || { echo "publish_results: $dir/README.md not found (run the experiment first)" >&2; exit 1; }
+  bazel run //reports:provenance -- --out="$dir" "${allow[@]}" ||
+    { echo "publish_results: not publishing $dir (--allow-mixed-builds publishes it with these builds listed in its README.md)" >&2; exit 1; }
+  bazel run //reports:render -- --out="$dir"  # README.md with the current claim lines and Provenance
+}
+
+# src -> dst without checkpoints, locks and temporaries; dst replaced whole.
+copy_tree() {
+  local src="$1" dst="$2" tmp="$2.tmp.$$"
+  rm -rf "$tmp"
+  mkdir -p "$tmp"
+  tar -C "$src" --exclude=checkpoints --exclude=lock --exclude='*.tmp.*' -cf - . | tar -C "$tmp" -xf -
+  rm -rf "$dst"
+  mv "$tmp" "$dst"
+}
+
+if [[ "${1:-}" == --suite ]]; then
+  [[ $# -eq 3 ]] || { echo "$usage" >&2; exit 2; }
+  src="$(cd "$2" && pwd)"; dst="reports/results/$3"
+  shopt -s nullglob
+  records=("$src"/*/experiment.json)
+  [[ ${#records[@]} -gt 0 ]] || { echo "publish_results: no experiment under $src" >&2; exit 1; }
+  for record in "${records[@]}"; do check_and_render "$(dirname "$record")"; done
+  copy_tree "$src" "$dst"
+  bazel run //reports:render -- --tree="$dst"
+  echo "published $src -> $dst (${#records[@]} experiments, $(du -sh "$dst" | cut -f1))"
+  exit 0
+fi
+
+[[ $# -eq 2 ]] || { echo "$usage" >&2; exit 2; }
 experiment="$1"; profile="$2"
 src="reports/runs/$experiment/$profile"
 dst="reports/results/$experiment/$profile"
-[[ -f "$src/README.md" ]] || { echo "publish_results: $src/README.md not found (run the experiment first)" >&2; exit 1; }
-bazel run //reports:provenance -- --out="$src" "${allow[@]}" ||
-  { echo "publish_results: not publishing $src (bash reports/publish_results.sh --allow-mixed-builds $experiment $profile publishes it with these builds listed in its README.md)" >&2; exit 1; }
-bazel run //reports:render -- --out="$src"  # README.md with the current claim lines and Provenance
-tmp="$dst.tmp.$$"
-rm -rf "$tmp"
-mkdir -p "$tmp"
-tar -C "$src" --exclude=checkpoints --exclude=lock --exclude='*.tmp.*' -cf - . | tar -C "$tmp" -xf -
-rm -rf "$dst"
-mv "$tmp" "$dst"
+check_and_render "$src"
+mkdir -p "$(dirname "$dst")"
+copy_tree "$src" "$dst"
 bazel run //reports:render -- --tree=reports/results
 echo "published $src -> $dst ($(du -sh "$dst" | cut -f1))"
