@@ -8,7 +8,7 @@
 // part, measured in process CPU time (wall time on this shared machine
 // mostly measures the other tenants) and wall time.
 #include <time.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <chrono>
 #include <cstdio>

@@ -8,7 +8,7 @@
 // line: agent steps/s overall and per phase, learner updates/s (over the
 // learning phase, acting included), each also per process-CPU second.
 #include <time.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <chrono>
 #include <cstdio>

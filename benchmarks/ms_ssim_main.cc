@@ -11,7 +11,8 @@
 #include <malloc.h>
 #include <stdlib.h>
 #include <sys/resource.h>
-#include <torch/torch.h>
+#include <torch/types.h>
+#include <torch/utils.h>
 
 #include <algorithm>
 #include <chrono>

@@ -1,6 +1,6 @@
 #include "core/image_strip.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <cstdlib>
 #include <string>

@@ -1,7 +1,7 @@
 #include "core/torch_runtime.h"
 
 #include <malloc.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 #include <torch/version.h>
 
 #include <cstdlib>

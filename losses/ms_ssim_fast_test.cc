@@ -4,7 +4,8 @@
 // rounding error: float32 cannot do much better on this function (the
 // fixture's float32 gradient is 7.7e-6 of its scale from float64).
 #include <ATen/Parallel.h>
-#include <torch/torch.h>
+#include <torch/types.h>
+#include <torch/utils.h>
 
 #include <cstdio>
 #include <vector>

@@ -3,7 +3,7 @@
 // README's tolerances for values (1e-5) and gradients (1e-5 of the scale;
 // the convolutions' summation order follows the CPU's instruction set,
 // which moves the gradient by up to 3.9e-6 of its scale between machines).
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <cstdio>
 

@@ -1,6 +1,7 @@
 #include "losses/ms_ssim.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
+#include <torch/utils.h>
 
 #include <cmath>
 #include <cstdio>

@@ -1,6 +1,8 @@
 #include "models/attention.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
+#include <torch/utils.h>
+#include <torch/autograd.h>
 
 #include <tuple>
 #include <vector>

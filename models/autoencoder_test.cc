@@ -1,6 +1,7 @@
 #include "models/autoencoder.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
+#include <torch/utils.h>
 
 #include "core/torch_runtime.h"
 #include "gtest/gtest.h"

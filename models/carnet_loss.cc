@@ -1,6 +1,6 @@
 #include "models/carnet_loss.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 namespace carnet::models {
 

@@ -6,7 +6,8 @@
 // input moves them as much. There the fast path is compared with float64
 // (a real difference in the computation would be orders of magnitude
 // further) beside LibTorch's own layers on the same machine.
-#include <torch/torch.h>
+#include <torch/types.h>
+#include <torch/utils.h>
 
 #include <algorithm>
 #include <cmath>

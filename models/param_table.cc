@@ -1,6 +1,6 @@
 #include "models/param_table.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include "absl/strings/str_cat.h"
 #include "models/architecture.h"

@@ -1,7 +1,8 @@
 #include "models/state_dict.h"
 
 #include <stdlib.h>
-#include <torch/torch.h>
+#include <torch/types.h>
+#include <torch/utils.h>
 
 #include "core/testing.h"
 #include "gmock/gmock.h"

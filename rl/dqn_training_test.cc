@@ -1,6 +1,7 @@
 #include "rl/dqn_training.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
+#include <torch/utils.h>
 
 #include <cstdlib>
 #include <string>

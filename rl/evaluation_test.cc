@@ -1,6 +1,6 @@
 #include "rl/evaluation.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <gtest/gtest.h>
 

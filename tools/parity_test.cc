@@ -1,7 +1,7 @@
 #include "tools/parity.h"
 
 #include <stdlib.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <map>
 

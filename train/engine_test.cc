@@ -1,6 +1,7 @@
 #include "train/engine.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
+#include <torch/cuda.h>
 
 #include <algorithm>
 #include <cstdlib>

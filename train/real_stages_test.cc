@@ -4,7 +4,7 @@
 // bitwise unchanged, samples written, an imitation run on simulator data
 // above the majority-class rate, and bad specs or data failing with the key
 // or the file named and nothing written.
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <cstdio>
 #include <fstream>

@@ -1,6 +1,6 @@
 #include "train/stage_data.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <algorithm>
 

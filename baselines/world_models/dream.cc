@@ -1,6 +1,7 @@
 #include "baselines/world_models/dream.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
+#include <torch/utils.h>
 
 #include "absl/strings/str_cat.h"
 

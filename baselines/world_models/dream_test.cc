@@ -1,7 +1,8 @@
 #include "baselines/world_models/dream.h"
 
 #include <ATen/CPUGeneratorImpl.h>
-#include <torch/torch.h>
+#include <torch/types.h>
+#include <torch/utils.h>
 
 #include "baselines/world_models/testing.h"
 #include "gtest/gtest.h"

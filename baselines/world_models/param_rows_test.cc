@@ -1,6 +1,6 @@
 #include "baselines/world_models/param_rows.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include "gtest/gtest.h"
 #include "models/state_dict.h"

@@ -1,6 +1,6 @@
 #include "baselines/world_models/testing.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 namespace carnet::world_models {
 namespace {

@@ -1,7 +1,8 @@
 #include "tools/stack_check/stack_check.h"
 
 #include <mujoco/mujoco.h>
-#include <torch/torch.h>
+#include <torch/types.h>
+#include <torch/utils.h>
 
 #include <cstring>
 #include <memory>
