@@ -1,6 +1,6 @@
 #include "models/autoencoder.h"
 
-#include <torch/torch.h>
+#include <torch/nn.h>
 
 #include "models/attention.h"
 #include "models/fast_layers.h"

@@ -1,6 +1,6 @@
 #include "models/carnet.h"
 
-#include <torch/torch.h>
+#include <torch/nn.h>
 
 namespace carnet::models {
 

@@ -1,6 +1,7 @@
 #include "models/carnet.h"
 
-#include <torch/torch.h>
+#include <torch/nn.h>
+#include <torch/utils.h>
 
 #include "core/torch_runtime.h"
 #include "gtest/gtest.h"

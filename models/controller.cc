@@ -1,6 +1,7 @@
 #include "models/controller.h"
 
-#include <torch/torch.h>
+#include <torch/nn.h>
+#include <torch/utils.h>
 
 namespace carnet::models {
 

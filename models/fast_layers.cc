@@ -2,7 +2,9 @@
 
 #include <ATen/Parallel.h>
 #include <torch/csrc/autograd/custom_function.h>
-#include <torch/torch.h>
+#include <torch/nn.h>
+#include <torch/utils.h>
+#include <torch/autograd.h>
 
 #include <algorithm>
 #include <atomic>

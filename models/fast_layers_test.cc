@@ -1,6 +1,7 @@
 #include "models/fast_layers.h"
 
-#include <torch/torch.h>
+#include <torch/nn.h>
+#include <torch/utils.h>
 
 #include <tuple>
 #include <vector>

@@ -1,6 +1,6 @@
 #include "models/freeze.h"
 
-#include <torch/torch.h>
+#include <torch/nn.h>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"

@@ -1,6 +1,7 @@
 #include "models/freeze.h"
 
-#include <torch/torch.h>
+#include <torch/nn.h>
+#include <torch/utils.h>
 
 #include "gtest/gtest.h"
 

@@ -1,6 +1,7 @@
 #include "models/state_dict.h"
 
-#include <torch/torch.h>
+#include <torch/nn.h>
+#include <torch/utils.h>
 
 #include <set>
 

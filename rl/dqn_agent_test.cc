@@ -1,6 +1,7 @@
 #include "rl/dqn_agent.h"
 
-#include <torch/torch.h>
+#include <torch/nn.h>
+#include <torch/utils.h>
 
 #include <cstdlib>
 #include <map>

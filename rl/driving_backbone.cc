@@ -1,6 +1,7 @@
 #include "rl/driving_backbone.h"
 
-#include <torch/torch.h>
+#include <torch/nn.h>
+#include <torch/utils.h>
 
 #include "absl/strings/str_cat.h"
 #include "models/freeze.h"

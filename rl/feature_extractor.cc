@@ -1,6 +1,7 @@
 #include "rl/feature_extractor.h"
 
-#include <torch/torch.h>
+#include <torch/nn.h>
+#include <torch/utils.h>
 
 namespace carnet::rl {
 namespace {

@@ -1,7 +1,8 @@
 #include "tools/parity.h"
 
 #include <dirent.h>
-#include <torch/torch.h>
+#include <torch/nn.h>
+#include <torch/utils.h>
 
 #include <algorithm>
 #include <cmath>

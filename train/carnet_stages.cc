@@ -1,6 +1,7 @@
 #include "train/carnet_stages.h"
 
-#include <torch/torch.h>
+#include <torch/nn.h>
+#include <torch/utils.h>
 
 #include <functional>
 

@@ -1,6 +1,7 @@
 #include "train/stage.h"
 
-#include <torch/torch.h>
+#include <torch/nn.h>
+#include <torch/utils.h>
 
 #include "absl/strings/str_cat.h"
 #include "core/seeding.h"

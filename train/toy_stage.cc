@@ -1,6 +1,6 @@
 #include "train/toy_stage.h"
 
-#include <torch/torch.h>
+#include <torch/nn.h>
 
 #include <cmath>
 

@@ -1,6 +1,6 @@
 #include "train/world_model_stages.h"
 
-#include <torch/torch.h>
+#include <torch/nn.h>
 
 #include <ATen/CPUGeneratorImpl.h>
 

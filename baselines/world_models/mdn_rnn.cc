@@ -3,7 +3,7 @@
 #include <cmath>
 #include <tuple>
 
-#include <torch/torch.h>
+#include <torch/nn.h>
 
 namespace carnet::world_models {
 

@@ -1,6 +1,6 @@
 #include "baselines/world_models/param_rows.h"
 
-#include <torch/torch.h>
+#include <torch/nn.h>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"

@@ -1,6 +1,6 @@
 #include "baselines/world_models/vae.h"
 
-#include <torch/torch.h>
+#include <torch/nn.h>
 
 namespace carnet::world_models {
 
