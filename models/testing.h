@@ -3,7 +3,7 @@
 #ifndef CARNET_MODELS_TESTING_H_
 #define CARNET_MODELS_TESTING_H_
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <string>
 
