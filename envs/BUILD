@@ -91,6 +91,7 @@ carnet_cc_test(
     name = "world_test",
     srcs = ["world_test.cc"],
     deps = [
+        "//core:status_macros",
         "//core:testing",
         ":offscreen_renderer",
         ":world",

@@ -1,6 +1,7 @@
 #include "envs/world.h"
 
 #include <cstdlib>
+#include <memory>
 #include <set>
 #include <string>
 #include <utility>
@@ -10,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "envs/offscreen_renderer.h"
+#include "core/status_macros.h"
 #include "core/testing.h"
 #include "gtest/gtest.h"
 
@@ -19,15 +21,18 @@ namespace {
 // A MuJoCo warning means the simulation left its valid range: a failure here.
 const auto* const kNoMujocoWarnings = ::testing::AddGlobalTestEnvironment(new FailOnMujocoWarnings);
 
+// town01 (layout seed 0) under the default appearance.
+absl::StatusOr<std::unique_ptr<World>> Town01World(const WorldOptions& options) {
+  ASSIGN_OR_RETURN(TownSpec spec, LoadTownSpec("town01"));
+  ASSIGN_OR_RETURN(Appearance appearance, LoadAppearance("default"));
+  ASSIGN_OR_RETURN(Town town, BuildTown(spec, 0));
+  return World::Create(std::move(town), std::move(appearance), options);
+}
+
 TEST(WorldTest, CompilesAndRendersFrontView) {
-  auto spec = LoadTownSpec("town01");
-  auto appearance = LoadAppearance("default");
-  ASSERT_TRUE(spec.ok() && appearance.ok());
-  auto town = BuildTown(*spec, 0);
-  ASSERT_TRUE(town.ok());
   WorldOptions options;
   options.image_width = options.image_height = 128;
-  auto world = World::Create(*town, *appearance, options);
+  auto world = Town01World(options);
   ASSERT_TRUE(world.ok()) << world.status();
   World& w = **world;
   const Lane& lane = w.town().graph.lanes[0];
@@ -55,21 +60,16 @@ TEST(WorldTest, CompilesAndRendersFrontView) {
 }
 
 TEST(WorldTest, ContactsAreTheDeclaredPairsOnly) {
-  auto spec = LoadTownSpec("town01");
-  auto appearance = LoadAppearance("default");
-  ASSERT_TRUE(spec.ok() && appearance.ok());
-  auto town = BuildTown(*spec, 0);
-  ASSERT_TRUE(town.ok());
   WorldOptions options;
   options.num_traffic = 3;
-  auto world = World::Create(*town, *appearance, options);
+  auto world = Town01World(options);
   ASSERT_TRUE(world.ok()) << world.status();
   const mjModel* m = (*world)->model();
   for (int g = 0; g < m->ngeom; ++g) {
     EXPECT_EQ(m->geom_contype[g] | m->geom_conaffinity[g], 0) << mj_id2name(m, mjOBJ_GEOM, g);
   }
   // Four wheels on the ground, the chassis against every solid and car.
-  const std::vector<std::string> solids = TownSolidGeomNames(*town);
+  const std::vector<std::string> solids = TownSolidGeomNames((*world)->town());
   ASSERT_GT(solids.size(), 10u);
   ASSERT_EQ(m->npair, 4 + static_cast<int>(solids.size()) + 3);
   std::multiset<std::string> pairs;

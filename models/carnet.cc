@@ -35,7 +35,6 @@ CarnetOutput CarnetImpl::PredictLatents(const at::Tensor& frames, const at::Tens
                                         const at::Tensor& actions) {
   TORCH_CHECK(frames.dim() == 5 && frames.size(1) >= 2, "CARNet: frames must be (B, T>=2, C, H, W), got ",
               frames.sizes());
-  TORCH_CHECK((options_.num_sensors > 0) == sensors.defined(), "CARNet: sensors must be given iff num_sensors > 0");
   return PredictFromLatents(autoencoder_->Encode(frames.flatten(0, 1)).view({frames.size(0), frames.size(1), latent_dim()}),
                             sensors, actions);
 }

@@ -115,8 +115,7 @@ absl::StatusOr<at::Tensor> ControllerFeatures(WorldModelImpl& model, const at::T
                                               const at::Tensor& conditioning) {
   RETURN_IF_ERROR(CheckWindow(frames, 5, conditioning, model.options().conditioning, "ControllerFeatures"));
   RETURN_IF_ERROR(CheckFrozen(*model.vae(), "ControllerFeatures: the VAE"));
-  RETURN_IF_ERROR(CheckFrozen(*model.mdn_rnn(), "ControllerFeatures: the MDN-RNN"));
-  torch::NoGradGuard no_grad;
+  torch::NoGradGuard no_grad;  // FromLatents checks the MDN-RNN
   return ControllerFeaturesFromLatents(model, EncodeFrames(model, frames).mu.view({frames.size(0), frames.size(1), -1}),
                                        conditioning);
 }
