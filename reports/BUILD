@@ -177,6 +177,31 @@ carnet_cc_test(
 )
 
 carnet_cc_library(
+    name = "stage_ends",
+    srcs = ["stage_ends.cc"],
+    hdrs = ["stage_ends.h"],
+    deps = [
+        ":run_dir",
+        "//core:status_macros",
+        "@absl",
+        "@nlohmann_json",
+    ],
+)
+
+carnet_cc_test(
+    name = "stage_ends_test",
+    srcs = ["stage_ends_test.cc"],
+    deps = [
+        ":run_dir",
+        ":stage_ends",
+        "//core:atomic_file",
+        "//core:testing",
+        "@absl",
+        "@nlohmann_json",
+    ],
+)
+
+carnet_cc_library(
     name = "render_lib",
     visibility = ["//visibility:public"],
     srcs = ["render.cc"],
@@ -189,6 +214,7 @@ carnet_cc_library(
         ":figures",
         ":published",
         ":run_dir",
+        ":stage_ends",
         ":table_writer",
         "//core:atomic_file",
         "//core:status_macros",

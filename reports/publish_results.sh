@@ -30,12 +30,19 @@ check_and_render() {
   bazel run //reports:render -- --out="$dir"  # README.md with the current claim lines and Provenance
 }
 
-# src -> dst without checkpoints, locks and temporaries; dst replaced whole.
+# src -> dst without checkpoints, locks and temporaries; dst replaced whole,
+# except the READING.md files people wrote in it (render links them), which
+# are kept where src has none.
 copy_tree() {
   local src="$1" dst="$2" tmp="$2.tmp.$$"
   rm -rf "$tmp"
   mkdir -p "$tmp"
   tar -C "$src" --exclude=checkpoints --exclude=lock --exclude='*.tmp.*' -cf - . | tar -C "$tmp" -xf -
+  if [[ -d "$dst" ]]; then
+    (cd "$dst" && find . -name READING.md) | while read -r reading; do
+      [[ -e "$tmp/$reading" ]] || { mkdir -p "$tmp/$(dirname "$reading")"; cp "$dst/$reading" "$tmp/$reading"; }
+    done
+  fi
   rm -rf "$dst"
   mv "$tmp" "$dst"
 }

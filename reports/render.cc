@@ -14,6 +14,7 @@
 #include "reports/experiment_record.h"
 #include "reports/provenance.h"
 #include "reports/run_dir.h"
+#include "reports/stage_ends.h"
 #include "reports/table_writer.h"
 
 namespace carnet::reports {
@@ -23,9 +24,13 @@ using nlohmann::json;
 
 struct FinishedRun {
   uint64_t seed;
+  int repeat;           // index among the variant's planned runs (s0, s1, ...)
   std::string rel_dir;  // relative to the output directory
   RunRecord record;
 };
+
+// The window of StageEnd::recent_gain in the README's stage section.
+constexpr int kRecentEpochs = 10;
 
 using RunsByVariant = std::map<std::string, std::vector<FinishedRun>>;
 
@@ -167,6 +172,59 @@ absl::StatusOr<std::string> MakeFigure(const std::string& out_dir, const Experim
   return rel;
 }
 
+// The representation stages of every finished run: the plateau-or-cap table
+// (reports/stage_ends.h) and one validation curve per stage, over the
+// variants. An autoencoder stage plots 1 - MS-SSIM, which compares across
+// image losses; the others their validation loss, on which they stop.
+absl::StatusOr<std::string> StageSection(const std::string& out_dir, const ExperimentRecord& record,
+                                         const RunsByVariant& runs, const GnuplotOptions& gnuplot,
+                                         RenderSummary* summary) {
+  std::vector<LabelledStageEnds> table;
+  std::vector<std::pair<std::string, std::string>> stages;  // (name, kind) in first-seen order
+  for (const VariantInfo& v : record.variants) {
+    auto it = runs.find(v.id);
+    if (it == runs.end()) continue;
+    for (const FinishedRun& run : it->second) {
+      ASSIGN_OR_RETURN(std::vector<StageEnd> ends, RepresentationStageEnds(run.record, kRecentEpochs));
+      for (const StageEnd& e : ends) {
+        if (std::find(stages.begin(), stages.end(), std::make_pair(e.stage, e.kind)) == stages.end()) {
+          stages.emplace_back(e.stage, e.kind);
+        }
+      }
+      table.push_back({v.model, run.repeat, std::move(ends)});
+    }
+  }
+  std::string md = StageEndsMarkdown(table, kRecentEpochs);
+  if (md.empty()) return md;
+  for (const auto& [stage, kind] : stages) {
+    FigureSpec spec;
+    spec.kind = "curves";
+    spec.name = absl::StrCat("stage_", stage);
+    spec.stage = stage;
+    const bool image = kind == "ae_pretrain";
+    spec.column = image ? "1-val_ms_ssim" : "val_loss";
+    spec.y_label = image ? "validation 1 - MS-SSIM" : "validation loss";
+    spec.title = absl::StrCat("Stage ", stage, " (", kind, "): ", spec.y_label);
+    const bool drawn_above = std::any_of(record.figures.begin(), record.figures.end(), [&](const FigureSpec& f) {
+      return f.kind == "curves" && f.stage == stage && f.column == spec.column;
+    });
+    if (drawn_above) continue;
+    std::string skip;
+    auto figure = MakeFigure(out_dir, record, spec, runs, gnuplot, &skip);
+    if (!figure.ok()) {
+      summary->figure_errors.push_back(absl::StrCat(spec.name, ": ", figure.status().ToString()));
+      absl::StrAppend(&md, "- ", spec.title, ": not drawn: ", figure.status().message(), "\n");
+    } else if (figure->empty()) {
+      summary->skipped.push_back(absl::StrCat(spec.name, ": ", skip));
+      absl::StrAppend(&md, "- ", spec.title, ": not drawn: ", skip, "\n");
+    } else {
+      summary->figures.push_back(*figure);
+      absl::StrAppend(&md, "### ", spec.title, "\n\n![", spec.title, "](", *figure, ")\n\n");
+    }
+  }
+  return md;
+}
+
 }  // namespace
 
 absl::StatusOr<RenderSummary> RenderExperiment(const std::string& out_dir, const Published& published,
@@ -175,11 +233,13 @@ absl::StatusOr<RenderSummary> RenderExperiment(const std::string& out_dir, const
   RenderSummary summary;
   summary.runs_planned = static_cast<int>(record.runs.size());
   RunsByVariant runs;
+  std::map<std::string, int> planned_per_variant;
   for (const PlannedRunRecord& planned : record.runs) {
+    const int repeat = planned_per_variant[planned.variant]++;
     const std::string rel = FinishedRunDir(out_dir, planned);
     if (rel.empty()) continue;
     ASSIGN_OR_RETURN(RunRecord run, LoadRun(absl::StrCat(out_dir, "/", rel)));
-    runs[planned.variant].push_back({planned.seed, rel, std::move(run)});
+    runs[planned.variant].push_back({planned.seed, repeat, rel, std::move(run)});
     ++summary.runs_finished;
   }
 
@@ -188,6 +248,11 @@ absl::StatusOr<RenderSummary> RenderExperiment(const std::string& out_dir, const
                                     summary.runs_finished, " of ", summary.runs_planned,
                                     " planned runs finished. Regenerate tables and figures without training: "
                                     "`bazel run //reports:render -- --out=<this directory>`.\n\n");
+  // A reading of the results, written by a person, sits beside the README.
+  if (access(absl::StrCat(out_dir, "/", kReadingFile).c_str(), F_OK) == 0) {
+    absl::StrAppend(&readme, "What these results say, read by a person: [", kReadingFile, "](", kReadingFile,
+                    ").\n\n");
+  }
   for (const TableSpec& spec : record.tables) {
     ASSIGN_OR_RETURN(RenderedTable table, MakeTable(record, spec, runs, published));
     RETURN_IF_ERROR(WriteTable(out_dir + "/tables", spec.layout.name, table));
@@ -216,6 +281,8 @@ absl::StatusOr<RenderSummary> RenderExperiment(const std::string& out_dir, const
       absl::StrAppend(&readme, "### ", spec.title, "\n\n![", spec.title, "](", *figure, ")\n\n");
     }
   }
+  ASSIGN_OR_RETURN(std::string stages, StageSection(out_dir, record, runs, gnuplot, &summary));
+  absl::StrAppend(&readme, stages);
   ASSIGN_OR_RETURN(Provenance provenance, CollectProvenance(out_dir));
   if (!provenance.runs.empty()) absl::StrAppend(&readme, "\n", provenance.Markdown());
   RETURN_IF_ERROR(WriteFileAtomically(out_dir + "/README.md", readme));

@@ -25,6 +25,10 @@ struct RenderSummary {
   std::vector<SummaryEntry> claims;        // every claim test of every table
 };
 
+// A person's reading of an experiment's results, beside its README.md (which
+// links it); the renderer never writes it.
+inline constexpr char kReadingFile[] = "READING.md";
+
 // The profile whose claims are not assessed: its runs are too small to say
 // anything about the paper (they only show that the pipeline runs).
 inline constexpr char kUnassessedProfile[] = "smoke";

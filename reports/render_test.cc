@@ -6,6 +6,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/match.h"
+#include "absl/strings/str_split.h"
 #include "core/atomic_file.h"
 #include "core/testing.h"
 #include "gtest/gtest.h"
@@ -225,6 +227,51 @@ TEST(RenderTest, ATableBesideNoPublishedTableListsNoPaperValueAndCurvesTakeAnXLa
   const std::string csv = *ReadFile(out + "/tables/unpublished.csv");
   EXPECT_NE(csv.find("wm,World Models,2,71,0.707107,70.5,71.5,,,"), std::string::npos) << csv;
   EXPECT_NE(ReadFile(out + "/figures/val_accuracy.gp")->find("set xlabel \"agent steps\""), std::string::npos);
+}
+
+// An autoencoder stage under each run: the README gets the plateau-or-cap
+// table and the stage's 1 - MS-SSIM curve, and links a READING.md beside it.
+TEST(RenderTest, RepresentationStagesGetTheirTableAndCurveAndAReadingIsLinked) {
+  const std::string out = MakeExperiment("stages");
+  json record = Record();
+  for (const json& planned : record["runs"]) {
+    const std::string dir = planned["dir"].get<std::string>();
+    auto outcome = ReadFile(absl::StrCat(out, "/", dir, "/outcome.json"));
+    if (!outcome.ok()) continue;  // the unfinished run
+    const std::string run = absl::StrCat(out, "/", json::parse(*outcome)["run_dir"].get<std::string>());
+    json result = json::parse(*ReadFile(run + "/result.json"));
+    const bool capped = dir == "runs/carnet128/s2";
+    result["stages"] = json::array({{{"name", "ae"}, {"kind", "ae_pretrain"}, {"epochs_run", 3}, {"best_epoch", 3},
+                                     {"stopped_early", !capped}}});
+    Write(run + "/result.json", result.dump());
+    Write(run + "/spec.json", json{{"stages", {{{"name", "ae"}, {"epochs", 3}}}}}.dump());
+    std::string csv = *ReadFile(run + "/metrics.csv");
+    csv.replace(csv.find('\n'), 1, ",val_ms_ssim\n");
+    std::string rows;
+    for (absl::string_view line : absl::StrSplit(csv, '\n', absl::SkipEmpty())) {
+      absl::StrAppend(&rows, line, absl::StartsWith(line, "imitation") ? ",\n" : "\n");
+    }
+    absl::StrAppend(&rows, "ae,1,0.5,0.5,0.5,0.001,1,0.5\nae,2,0.4,0.4,0.4,0.001,1,0.6\nae,3,0.3,0.3,0.3,0.001,1,0.7\n");
+    Write(run + "/metrics.csv", rows);
+  }
+  Write(out + "/READING.md", "# Reading\n");
+  auto published = LoadPublished(kDefaultPublishedPath);
+  auto summary = RenderExperiment(out, *published);
+  ASSERT_TRUE(summary.ok()) << summary.status();
+  const std::string readme = *ReadFile(out + "/README.md");
+  EXPECT_NE(readme.find("read by a person: [READING.md](READING.md)"), std::string::npos) << readme;
+  EXPECT_NE(readme.find("4 of 5 representation stages stopped on their patience; 1 reached their epoch cap."),
+            std::string::npos)
+      << readme;
+  EXPECT_NE(readme.find("| CARNet (latent size = 128) | s2 | ae | 3 / 3 | **cap** | 3 | 0.3000 | - | 0.001 |"),
+            std::string::npos)
+      << readme;
+  EXPECT_NE(readme.find("![Stage ae (ae_pretrain): validation 1 - MS-SSIM](figures/stage_ae.png)"), std::string::npos)
+      << readme;
+  // 1 - val_ms_ssim: 0.5, 0.4, 0.3 for every run.
+  EXPECT_NE(ReadFile(out + "/figures/stage_ae.dat")->find("# World Models (n=2): epoch mean low high n\n1 0.5 0.5 0.5 2\n"),
+            std::string::npos);
+  EXPECT_EQ(ReadFile(out + "/READING.md").value(), "# Reading\n");  // never rewritten
 }
 
 TEST(RenderTest, ATableWithoutFinishedRunsIsAnError) {

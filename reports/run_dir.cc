@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <limits>
 
+#include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
@@ -114,6 +115,10 @@ std::vector<EpochRow> StageRows(const std::vector<EpochRow>& rows, const std::st
 }
 
 absl::StatusOr<double> RowValue(const EpochRow& row, const std::string& column) {
+  if (absl::StartsWith(column, "1-")) {
+    ASSIGN_OR_RETURN(double v, RowValue(row, column.substr(2)));
+    return 1 - v;
+  }
   if (column == "epoch") return row.epoch;
   if (column == "train_loss") return row.train_loss;
   if (column == "val_loss") return row.val_loss;

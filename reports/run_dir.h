@@ -53,7 +53,8 @@ absl::StatusOr<double> ExtractMetric(const RunRecord& run, const std::string& me
 // The rows of `stage`, in epoch order.
 std::vector<EpochRow> StageRows(const std::vector<EpochRow>& rows, const std::string& stage);
 
-// Column `column` of a row: one of the fixed names or an extra column.
+// Column `column` of a row: one of the fixed names or an extra column, or
+// "1-<column>" for one minus it (e.g. 1-val_ms_ssim).
 absl::StatusOr<double> RowValue(const EpochRow& row, const std::string& column);
 
 }  // namespace carnet::reports

@@ -1,0 +1,54 @@
+// How each representation stage of a run ended (issue 17): on its patience,
+// i.e. on a plateau of its validation loss, or at its epoch cap, and for a
+// capped stage how much its best validation loss was still falling. Read from
+// a finished run directory alone (result.json, metrics.csv, spec.json).
+#ifndef CARNET_REPORTS_STAGE_ENDS_H_
+#define CARNET_REPORTS_STAGE_ENDS_H_
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "reports/run_dir.h"
+
+namespace carnet::reports {
+
+// The stages that learn a representation (autoencoder, joint CARNet, VAE,
+// MDN-RNN); not the imitation controllers or DQN trained on top of them.
+bool IsRepresentationStage(const std::string& kind);
+
+struct StageEnd {
+  std::string stage;  // its name in the spec (ae, joint, vae, mdnrnn, ae_sim, ...)
+  std::string kind;   // ae_pretrain, carnet_joint, wm_vae, wm_mdnrnn
+  int epochs_run = 0;
+  int epoch_cap = 0;  // spec.json's "epochs"; 0 when the spec does not say
+  bool stopped_early = false;
+  int best_epoch = 0;
+  double best_val_loss = std::numeric_limits<double>::quiet_NaN();
+  // Relative fall of the best-so-far validation loss over the stage's last
+  // `window` epochs (0.02: it fell by 2%); NaN when it ran `window` epochs or fewer.
+  double recent_gain = std::numeric_limits<double>::quiet_NaN();
+  double final_lr = std::numeric_limits<double>::quiet_NaN();
+};
+
+// The representation stages of `run`, in training order. A stage reused
+// from the stage store carries its metrics rows like one trained here.
+// Errors name the run directory and the missing field.
+absl::StatusOr<std::vector<StageEnd>> RepresentationStageEnds(const RunRecord& run, int window);
+
+// One run's stages, labelled for a table.
+struct LabelledStageEnds {
+  std::string model;  // the variant's model name
+  int repeat = 0;     // the run's index among its variant's (s0, s1, ...)
+  std::vector<StageEnd> ends;
+};
+
+// The README section: every representation stage of every run (epochs and
+// cap, how it stopped, best epoch and loss, the recent gain of a capped one,
+// the final LR) and a summary line. "" when no run has such a stage.
+std::string StageEndsMarkdown(const std::vector<LabelledStageEnds>& runs, int window);
+
+}  // namespace carnet::reports
+
+#endif  // CARNET_REPORTS_STAGE_ENDS_H_
