@@ -183,6 +183,7 @@ carnet_cc_library(
     deps = [
         ":run_dir",
         "//core:status_macros",
+        "//train:spec",
         "@absl",
         "@nlohmann_json",
     ],

@@ -29,9 +29,6 @@ struct FinishedRun {
   RunRecord record;
 };
 
-// The window of StageEnd::recent_gain in the README's stage section.
-constexpr int kRecentEpochs = 10;
-
 using RunsByVariant = std::map<std::string, std::vector<FinishedRun>>;
 
 // The training run directory of a planned run, once its outcome is recorded.
@@ -185,7 +182,7 @@ absl::StatusOr<std::string> StageSection(const std::string& out_dir, const Exper
     auto it = runs.find(v.id);
     if (it == runs.end()) continue;
     for (const FinishedRun& run : it->second) {
-      ASSIGN_OR_RETURN(std::vector<StageEnd> ends, RepresentationStageEnds(run.record, kRecentEpochs));
+      ASSIGN_OR_RETURN(std::vector<StageEnd> ends, RepresentationStageEnds(run.record));
       for (const StageEnd& e : ends) {
         if (std::find(stages.begin(), stages.end(), std::make_pair(e.stage, e.kind)) == stages.end()) {
           stages.emplace_back(e.stage, e.kind);
@@ -194,7 +191,7 @@ absl::StatusOr<std::string> StageSection(const std::string& out_dir, const Exper
       table.push_back({v.model, run.repeat, std::move(ends)});
     }
   }
-  std::string md = StageEndsMarkdown(table, kRecentEpochs);
+  std::string md = StageEndsMarkdown(table);
   if (md.empty()) return md;
   for (const auto& [stage, kind] : stages) {
     FigureSpec spec;

@@ -6,6 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/status_macros.h"
+#include "train/spec.h"
 
 namespace carnet::reports {
 
@@ -15,10 +16,10 @@ bool IsRepresentationStage(const std::string& kind) {
   return kind == "ae_pretrain" || kind == "carnet_joint" || kind == "wm_vae" || kind == "wm_mdnrnn";
 }
 
-absl::StatusOr<std::vector<StageEnd>> RepresentationStageEnds(const RunRecord& run, int window) {
+absl::StatusOr<std::vector<StageEnd>> RepresentationStageEnds(const RunRecord& run) {
   const json& stages = run.result["stages"];
   if (!stages.is_array()) return absl::DataLossError(absl::StrCat(run.dir, "/result.json: 'stages' is not a list"));
-  // The caps are in the resolved spec; an older run directory may lack it.
+  // The caps and stop rules are in the resolved spec; an older run directory may lack it.
   json spec_stages = json::array();
   if (auto spec = ReadJsonFile(run.dir + "/spec.json"); spec.ok() && (*spec)["stages"].is_array()) {
     spec_stages = (*spec)["stages"];
@@ -29,6 +30,8 @@ absl::StatusOr<std::vector<StageEnd>> RepresentationStageEnds(const RunRecord& r
       return absl::DataLossError(absl::StrCat(run.dir, "/result.json: a stage without 'name' and 'kind'"));
     }
     StageEnd end;
+    end.patience = train::StageSpec{}.patience_es;
+    end.min_improvement = train::StageSpec{}.min_improvement;
     end.kind = s["kind"].get<std::string>();
     if (!IsRepresentationStage(end.kind)) continue;
     end.stage = s["name"].get<std::string>();
@@ -45,7 +48,10 @@ absl::StatusOr<std::vector<StageEnd>> RepresentationStageEnds(const RunRecord& r
     end.best_epoch = static_cast<int>(best_epoch);
     end.stopped_early = s.value("stopped_early", false);
     for (const json& spec : spec_stages) {
-      if (spec.is_object() && spec.value("name", "") == end.stage) end.epoch_cap = spec.value("epochs", 0);
+      if (!spec.is_object() || spec.value("name", "") != end.stage) continue;
+      end.epoch_cap = spec.value("epochs", 0);
+      end.patience = spec.value("patience_es", end.patience);
+      end.min_improvement = spec.value("min_improvement", end.min_improvement);
     }
     const std::vector<EpochRow> rows = StageRows(run.metrics, end.stage);
     if (rows.empty()) {
@@ -62,61 +68,59 @@ absl::StatusOr<std::vector<StageEnd>> RepresentationStageEnds(const RunRecord& r
     end.best_val_loss = best_so_far.back();
     end.final_lr = rows.back().lr;
     const int n = static_cast<int>(best_so_far.size());
-    if (window > 0 && n > window) {
-      const double before = best_so_far[n - 1 - window];
-      end.recent_gain = (before - end.best_val_loss) / before;
+    if (end.patience > 0 && n > end.patience) {
+      const double before = best_so_far[n - 1 - end.patience];
+      end.recent_fall = (before - end.best_val_loss) / before;
     }
     ends.push_back(std::move(end));
   }
   return ends;
 }
 
-std::string StageEndsMarkdown(const std::vector<LabelledStageEnds>& runs, int window) {
+std::string StageEndsMarkdown(const std::vector<LabelledStageEnds>& runs) {
   std::string rows;
-  int total = 0, patient = 0;
-  double gain_low = 0, gain_high = 0;
-  int capped_with_gain = 0;
+  int total = 0, patient = 0, capped_with_fall = 0;
+  double fall_low = 0, fall_high = 0;
   for (const LabelledStageEnds& run : runs) {
     for (const StageEnd& e : run.ends) {
       ++total;
-      std::string recent = "-";
+      std::string fall = "-";
       if (e.stopped_early) {
         ++patient;
-      } else if (!std::isnan(e.recent_gain)) {
-        recent = absl::StrFormat("%.1f%%", 100 * e.recent_gain);
-        gain_low = capped_with_gain == 0 ? e.recent_gain : std::min(gain_low, e.recent_gain);
-        gain_high = capped_with_gain == 0 ? e.recent_gain : std::max(gain_high, e.recent_gain);
-        ++capped_with_gain;
+      } else if (!std::isnan(e.recent_fall)) {
+        fall = absl::StrFormat("%.2f%% in %d", 100 * e.recent_fall, e.patience);
+        fall_low = capped_with_fall == 0 ? e.recent_fall : std::min(fall_low, e.recent_fall);
+        fall_high = capped_with_fall == 0 ? e.recent_fall : std::max(fall_high, e.recent_fall);
+        ++capped_with_fall;
       }
       absl::StrAppend(&rows, "| ", run.model, " | s", run.repeat, " | ", e.stage, " | ", e.epochs_run, " / ",
                       e.epoch_cap > 0 ? absl::StrCat(e.epoch_cap) : "?", " | ",
                       e.stopped_early ? "patience" : "**cap**", " | ", e.best_epoch, " | ",
-                      absl::StrFormat("%.4f", e.best_val_loss), " | ", recent, " | ",
+                      absl::StrFormat("%.4f", e.best_val_loss), " | ", fall, " | ",
                       absl::StrFormat("%.2g", e.final_lr), " |\n");
     }
   }
   if (total == 0) return "";
-  std::string summary;
-  if (patient == total) {
-    summary = absl::StrCat("All ", total, " representation stages stopped on their patience.");
-  } else {
-    summary = absl::StrCat(patient, " of ", total, " representation stages stopped on their patience; ",
-                           total - patient, " reached their epoch cap");
-    if (capped_with_gain > 0) {
-      absl::StrAppend(&summary, absl::StrFormat(", where their best validation loss had fallen by %.1f%% to %.1f%% "
-                                                "over their last %d epochs",
-                                                100 * gain_low, 100 * gain_high, window));
-    }
-    absl::StrAppend(&summary, ".");
+  std::string summary = patient == total
+                            ? absl::StrCat("All ", total, " representation stages stopped on their patience.")
+                            : absl::StrCat(patient, " of ", total, " representation stages stopped on their patience; ",
+                                           total - patient, " reached their epoch cap");
+  if (patient < total && capped_with_fall > 0) {
+    absl::StrAppend(&summary, absl::StrFormat(", their best validation loss still falling by %.2f%% to %.2f%% over "
+                                              "their last patience_es epochs",
+                                              100 * fall_low, 100 * fall_high));
   }
+  if (patient < total) absl::StrAppend(&summary, ".");
   return absl::StrCat(
       "## Representation stages: plateau or cap\n\n",
-      "A stage stops on its patience when its validation loss has not improved by the spec's `min_improvement` for "
-      "`patience_es` epochs: a plateau. Otherwise it runs to its epoch cap; for such a stage, \"last ",
-      window, " epochs\" is how much its best validation loss still fell over its last ", window,
-      " epochs. A stage two runs share (the stage store) appears under each.\n\n", summary, "\n\n",
-      "| Model | Repeat | Stage | Epochs / cap | Stopped by | Best epoch | Best val loss | Last ", window,
-      " epochs | LR at end |\n|:--|:--|:--|--:|:--|--:|--:|--:|--:|\n", rows, "\n");
+      "A stage stops on its patience when for `patience_es` epochs no epoch has beaten its best validation loss "
+      "by more than the fraction `min_improvement` (its spec): a plateau. Otherwise it runs to its epoch cap; "
+      "\"Fall\" is then how much its best validation loss fell over its last `patience_es` epochs. A stage two "
+      "runs share (the stage store) appears under each.\n\n",
+      summary, "\n\n",
+      "| Model | Repeat | Stage | Epochs / cap | Stopped by | Best epoch | Best val loss | Fall (epochs) | LR at end |\n"
+      "|:--|:--|:--|--:|:--|--:|--:|--:|--:|\n",
+      rows, "\n");
 }
 
 }  // namespace carnet::reports

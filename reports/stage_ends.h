@@ -1,7 +1,8 @@
 // How each representation stage of a run ended (issue 17): on its patience,
-// i.e. on a plateau of its validation loss, or at its epoch cap, and for a
-// capped stage how much its best validation loss was still falling. Read from
-// a finished run directory alone (result.json, metrics.csv, spec.json).
+// i.e. on a plateau of its validation loss, or at its epoch cap; and for a
+// capped stage, how fast its best validation loss was still falling.
+// Read from a finished run directory alone (result.json, metrics.csv,
+// spec.json).
 #ifndef CARNET_REPORTS_STAGE_ENDS_H_
 #define CARNET_REPORTS_STAGE_ENDS_H_
 
@@ -26,16 +27,21 @@ struct StageEnd {
   bool stopped_early = false;
   int best_epoch = 0;
   double best_val_loss = std::numeric_limits<double>::quiet_NaN();
-  // Relative fall of the best-so-far validation loss over the stage's last
-  // `window` epochs (0.02: it fell by 2%); NaN when it ran `window` epochs or fewer.
-  double recent_gain = std::numeric_limits<double>::quiet_NaN();
+  // The stop rule: `patience` epochs without an epoch better than the best
+  // by more than the fraction `min_improvement` (spec.json's patience_es and
+  // min_improvement; train/spec.h's defaults where it does not say).
+  int patience = 0;
+  double min_improvement = 0;
+  // Relative fall of the best-so-far validation loss over the last
+  // `patience` epochs (0.01: by 1%); NaN when it ran `patience` epochs or fewer.
+  double recent_fall = std::numeric_limits<double>::quiet_NaN();
   double final_lr = std::numeric_limits<double>::quiet_NaN();
 };
 
 // The representation stages of `run`, in training order. A stage reused
 // from the stage store carries its metrics rows like one trained here.
 // Errors name the run directory and the missing field.
-absl::StatusOr<std::vector<StageEnd>> RepresentationStageEnds(const RunRecord& run, int window);
+absl::StatusOr<std::vector<StageEnd>> RepresentationStageEnds(const RunRecord& run);
 
 // One run's stages, labelled for a table.
 struct LabelledStageEnds {
@@ -45,9 +51,9 @@ struct LabelledStageEnds {
 };
 
 // The README section: every representation stage of every run (epochs and
-// cap, how it stopped, best epoch and loss, the recent gain of a capped one,
-// the final LR) and a summary line. "" when no run has such a stage.
-std::string StageEndsMarkdown(const std::vector<LabelledStageEnds>& runs, int window);
+// cap, how it stopped, best epoch and loss, a capped stage's recent fall, the
+// final LR) and a summary line. "" when no run has such a stage.
+std::string StageEndsMarkdown(const std::vector<LabelledStageEnds>& runs);
 
 }  // namespace carnet::reports
 

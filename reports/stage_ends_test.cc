@@ -31,8 +31,9 @@ std::string MakeRun(const std::string& name, bool with_spec) {
   absl::StrAppend(&csv, "imitation,1,0,1,50,0.001,1\nimitation,2,0,0.9,55,0.001,1\nimitation,3,0,0.8,60,0.001,1\n");
   EXPECT_TRUE(WriteFileAtomically(dir + "/metrics.csv", csv).ok());
   if (with_spec) {
-    EXPECT_TRUE(WriteFileAtomically(dir + "/spec.json", R"({"stages": [{"name": "ae", "epochs": 12},
-        {"name": "joint", "epochs": 40}, {"name": "imitation", "epochs": 60}]})")
+    EXPECT_TRUE(WriteFileAtomically(dir + "/spec.json", R"({"stages": [
+        {"name": "ae", "epochs": 12, "patience_es": 4, "min_improvement": 0.01},
+        {"name": "joint", "epochs": 40, "patience_es": 4}, {"name": "imitation", "epochs": 60}]})")
                     .ok());
   }
   return dir;
@@ -41,7 +42,7 @@ std::string MakeRun(const std::string& name, bool with_spec) {
 TEST(StageEndsTest, CappedAndPatientStagesWithTheirRecentGain) {
   auto run = LoadRun(MakeRun("stage_ends", /*with_spec=*/true));
   ASSERT_TRUE(run.ok()) << run.status();
-  auto ends = RepresentationStageEnds(*run, /*window=*/4);
+  auto ends = RepresentationStageEnds(*run);
   ASSERT_TRUE(ends.ok()) << ends.status();
   ASSERT_EQ(ends->size(), 2u);  // the imitation stage is not a representation stage
 
@@ -52,8 +53,10 @@ TEST(StageEndsTest, CappedAndPatientStagesWithTheirRecentGain) {
   EXPECT_EQ(ae.epoch_cap, 12);
   EXPECT_FALSE(ae.stopped_early);
   EXPECT_NEAR(ae.best_val_loss, 0.45, 1e-12);
-  // Over the last 4 epochs the best fell from 0.65 (epoch 8) to 0.45.
-  EXPECT_NEAR(ae.recent_gain, (0.65 - 0.45) / 0.65, 1e-12);
+  // The spec's patience is 4: over the last 4 epochs the best fell from 0.65 (epoch 8) to 0.45.
+  EXPECT_EQ(ae.patience, 4);
+  EXPECT_DOUBLE_EQ(ae.min_improvement, 0.01);
+  EXPECT_NEAR(ae.recent_fall, (0.65 - 0.45) / 0.65, 1e-12);
   EXPECT_DOUBLE_EQ(ae.final_lr, 0.001);
 
   const StageEnd& joint = (*ends)[1];
@@ -62,17 +65,21 @@ TEST(StageEndsTest, CappedAndPatientStagesWithTheirRecentGain) {
   EXPECT_TRUE(joint.stopped_early);
   EXPECT_EQ(joint.best_epoch, 2);
   EXPECT_NEAR(joint.best_val_loss, 0.3, 1e-12);
-  // 4 epochs with a validation loss: not more than the window, so no gain.
-  EXPECT_TRUE(std::isnan(joint.recent_gain));
+  // 4 epochs with a validation loss: not more than its patience (4), so no fall.
+  EXPECT_TRUE(std::isnan(joint.recent_fall));
   EXPECT_DOUBLE_EQ(joint.final_lr, 0.00025);
 }
 
 TEST(StageEndsTest, WithoutSpecTheCapIsUnknown) {
   auto run = LoadRun(MakeRun("stage_ends_no_spec", /*with_spec=*/false));
   ASSERT_TRUE(run.ok()) << run.status();
-  auto ends = RepresentationStageEnds(*run, 4);
+  auto ends = RepresentationStageEnds(*run);
   ASSERT_TRUE(ends.ok()) << ends.status();
+  // train/spec.h's defaults.
   EXPECT_EQ((*ends)[0].epoch_cap, 0);
+  EXPECT_EQ((*ends)[0].patience, 12);
+  EXPECT_DOUBLE_EQ((*ends)[0].min_improvement, 0.0);
+  EXPECT_TRUE(std::isnan((*ends)[0].recent_fall));  // 12 epochs, not more than 12
 }
 
 TEST(StageEndsTest, AStageWithoutMetricsRowsIsAnErrorNamingIt) {
@@ -80,34 +87,35 @@ TEST(StageEndsTest, AStageWithoutMetricsRowsIsAnErrorNamingIt) {
   run.dir = "/runs/x";
   run.result = nlohmann::json::parse(
       R"({"stages": [{"name": "vae", "kind": "wm_vae", "epochs_run": 3, "best_epoch": 1}]})");
-  auto ends = RepresentationStageEnds(run, 4);
+  auto ends = RepresentationStageEnds(run);
   ASSERT_FALSE(ends.ok());
   EXPECT_EQ(ends.status().message(), "/runs/x/metrics.csv: no rows for stage 'vae'");
   run.result = nlohmann::json::parse(R"({"stages": [{"name": "vae", "kind": "wm_vae", "best_epoch": 1}]})");
-  ends = RepresentationStageEnds(run, 4);
+  ends = RepresentationStageEnds(run);
   ASSERT_FALSE(ends.ok());
   EXPECT_EQ(ends.status().message(), "/runs/x/result.json: stage 'vae': epochs_run is not a number");
 }
 
 TEST(StageEndsTest, MarkdownListsEveryStageAndSummarisesTheCapped) {
-  StageEnd capped{"ae", "ae_pretrain", 150, 150, false, 148, 0.1264, 0.0449, 3.125e-05};
-  StageEnd patient{"joint", "carnet_joint", 71, 80, true, 65, 0.168, 0.0338, 3.9e-06};
-  const std::string md = StageEndsMarkdown({{"CARNet (latent size = 128)", 0, {capped, patient}}}, 20);
+  StageEnd capped{"ae", "ae_pretrain", 150, 150, false, 148, 0.1264, 6, 0.002, 0.0086, 3.125e-05};
+  StageEnd patient{"joint", "carnet_joint", 71, 80, true, 65, 0.168, 6, 0.002, 0.0001, 3.9e-06};
+  const std::string md = StageEndsMarkdown({{"CARNet (latent size = 128)", 0, {capped, patient}}});
   EXPECT_NE(md.find("## Representation stages: plateau or cap"), std::string::npos) << md;
-  EXPECT_NE(md.find("1 of 2 representation stages stopped on their patience; 1 reached their epoch cap, where "
-                    "their best validation loss had fallen by 4.5% to 4.5% over their last 20 epochs."),
+  EXPECT_NE(md.find("1 of 2 representation stages stopped on their patience; 1 reached their epoch cap, their best "
+                    "validation loss still falling by 0.86% to 0.86% over their last patience_es epochs."),
             std::string::npos)
       << md;
-  EXPECT_NE(md.find("| CARNet (latent size = 128) | s0 | ae | 150 / 150 | **cap** | 148 | 0.1264 | 4.5% | 3.1e-05 |"),
+  EXPECT_NE(md.find("| CARNet (latent size = 128) | s0 | ae | 150 / 150 | **cap** | 148 | 0.1264 | 0.86% in 6 | "
+                    "3.1e-05 |"),
             std::string::npos)
       << md;
-  // A stage that stopped on its patience shows no recent gain.
+  // A stage that stopped on its patience shows no fall.
   EXPECT_NE(md.find("| CARNet (latent size = 128) | s0 | joint | 71 / 80 | patience | 65 | 0.1680 | - | 3.9e-06 |"),
             std::string::npos)
       << md;
-  EXPECT_NE(StageEndsMarkdown({{"m", 0, {patient}}}, 20).find("All 1 representation stages stopped on their patience."),
+  EXPECT_NE(StageEndsMarkdown({{"m", 0, {patient}}}).find("All 1 representation stages stopped on their patience."),
             std::string::npos);
-  EXPECT_EQ(StageEndsMarkdown({{"m", 0, {}}}, 20), "");
+  EXPECT_EQ(StageEndsMarkdown({{"m", 0, {}}}), "");
 }
 
 }  // namespace
