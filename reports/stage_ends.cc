@@ -17,6 +17,8 @@ bool IsRepresentationStage(const std::string& kind) {
 }
 
 absl::StatusOr<std::vector<StageEnd>> RepresentationStageEnds(const RunRecord& run) {
+  // A DQN run's result has no stages: it trains none of its own.
+  if (!run.result.contains("stages")) return std::vector<StageEnd>();
   const json& stages = run.result["stages"];
   if (!stages.is_array()) return absl::DataLossError(absl::StrCat(run.dir, "/result.json: 'stages' is not a list"));
   // The caps and stop rules are in the resolved spec; an older run directory may lack it.

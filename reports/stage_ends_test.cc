@@ -82,6 +82,15 @@ TEST(StageEndsTest, WithoutSpecTheCapIsUnknown) {
   EXPECT_TRUE(std::isnan((*ends)[0].recent_fall));  // 12 epochs, not more than 12
 }
 
+TEST(StageEndsTest, ADqnRunHasNoStagesOfItsOwn) {
+  RunRecord run;
+  run.dir = "/runs/dqn";
+  run.result = nlohmann::json::parse(R"({"status": "finished", "metrics": {"mean_eval_reward": 3.5}})");
+  auto ends = RepresentationStageEnds(run);
+  ASSERT_TRUE(ends.ok()) << ends.status();
+  EXPECT_TRUE(ends->empty());
+}
+
 TEST(StageEndsTest, AStageWithoutMetricsRowsIsAnErrorNamingIt) {
   RunRecord run;
   run.dir = "/runs/x";
@@ -90,6 +99,10 @@ TEST(StageEndsTest, AStageWithoutMetricsRowsIsAnErrorNamingIt) {
   auto ends = RepresentationStageEnds(run);
   ASSERT_FALSE(ends.ok());
   EXPECT_EQ(ends.status().message(), "/runs/x/metrics.csv: no rows for stage 'vae'");
+  run.result = nlohmann::json::parse(R"({"stages": {"name": "vae"}})");
+  ends = RepresentationStageEnds(run);
+  ASSERT_FALSE(ends.ok());
+  EXPECT_EQ(ends.status().message(), "/runs/x/result.json: 'stages' is not a list");
   run.result = nlohmann::json::parse(R"({"stages": [{"name": "vae", "kind": "wm_vae", "best_epoch": 1}]})");
   ends = RepresentationStageEnds(run);
   ASSERT_FALSE(ends.ok());
