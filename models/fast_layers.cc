@@ -216,10 +216,22 @@ void AddGradientSums(const float* __restrict x, const float* __restrict dy, int6
   const float* __restrict scale = t.scale;
   const float* __restrict shift = t.shift;
   const float* __restrict mean = t.mean;
-  for (int64_t j = 0; j < n; ++j) {
-    const float dz = kRelu ? (x[j] * scale[j] + shift[j] > 0.0f ? dy[j] : 0.0f) : dy[j];
-    sum_dz[j] += dz;
-    sum_dz_x[j] += static_cast<double>(dz) * (static_cast<double>(x[j]) - static_cast<double>(mean[j]));
+  // Two loops per chunk, the ReLU's select in float, then the sums in double:
+  // in one loop the mix of the select and the widening keeps GCC scalar.
+  constexpr int64_t kChunk = 256;
+  float dz[kChunk];
+  for (int64_t base = 0; base < n; base += kChunk) {
+    const int64_t m = std::min(kChunk, n - base);
+    for (int64_t j = 0; j < m; ++j) {
+      const int64_t i = base + j;
+      const float g = dy[i];  // loaded unconditionally: a conditional load would keep the loop scalar
+      dz[j] = kRelu ? (x[i] * scale[i] + shift[i] > 0.0f ? g : 0.0f) : g;
+    }
+    for (int64_t j = 0; j < m; ++j) {
+      const int64_t i = base + j;
+      sum_dz[i] += dz[j];
+      sum_dz_x[i] += static_cast<double>(dz[j]) * (static_cast<double>(x[i]) - static_cast<double>(mean[i]));
+    }
   }
 }
 
@@ -234,7 +246,8 @@ void InputGradient(const float* __restrict x, const float* __restrict dy, int64_
   const float* __restrict k2 = k[1];
   const float* __restrict k3 = k[2];
   for (int64_t j = 0; j < n; ++j) {
-    const float dz = kRelu ? (x[j] * scale[j] + shift[j] > 0.0f ? dy[j] : 0.0f) : dy[j];
+    const float g = dy[j];  // as in AddGradientSums
+    const float dz = kRelu ? (x[j] * scale[j] + shift[j] > 0.0f ? g : 0.0f) : g;
     dx[j] = k1[j] * dz + k2[j] * (x[j] - mean[j]) + k3[j];
   }
 }
