@@ -51,6 +51,7 @@ carnet_cc_library(
         "//core:atomic_file",
         "//core:seeding",
         "//core:status_macros",
+        "//core:user_path",
         "@absl",
         "@nlohmann_json",
     ],

@@ -10,6 +10,7 @@
 #include "core/atomic_file.h"
 #include "core/json_fields.h"
 #include "core/seeding.h"
+#include "core/user_path.h"
 #include "core/status_macros.h"
 #include "nlohmann/json.hpp"
 
@@ -37,7 +38,7 @@ absl::StatusOr<std::string> ResolveSpecPath(const std::string& name_or_path, con
       (name_or_path.size() > 5 && name_or_path.substr(name_or_path.size() - 5) == ".json")) {
     return name_or_path;
   }
-  return absl::StrCat("envs/", dir, "/", name_or_path, ".json");
+  return FromRunfiles(absl::StrCat("envs/", dir, "/", name_or_path, ".json"));
 }
 
 // A finite number within [min, max]; errors name the file and field.

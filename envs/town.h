@@ -73,7 +73,8 @@ absl::StatusOr<TownSpec> ParseTownSpec(const std::string& json_text, const std::
 // error naming `what` and the field.
 absl::Status ValidateTownSpec(const TownSpec& spec, const std::string& what);
 absl::StatusOr<Appearance> ParseAppearance(const std::string& json_text, const std::string& what);
-// `name_or_path`: "town01" reads envs/towns/town01.json (runfiles-relative);
+// `name_or_path`: "town01" reads envs/towns/town01.json (core/user_path.h
+// FromRunfiles: the working directory, else the binary's runfiles);
 // anything containing '/' or ending in .json is a path.
 absl::StatusOr<TownSpec> LoadTownSpec(const std::string& name_or_path);
 absl::StatusOr<Appearance> LoadAppearance(const std::string& name_or_path);
