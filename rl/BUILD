@@ -365,6 +365,7 @@ carnet_cc_test(
         ":driving_backbone",
         ":evaluation",
         ":observation_pipeline",
+        "//core:testing",
         "//core:torch_runtime",
         "//envs:driving_env",
         "//envs:vehicle",

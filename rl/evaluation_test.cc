@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/testing.h"
 #include "core/torch_runtime.h"
 #include "envs/driving_env.h"
 #include "envs/vehicle.h"
@@ -14,6 +15,9 @@
 
 namespace carnet::rl {
 namespace {
+
+// A MuJoCo warning (e.g. a contact buffer overflow) fails the binary.
+const auto* const kNoMujocoWarnings = ::testing::AddGlobalTestEnvironment(new FailOnMujocoWarnings);
 
 // The protocol's numbers against stepping the simulator by hand with the
 // same fixed policy: per-episode sums of every term, lengths, route

@@ -31,6 +31,9 @@
 namespace carnet::rl {
 namespace {
 
+// A MuJoCo warning (e.g. a contact buffer overflow) fails the binary.
+const auto* const kNoMujocoWarnings = ::testing::AddGlobalTestEnvironment(new FailOnMujocoWarnings);
+
 constexpr int kSide = 64;
 
 models::Architecture Arch() { return *models::LoadArchitecture("ae_64_64"); }
