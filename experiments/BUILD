@@ -22,6 +22,7 @@ carnet_cc_library(
         "//core:json_fields",
         "//reports:run_dir",
         "//train:spec",
+        "//train:stage_store",
         "@absl",
         "@nlohmann_json",
         "@xxhash",

@@ -11,6 +11,7 @@
 #include "core/status_macros.h"
 #include "reports/run_dir.h"
 #include "train/spec.h"
+#include "train/stage_store.h"
 #include "xxhash.h"
 
 namespace carnet::experiments {
@@ -268,9 +269,12 @@ std::vector<std::string> StageIds(const Json& document) {
   prefix.erase("stages");
   if (auto resolved = train::ResolveAgainst(prefix, train::RunDefaults(), "plan"); resolved.ok()) prefix = *resolved;
   prefix.erase("name");
+  const Json model = prefix.contains("model") ? prefix["model"] : Json();
   prefix["stages"] = Json::array();
   for (const Json& stage : document["stages"]) {
     prefix["stages"].push_back(stage);
+    // The model as the stage store keys it (the autoencoder reads only some of it).
+    if (!model.is_null()) prefix["model"] = train::ModelForStages(model, prefix["stages"]);
     ids.push_back(JsonHash(prefix));
   }
   return ids;

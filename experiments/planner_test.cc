@@ -187,7 +187,10 @@ TEST(PlannerTest, TheSamePipelineInTwoExperimentsIsTheSameRun) {
       EXPECT_NE(a.stage_ids[0], Find(*latent, "carnet256", repeat).stage_ids[0]);
       // ablation_rnn's GRU variant spells out the default rnn: the same run.
       EXPECT_EQ(Find(*rnn, "gru", repeat).stage_ids, a.stage_ids);
-      EXPECT_NE(Find(*rnn, "lstm", repeat).stage_ids[0], a.stage_ids[0]);
+      // The LSTM variant shares the autoencoder (it does not read the recurrent
+      // cell: train/stage_store.h ModelFieldsRead), not the joint stage.
+      EXPECT_EQ(Find(*rnn, "lstm", repeat).stage_ids[0], a.stage_ids[0]);
+      EXPECT_NE(Find(*rnn, "lstm", repeat).stage_ids[1], a.stage_ids[1]);
     }
   }
 }

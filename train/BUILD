@@ -89,6 +89,7 @@ carnet_cc_test(
 # same stage prefix; torch-free.
 carnet_cc_library(
     name = "stage_store",
+    visibility = ["//visibility:public"],
     srcs = ["stage_store.cc"],
     hdrs = ["stage_store.h"],
     deps = [

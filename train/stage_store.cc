@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <set>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
@@ -67,6 +68,32 @@ absl::StatusOr<std::string> DatasetContentHash(const std::string& path) {
   return absl::StrCat("file:", Hex64(bytes));
 }
 
+const std::vector<std::string>* ModelFieldsRead(const std::string& kind) {
+  // AePretrainStage (train/carnet_stages.cc) reads spec.architecture and
+  // spec.loss (image loss, its MS-SSIM levels; the loss form, to be safe).
+  static const auto* const kAutoencoder =
+      new std::vector<std::string>{"architecture", "image_loss", "loss_form", "ms_ssim_levels"};
+  return kind == "ae_pretrain" ? kAutoencoder : nullptr;
+}
+
+Json ModelForStages(const Json& model, const Json& stages) {
+  if (!model.is_object() || !stages.is_array() || stages.empty()) return model;
+  std::set<std::string> read;
+  for (const Json& stage : stages) {
+    const std::vector<std::string>* fields =
+        stage.is_object() && stage.contains("kind") && stage["kind"].is_string()
+            ? ModelFieldsRead(stage["kind"].get<std::string>())
+            : nullptr;
+    if (fields == nullptr) return model;
+    read.insert(fields->begin(), fields->end());
+  }
+  Json kept = Json::object();
+  for (const std::string& field : read) {
+    if (model.contains(field)) kept[field] = model[field];
+  }
+  return kept;
+}
+
 absl::StatusOr<Json> StageKeyDocument(const Json& resolved, size_t index) {
   if (!resolved.is_object() || !resolved.contains("stages") || !resolved["stages"].is_array() ||
       index >= resolved["stages"].size()) {
@@ -76,6 +103,7 @@ absl::StatusOr<Json> StageKeyDocument(const Json& resolved, size_t index) {
   run.erase("name");  // names the run directory only; seeds derive from "seed" and stage names
   Json stages = Json::array();
   for (size_t i = 0; i <= index; ++i) stages.push_back(resolved["stages"][i]);
+  if (run.contains("model")) run["model"] = ModelForStages(run["model"], stages);
   run["stages"] = std::move(stages);
   RETURN_IF_ERROR(HashDatasets(run, "stage key: spec"));
   return Json{{"code_version", kStageCodeVersion}, {"run", std::move(run)}};

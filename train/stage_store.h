@@ -18,6 +18,7 @@
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "nlohmann/json.hpp"
@@ -31,12 +32,26 @@ using Json = nlohmann::json;
 // trained again. 2: GEMMs moved from the reference BLAS to OpenBLAS.
 inline constexpr int kStageCodeVersion = 2;
 
+// The run spec's "model" fields the numerics of a stage kind read, where it
+// reads only some: the autoencoder (AePretrainStage) is built from the
+// architecture and trained on the image loss alone, not on the recurrent
+// cell, sensors, actions or heads that later stages add. Null: the whole
+// model (every other kind).
+const std::vector<std::string>* ModelFieldsRead(const std::string& kind);
+
+// `model` as the key of the stage prefix `stages` sees it: only the union of
+// their ModelFieldsRead where each of them names its fields, else the whole
+// model. So pipelines that differ only in what a stage does not read share
+// it. The planner's stage ids use it too: plan and store agree on which
+// stages are one.
+Json ModelForStages(const Json& model, const Json& stages);
+
 // What stage `index` of the resolved run spec `resolved` depends on: the
-// spec without its "name" and with only stages 0..index (model, data, seed,
-// threads, fast_layers, device and those stages' resolved specs), every
-// "dataset" string replaced by the content hash of what it names
-// (DatasetContentHash, so the same data under two paths is one key), and
-// kStageCodeVersion.
+// spec without its "name" and with only stages 0..index (data, seed,
+// threads, fast_layers, device, those stages' resolved specs and the model
+// as ModelForStages gives it), every "dataset" string replaced by the
+// content hash of what it names (DatasetContentHash, so the same data under
+// two paths is one key), and kStageCodeVersion.
 absl::StatusOr<Json> StageKeyDocument(const Json& resolved, size_t index);
 // 16 hex digits of XXH64 over the key document's canonical dump.
 std::string StageKey(const Json& key_document);

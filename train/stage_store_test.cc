@@ -66,6 +66,37 @@ TEST(StageStoreTest, EveryPartOfTheKeyChangesIt) {
   EXPECT_EQ((*doc)["code_version"], kStageCodeVersion);
 }
 
+// The autoencoder reads the architecture and the image loss only: the fields
+// of later stages (recurrent cell, sensors, actions, World Models' options)
+// leave its key alone, and enter the key of a stage that reads them.
+TEST(StageStoreTest, TheAutoencodersKeyHoldsOnlyTheModelFieldsItReads) {
+  Json a = Spec("");
+  a["model"] = {{"architecture", "ae_64_128"}, {"image_loss", "ms_ssim"}, {"loss_form", "code"},
+                {"ms_ssim_levels", 3},         {"rnn", "gru"},            {"sensors", false},
+                {"actions", false},            {"wm_kl_weight", 1.0}};
+  a["stages"][1] = {{"name", "joint"}, {"kind", "carnet_joint"}, {"epochs", 3}, {"options", Json::object()}};
+  for (const auto& [field, value] : std::vector<std::pair<std::string, Json>>{
+           {"rnn", "lstm"}, {"sensors", true}, {"actions", true}, {"wm_kl_weight", 0.5}}) {
+    Json b = a;
+    b["model"][field] = value;
+    EXPECT_EQ(Key(b, 0), Key(a, 0)) << field;
+    EXPECT_NE(Key(b, 1), Key(a, 1)) << field;  // the joint stage reads the whole model
+  }
+  for (const auto& [field, value] : std::vector<std::pair<std::string, Json>>{
+           {"architecture", "ae_64_256"}, {"image_loss", "mse"}, {"loss_form", "paper"}, {"ms_ssim_levels", 2}}) {
+    Json b = a;
+    b["model"][field] = value;
+    EXPECT_NE(Key(b, 0), Key(a, 0)) << field;
+  }
+  auto doc = StageKeyDocument(a, 0);
+  ASSERT_TRUE(doc.ok());
+  EXPECT_EQ((*doc)["run"]["model"],
+            (Json{{"architecture", "ae_64_128"}, {"image_loss", "ms_ssim"}, {"loss_form", "code"}, {"ms_ssim_levels", 3}}));
+  // A kind that names no fields keeps the whole model.
+  EXPECT_EQ(ModelForStages(a["model"], a["stages"]), a["model"]);
+  EXPECT_EQ(ModelFieldsRead("carnet_joint"), nullptr);
+}
+
 TEST(StageStoreTest, DatasetsEnterByContentNotPath) {
   const std::string root = FreshTestDir("datasets");
   for (const char* d : {"one", "two", "three"}) ASSERT_TRUE(MakeDirs(root + "/" + d).ok());
