@@ -40,7 +40,11 @@ copy_tree() {
   tar -C "$src" --exclude=checkpoints --exclude=lock --exclude='*.tmp.*' -cf - . | tar -C "$tmp" -xf -
   if [[ -d "$dst" ]]; then
     (cd "$dst" && find . -name READING.md) | while read -r reading; do
-      [[ -e "$tmp/$reading" ]] || { mkdir -p "$tmp/$(dirname "$reading")"; cp "$dst/$reading" "$tmp/$reading"; }
+      [[ -e "$tmp/$reading" ]] || {
+        mkdir -p "$tmp/$(dirname "$reading")"
+        cp "$dst/$reading" "$tmp/$reading"
+        echo "publish_results: kept $dst/${reading#./}, written for the results it replaces: check it against the new ones" >&2
+      }
     done
   fi
   rm -rf "$dst"
