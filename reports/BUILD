@@ -305,3 +305,11 @@ carnet_cc_binary(
         "@absl",
     ],
 )
+
+# publish_results.sh's copy (checkpoints left out, READING.md files kept).
+sh_test(
+    name = "publish_results_test",
+    size = "small",
+    srcs = ["publish_results_test.sh"],
+    data = ["publish_results.sh"],
+)
