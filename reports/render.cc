@@ -169,6 +169,25 @@ absl::StatusOr<std::string> MakeFigure(const std::string& out_dir, const Experim
   return rel;
 }
 
+// Draws one figure into `md`: its heading and image, or a line saying why it
+// was not drawn (inputs absent: summary->skipped; an error such as no
+// gnuplot: summary->figure_errors; the tables are written either way).
+void AppendFigure(const std::string& out_dir, const ExperimentRecord& record, const FigureSpec& spec,
+                  const RunsByVariant& runs, const GnuplotOptions& gnuplot, RenderSummary* summary, std::string* md) {
+  std::string skip;
+  auto figure = MakeFigure(out_dir, record, spec, runs, gnuplot, &skip);
+  if (!figure.ok()) {
+    summary->figure_errors.push_back(absl::StrCat(spec.name, ": ", figure.status().ToString()));
+    absl::StrAppend(md, "- ", spec.title, ": not drawn: ", figure.status().message(), "\n");
+  } else if (figure->empty()) {
+    summary->skipped.push_back(absl::StrCat(spec.name, ": ", skip));
+    absl::StrAppend(md, "- ", spec.title, ": not drawn: ", skip, "\n");
+  } else {
+    summary->figures.push_back(*figure);
+    absl::StrAppend(md, "### ", spec.title, "\n\n![", spec.title, "](", *figure, ")\n\n");
+  }
+}
+
 // The representation stages of every finished run: the plateau-or-cap table
 // (reports/stage_ends.h) and one validation curve per stage, over the
 // variants. An autoencoder stage plots 1 - MS-SSIM, which compares across
@@ -206,18 +225,7 @@ absl::StatusOr<std::string> StageSection(const std::string& out_dir, const Exper
       return f.kind == "curves" && f.stage == stage && f.column == spec.column;
     });
     if (drawn_above) continue;
-    std::string skip;
-    auto figure = MakeFigure(out_dir, record, spec, runs, gnuplot, &skip);
-    if (!figure.ok()) {
-      summary->figure_errors.push_back(absl::StrCat(spec.name, ": ", figure.status().ToString()));
-      absl::StrAppend(&md, "- ", spec.title, ": not drawn: ", figure.status().message(), "\n");
-    } else if (figure->empty()) {
-      summary->skipped.push_back(absl::StrCat(spec.name, ": ", skip));
-      absl::StrAppend(&md, "- ", spec.title, ": not drawn: ", skip, "\n");
-    } else {
-      summary->figures.push_back(*figure);
-      absl::StrAppend(&md, "### ", spec.title, "\n\n![", spec.title, "](", *figure, ")\n\n");
-    }
+    AppendFigure(out_dir, record, spec, runs, gnuplot, summary, &md);
   }
   return md;
 }
@@ -265,18 +273,7 @@ absl::StatusOr<RenderSummary> RenderExperiment(const std::string& out_dir, const
   if (!claims.empty()) absl::StrAppend(&readme, claims, "\n");
   if (!record.figures.empty()) absl::StrAppend(&readme, "## Figures\n\n");
   for (const FigureSpec& spec : record.figures) {
-    std::string skip;
-    auto figure = MakeFigure(out_dir, record, spec, runs, gnuplot, &skip);
-    if (!figure.ok()) {
-      summary.figure_errors.push_back(absl::StrCat(spec.name, ": ", figure.status().ToString()));
-      absl::StrAppend(&readme, "- ", spec.title, ": not drawn: ", figure.status().message(), "\n");
-    } else if (figure->empty()) {
-      summary.skipped.push_back(absl::StrCat(spec.name, ": ", skip));
-      absl::StrAppend(&readme, "- ", spec.title, ": not drawn: ", skip, "\n");
-    } else {
-      summary.figures.push_back(*figure);
-      absl::StrAppend(&readme, "### ", spec.title, "\n\n![", spec.title, "](", *figure, ")\n\n");
-    }
+    AppendFigure(out_dir, record, spec, runs, gnuplot, &summary, &readme);
   }
   ASSIGN_OR_RETURN(std::string stages, StageSection(out_dir, record, runs, gnuplot, &summary));
   absl::StrAppend(&readme, stages);
