@@ -23,12 +23,15 @@ absl::StatusOr<std::vector<StageEnd>> RepresentationStageEnds(const RunRecord& r
   if (!stages.is_array()) return absl::DataLossError(absl::StrCat(run.dir, "/result.json: 'stages' is not a list"));
   // The caps and stop rules are in the resolved spec; an older run directory may lack it.
   json spec_stages = json::array();
-  if (auto spec = ReadJsonFile(run.dir + "/spec.json"); spec.ok() && (*spec)["stages"].is_array()) {
+  if (auto spec = ReadJsonFile(run.dir + "/spec.json"); spec.ok() && spec->contains("stages") &&
+                                                          (*spec)["stages"].is_array()) {
     spec_stages = (*spec)["stages"];
   }
   std::vector<StageEnd> ends;
   for (const json& s : stages) {
-    if (!s.is_object() || !s["kind"].is_string() || !s["name"].is_string()) {
+    // (operator[] of a const json must only see keys that exist)
+    if (!s.is_object() || !s.contains("kind") || !s["kind"].is_string() || !s.contains("name") ||
+        !s["name"].is_string()) {
       return absl::DataLossError(absl::StrCat(run.dir, "/result.json: a stage without 'name' and 'kind'"));
     }
     StageEnd end;
@@ -37,15 +40,15 @@ absl::StatusOr<std::vector<StageEnd>> RepresentationStageEnds(const RunRecord& r
     end.kind = s["kind"].get<std::string>();
     if (!IsRepresentationStage(end.kind)) continue;
     end.stage = s["name"].get<std::string>();
-    const auto number = [&](const json& v, const char* field) -> absl::StatusOr<double> {
-      if (!v.is_number()) {
+    const auto number = [&](const char* field) -> absl::StatusOr<double> {
+      if (!s.contains(field) || !s[field].is_number()) {
         return absl::DataLossError(absl::StrCat(run.dir, "/result.json: stage '", end.stage, "': ", field,
                                                 " is not a number"));
       }
-      return v.get<double>();
+      return s[field].get<double>();
     };
-    ASSIGN_OR_RETURN(double epochs_run, number(s["epochs_run"], "epochs_run"));
-    ASSIGN_OR_RETURN(double best_epoch, number(s["best_epoch"], "best_epoch"));
+    ASSIGN_OR_RETURN(double epochs_run, number("epochs_run"));
+    ASSIGN_OR_RETURN(double best_epoch, number("best_epoch"));
     end.epochs_run = static_cast<int>(epochs_run);
     end.best_epoch = static_cast<int>(best_epoch);
     end.stopped_early = s.value("stopped_early", false);
