@@ -64,6 +64,37 @@ carnet_cc_test(
 )
 
 # Faster CPU forms of the autoencoder's layers (same function, oneDNN paths).
+# The batch norm's loops, compiled for the baseline and for AVX2 (picked at
+# run time, capped by CARNET_MAX_CPU_ISA: core/cpu_isa.h). No FMA
+# contraction: every variant does the same IEEE operations per element (and
+# the ReLU mask recomputed in backward is the forward's, bit for bit).
+carnet_cc_library(
+    name = "batch_norm_kernel",
+    srcs = [
+        "batch_norm_kernel.cc",
+        "batch_norm_kernel_avx2.cc",
+        "batch_norm_kernel_body.inc",
+        "batch_norm_kernel_generic.cc",
+        "batch_norm_kernel_variants.h",
+    ],
+    hdrs = ["batch_norm_kernel.h"],
+    copts = [
+        "-O3",
+        "-ffp-contract=off",
+    ],
+    deps = ["//core:cpu_isa"],
+)
+
+carnet_cc_test(
+    name = "batch_norm_kernel_test",
+    srcs = ["batch_norm_kernel_test.cc"],
+    tags = ["isa"],
+    deps = [
+        ":batch_norm_kernel",
+        "//core:cpu_isa",
+    ],
+)
+
 carnet_cc_library(
     name = "fast_layers",
     visibility = ["//visibility:public"],
@@ -75,7 +106,10 @@ carnet_cc_library(
         "-O3",
         "-ffp-contract=off",
     ],
-    deps = ["@libtorch"],
+    deps = [
+        ":batch_norm_kernel",
+        "@libtorch",
+    ],
 )
 
 carnet_cc_test(

@@ -14,6 +14,8 @@
 #include <numeric>
 #include <vector>
 
+#include "models/batch_norm_kernel.h"
+
 namespace carnet::models {
 namespace {
 
@@ -178,78 +180,12 @@ struct FlatLayout {
   }
 };
 
-// The loops over one run of the flat array; index j is also the index into
-// the per-channel tiles (from the run's first position). Separate restrict pointers and
-// no branches, so that they vectorise. z = x * scale + shift, then the ReLU:
-// the same float operations forward and backward, so the ReLU mask is
-// recomputed exactly.
-void AddValues(const float* __restrict x, int64_t n, double* __restrict sum) {
-  for (int64_t j = 0; j < n; ++j) sum[j] += x[j];
-}
+using bn_kernel::Tiles;
 
-void AddSquaredDeviations(const float* __restrict x, int64_t n, const float* __restrict mean,
-                          double* __restrict sum) {
-  for (int64_t j = 0; j < n; ++j) {
-    const float d = x[j] - mean[j];
-    sum[j] += d * d;
-  }
-}
-
-template <bool kRelu>
-void Normalize(const float* __restrict x, int64_t n, const float* __restrict scale, const float* __restrict shift,
-               float* __restrict y) {
-  for (int64_t j = 0; j < n; ++j) {
-    const float z = x[j] * scale[j] + shift[j];
-    y[j] = kRelu ? (z > 0.0f ? z : 0.0f) : z;
-  }
-}
-
-struct Tiles {
-  const float* scale;
-  const float* shift;
-  const float* mean;
-};
-
-template <bool kRelu>
-void AddGradientSums(const float* __restrict x, const float* __restrict dy, int64_t n, const Tiles& t,
-                     double* __restrict sum_dz, double* __restrict sum_dz_x) {
-  const float* __restrict scale = t.scale;
-  const float* __restrict shift = t.shift;
-  const float* __restrict mean = t.mean;
-  // Two loops per chunk, the ReLU's select in float, then the sums in double:
-  // in one loop the mix of the select and the widening keeps GCC scalar.
-  constexpr int64_t kChunk = 256;
-  float dz[kChunk];
-  for (int64_t base = 0; base < n; base += kChunk) {
-    const int64_t m = std::min(kChunk, n - base);
-    for (int64_t j = 0; j < m; ++j) {
-      const int64_t i = base + j;
-      const float g = dy[i];  // loaded unconditionally: a conditional load would keep the loop scalar
-      dz[j] = kRelu ? (x[i] * scale[i] + shift[i] > 0.0f ? g : 0.0f) : g;
-    }
-    for (int64_t j = 0; j < m; ++j) {
-      const int64_t i = base + j;
-      sum_dz[i] += dz[j];
-      sum_dz_x[i] += static_cast<double>(dz[j]) * (static_cast<double>(x[i]) - static_cast<double>(mean[i]));
-    }
-  }
-}
-
-// dx = k1 dz + k2 (x - mean) + k3.
-template <bool kRelu>
-void InputGradient(const float* __restrict x, const float* __restrict dy, int64_t n, const Tiles& t,
-                   const float* const k[3], float* __restrict dx) {
-  const float* __restrict scale = t.scale;
-  const float* __restrict shift = t.shift;
-  const float* __restrict mean = t.mean;
-  const float* __restrict k1 = k[0];
-  const float* __restrict k2 = k[1];
-  const float* __restrict k3 = k[2];
-  for (int64_t j = 0; j < n; ++j) {
-    const float g = dy[j];  // as in AddGradientSums
-    const float dz = kRelu ? (x[j] * scale[j] + shift[j] > 0.0f ? g : 0.0f) : g;
-    dx[j] = k1[j] * dz + k2[j] * (x[j] - mean[j]) + k3[j];
-  }
+// The loops of the batch norm (models/batch_norm_kernel.h), for this CPU.
+const bn_kernel::Loops& Loops() {
+  static const bn_kernel::Loops& loops = bn_kernel::LoopsFor(bn_kernel::BestIsa());
+  return loops;
 }
 
 // x is channels-last or contiguous (BatchNorm2dReLU checks).
@@ -279,7 +215,7 @@ class BatchNormReLUFunction : public torch::autograd::Function<BatchNormReLUFunc
       // LibTorch's two passes: the mean (summed in double, rounded to
       // float), then the float squares of x - mean summed in double.
       const auto sums = layout.ChannelSums(1, [&](double* acc, int64_t offset, int64_t n, int64_t first) {
-        AddValues(xp + offset, n, acc + first);
+        Loops().add_values(xp + offset, n, acc + first);
       });
       for (int64_t k = 0; k < c; ++k) {
         mean[k] = sums[0][k] / count;
@@ -287,7 +223,7 @@ class BatchNormReLUFunction : public torch::autograd::Function<BatchNormReLUFunc
       }
       const std::vector<float> mean_tiles = layout.Tile<float>(mean_f);
       const auto squares = layout.ChannelSums(1, [&](double* acc, int64_t offset, int64_t n, int64_t first) {
-        AddSquaredDeviations(xp + offset, n, mean_tiles.data() + first, acc + first);
+        Loops().add_squared_deviations(xp + offset, n, mean_tiles.data() + first, acc + first);
       });
       std::vector<double> var(c);
       for (int64_t k = 0; k < c; ++k) {
@@ -329,11 +265,7 @@ class BatchNormReLUFunction : public torch::autograd::Function<BatchNormReLUFunc
     at::Tensor y = at::empty_like(x);
     float* yp = y.data_ptr<float>();
     layout.ForEachRun([&](int64_t, int64_t offset, int64_t n, int64_t first) {
-      if (relu) {
-        Normalize<true>(xp + offset, n, scale.data() + first, shift.data() + first, yp + offset);
-      } else {
-        Normalize<false>(xp + offset, n, scale.data() + first, shift.data() + first, yp + offset);
-      }
+      Loops().normalize(relu, xp + offset, n, scale.data() + first, shift.data() + first, yp + offset);
     });
     ctx->save_for_backward({x, weight});
     ctx->saved_data["constants"] = constants;
@@ -365,11 +297,7 @@ class BatchNormReLUFunction : public torch::autograd::Function<BatchNormReLUFunc
       const Tiles run_tiles{tiles.scale + first, tiles.shift + first, tiles.mean + first};
       double* s1 = acc + first;
       double* s2 = acc + layout.positions + first;
-      if (relu) {
-        AddGradientSums<true>(xp + offset, dyp + offset, n, run_tiles, s1, s2);
-      } else {
-        AddGradientSums<false>(xp + offset, dyp + offset, n, run_tiles, s1, s2);
-      }
+      Loops().add_gradient_sums(relu, xp + offset, dyp + offset, n, run_tiles, s1, s2);
     });
     // dx = k1 dz + k2 (x - mean) + k3 (training: the batch statistics'
     // dependence on x; eval: k2 = k3 = 0).
@@ -395,11 +323,7 @@ class BatchNormReLUFunction : public torch::autograd::Function<BatchNormReLUFunc
       layout.ForEachRun([&](int64_t, int64_t offset, int64_t n, int64_t first) {
         const Tiles run_tiles{tiles.scale + first, tiles.shift + first, tiles.mean + first};
         const float* k_tiles[3] = {t1.data() + first, t2.data() + first, t3.data() + first};
-        if (relu) {
-          InputGradient<true>(xp + offset, dyp + offset, n, run_tiles, k_tiles, dxp + offset);
-        } else {
-          InputGradient<false>(xp + offset, dyp + offset, n, run_tiles, k_tiles, dxp + offset);
-        }
+        Loops().input_gradient(relu, xp + offset, dyp + offset, n, run_tiles, k_tiles, dxp + offset);
       });
     }
     const auto type = saved[1].dtype();

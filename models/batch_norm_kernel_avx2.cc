@@ -1,0 +1,12 @@
+// The batch-norm loops for AVX2 CPUs; BestIsa() picks them at run time. The
+// pragma comes after every include, so only these loops (in their own
+// namespace) get AVX2 instructions: no inline function shared with other
+// translation units is compiled for AVX2.
+#include <cstdint>
+
+#include "models/batch_norm_kernel.h"
+#include "models/batch_norm_kernel_variants.h"
+
+#pragma GCC target("avx2")
+#define CARNET_KERNEL_NS avx2
+#include "models/batch_norm_kernel_body.inc"
