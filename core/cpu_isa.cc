@@ -49,6 +49,10 @@ CpuIsa MaxCpuIsa() {
   return isa;
 }
 
+KernelVariant BestKernelVariant() {
+  return MaxCpuIsa() >= CpuIsa::kAvx2 ? KernelVariant::kAvx2 : KernelVariant::kGeneric;
+}
+
 const char* CpuIsaName(CpuIsa isa) {
   switch (isa) {
     case CpuIsa::kSse41: return "SSE41";

@@ -34,6 +34,12 @@ CpuIsa MaxCpuIsa();
 
 const char* CpuIsaName(CpuIsa isa);
 
+// The variants the project's own kernels are compiled in (the MS-SSIM and
+// batch-norm loops: the build's baseline, and AVX2 by a target pragma), and
+// the best one MaxCpuIsa() allows.
+enum class KernelVariant { kGeneric, kAvx2 };
+KernelVariant BestKernelVariant();
+
 }  // namespace carnet
 
 #endif  // CARNET_CORE_CPU_ISA_H_

@@ -92,7 +92,7 @@ TEST(FastMsSsim, GradientOfOneInputAlone) {
 }
 
 TEST(FastMsSsim, InstructionSetsAgree) {
-  if (kernel::BestIsa() != kernel::Isa::kAvx2) GTEST_SKIP() << "no AVX2 on this CPU, or capped below it by CARNET_MAX_CPU_ISA";
+  if (BestKernelVariant() != KernelVariant::kAvx2) GTEST_SKIP() << "no AVX2 on this CPU, or capped below it by CARNET_MAX_CPU_ISA";
   const auto [x, y] = RandomPair({1, 1, 161, 173, 5}, 30);
   const at::Tensor t = torch::exp(-(torch::arange(11, torch::kFloat) - 5).pow(2) / 4.5);
   const at::Tensor g = (t / t.sum()).contiguous();

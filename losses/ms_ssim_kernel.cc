@@ -5,8 +5,6 @@
 
 namespace carnet::losses::kernel {
 
-Isa BestIsa() { return MaxCpuIsa() >= CpuIsa::kAvx2 ? Isa::kAvx2 : Isa::kGeneric; }
-
 size_t ScratchFloats(const KernelParams& params, int64_t h, int64_t w) {
   // Levels 1.. of both pyramids and of both gradients, plus one level sweep.
   size_t coarse = 0;

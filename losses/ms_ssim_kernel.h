@@ -14,6 +14,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "core/cpu_isa.h"
+
 namespace carnet::losses::kernel {
 
 struct KernelParams {
@@ -28,11 +30,7 @@ struct KernelParams {
   bool single_scale = false;
 };
 
-enum class Isa { kGeneric, kAvx2 };
-
-// The best instruction set this CPU runs (AVX2 where available), within the
-// cap CARNET_MAX_CPU_ISA sets (core/cpu_isa.h).
-Isa BestIsa();
+using Isa = KernelVariant;  // core/cpu_isa.h: BestKernelVariant() is the best this CPU runs
 
 // Floats of scratch PlaneScore needs for an h x w plane.
 size_t ScratchFloats(const KernelParams& params, int64_t h, int64_t w);
@@ -42,7 +40,7 @@ size_t ScratchFloats(const KernelParams& params, int64_t h, int64_t w);
 // The result depends only on the inputs: every `isa` gives bitwise the same
 // (no threads inside, no FMA contraction, sums in a fixed order).
 double PlaneScore(const KernelParams& params, const float* x, const float* y, int64_t h,
-                  int64_t w, float* grad_x, float* grad_y, float* scratch, Isa isa = BestIsa());
+                  int64_t w, float* grad_x, float* grad_y, float* scratch, Isa isa = BestKernelVariant());
 
 }  // namespace carnet::losses::kernel
 

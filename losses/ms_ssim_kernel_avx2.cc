@@ -1,4 +1,4 @@
-// The kernel for AVX2 CPUs; BestIsa() picks it at run time. The pragma
+// The kernel for AVX2 CPUs; BestKernelVariant() picks it at run time. The pragma
 // comes after every include, so only the kernel's own functions (all in
 // their own namespace) get these instructions: no inline function shared
 // with other translation units is compiled for AVX2.

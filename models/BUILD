@@ -63,7 +63,6 @@ carnet_cc_test(
     ],
 )
 
-# Faster CPU forms of the autoencoder's layers (same function, oneDNN paths).
 # The batch norm's loops, compiled for the baseline and for AVX2 (picked at
 # run time, capped by CARNET_MAX_CPU_ISA: core/cpu_isa.h). No FMA
 # contraction: every variant does the same IEEE operations per element (and
@@ -95,6 +94,7 @@ carnet_cc_test(
     ],
 )
 
+# Faster CPU forms of the autoencoder's layers (same function, oneDNN paths).
 carnet_cc_library(
     name = "fast_layers",
     visibility = ["//visibility:public"],

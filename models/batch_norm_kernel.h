@@ -9,6 +9,8 @@
 
 #include <cstdint>
 
+#include "core/cpu_isa.h"
+
 namespace carnet::models::bn_kernel {
 
 // Per-channel constants tiled over the run's positions.
@@ -37,11 +39,8 @@ struct Loops {
                          const float* const k[3], float* dx);
 };
 
-enum class Isa { kGeneric, kAvx2 };
-
-// The best this CPU runs within CARNET_MAX_CPU_ISA.
-Isa BestIsa();
-const Loops& LoopsFor(Isa isa);
+// The loops of `variant` (core/cpu_isa.h; BestKernelVariant() for this CPU).
+const Loops& LoopsFor(KernelVariant variant);
 
 }  // namespace carnet::models::bn_kernel
 

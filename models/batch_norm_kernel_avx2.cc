@@ -1,4 +1,4 @@
-// The batch-norm loops for AVX2 CPUs; BestIsa() picks them at run time. The
+// The batch-norm loops for AVX2 CPUs; BestKernelVariant() picks them at run time. The
 // pragma comes after every include, so only these loops (in their own
 // namespace) get AVX2 instructions: no inline function shared with other
 // translation units is compiled for AVX2.

@@ -50,11 +50,11 @@ std::vector<uint8_t> RunAll(const Loops& loops, const Inputs& in, bool relu) {
 }
 
 TEST(BatchNormKernelTest, TheAvx2VariantGivesTheBaselinesBits) {
-  if (MaxCpuIsa() < CpuIsa::kAvx2) GTEST_SKIP() << "no AVX2 here (or capped by CARNET_MAX_CPU_ISA)";
+  if (BestKernelVariant() != KernelVariant::kAvx2) GTEST_SKIP() << "no AVX2 here (or capped by CARNET_MAX_CPU_ISA)";
   for (int64_t n : {1, 7, 16, 255, 256, 257, 1021}) {
     const Inputs in(n);
     for (bool relu : {false, true}) {
-      EXPECT_EQ(RunAll(LoopsFor(Isa::kAvx2), in, relu), RunAll(LoopsFor(Isa::kGeneric), in, relu))
+      EXPECT_EQ(RunAll(LoopsFor(KernelVariant::kAvx2), in, relu), RunAll(LoopsFor(KernelVariant::kGeneric), in, relu))
           << "n = " << n << ", relu = " << relu;
     }
   }
@@ -62,7 +62,7 @@ TEST(BatchNormKernelTest, TheAvx2VariantGivesTheBaselinesBits) {
 
 TEST(BatchNormKernelTest, TheLoopsComputeWhatTheySay) {
   const Inputs in(5);
-  const Loops& loops = LoopsFor(BestIsa());
+  const Loops& loops = LoopsFor(BestKernelVariant());
   std::vector<double> sum(5, 0.0), sum_dz(5, 0.0), sum_dz_x(5, 0.0);
   std::vector<float> y(5), dx(5);
   loops.add_values(in.x.data(), 5, sum.data());

@@ -184,7 +184,7 @@ using bn_kernel::Tiles;
 
 // The loops of the batch norm (models/batch_norm_kernel.h), for this CPU.
 const bn_kernel::Loops& Loops() {
-  static const bn_kernel::Loops& loops = bn_kernel::LoopsFor(bn_kernel::BestIsa());
+  static const bn_kernel::Loops& loops = bn_kernel::LoopsFor(BestKernelVariant());
   return loops;
 }
 
@@ -201,6 +201,7 @@ class BatchNormReLUFunction : public torch::autograd::Function<BatchNormReLUFunc
   static at::Tensor forward(AutogradContext* ctx, const at::Tensor& x, const at::Tensor& weight,
                             const at::Tensor& bias, const at::Tensor& running_mean, const at::Tensor& running_var,
                             bool training, double factor, double eps, bool relu) {
+    const bn_kernel::Loops& loops = Loops();
     const int64_t c = x.size(1);
     const FlatLayout layout = LayoutOf(x);
     const int64_t count = x.numel() / c;
@@ -215,7 +216,7 @@ class BatchNormReLUFunction : public torch::autograd::Function<BatchNormReLUFunc
       // LibTorch's two passes: the mean (summed in double, rounded to
       // float), then the float squares of x - mean summed in double.
       const auto sums = layout.ChannelSums(1, [&](double* acc, int64_t offset, int64_t n, int64_t first) {
-        Loops().add_values(xp + offset, n, acc + first);
+        loops.add_values(xp + offset, n, acc + first);
       });
       for (int64_t k = 0; k < c; ++k) {
         mean[k] = sums[0][k] / count;
@@ -223,7 +224,7 @@ class BatchNormReLUFunction : public torch::autograd::Function<BatchNormReLUFunc
       }
       const std::vector<float> mean_tiles = layout.Tile<float>(mean_f);
       const auto squares = layout.ChannelSums(1, [&](double* acc, int64_t offset, int64_t n, int64_t first) {
-        Loops().add_squared_deviations(xp + offset, n, mean_tiles.data() + first, acc + first);
+        loops.add_squared_deviations(xp + offset, n, mean_tiles.data() + first, acc + first);
       });
       std::vector<double> var(c);
       for (int64_t k = 0; k < c; ++k) {
@@ -265,7 +266,7 @@ class BatchNormReLUFunction : public torch::autograd::Function<BatchNormReLUFunc
     at::Tensor y = at::empty_like(x);
     float* yp = y.data_ptr<float>();
     layout.ForEachRun([&](int64_t, int64_t offset, int64_t n, int64_t first) {
-      Loops().normalize(relu, xp + offset, n, scale.data() + first, shift.data() + first, yp + offset);
+      loops.normalize(relu, xp + offset, n, scale.data() + first, shift.data() + first, yp + offset);
     });
     ctx->save_for_backward({x, weight});
     ctx->saved_data["constants"] = constants;
@@ -275,6 +276,7 @@ class BatchNormReLUFunction : public torch::autograd::Function<BatchNormReLUFunc
   }
 
   static variable_list backward(AutogradContext* ctx, variable_list grads) {
+    const bn_kernel::Loops& loops = Loops();
     const variable_list saved = ctx->get_saved_variables();
     const at::Tensor& x = saved[0];
     const bool training = ctx->saved_data["training"].toBool(), relu = ctx->saved_data["relu"].toBool();
@@ -297,7 +299,7 @@ class BatchNormReLUFunction : public torch::autograd::Function<BatchNormReLUFunc
       const Tiles run_tiles{tiles.scale + first, tiles.shift + first, tiles.mean + first};
       double* s1 = acc + first;
       double* s2 = acc + layout.positions + first;
-      Loops().add_gradient_sums(relu, xp + offset, dyp + offset, n, run_tiles, s1, s2);
+      loops.add_gradient_sums(relu, xp + offset, dyp + offset, n, run_tiles, s1, s2);
     });
     // dx = k1 dz + k2 (x - mean) + k3 (training: the batch statistics'
     // dependence on x; eval: k2 = k3 = 0).
@@ -323,7 +325,7 @@ class BatchNormReLUFunction : public torch::autograd::Function<BatchNormReLUFunc
       layout.ForEachRun([&](int64_t, int64_t offset, int64_t n, int64_t first) {
         const Tiles run_tiles{tiles.scale + first, tiles.shift + first, tiles.mean + first};
         const float* k_tiles[3] = {t1.data() + first, t2.data() + first, t3.data() + first};
-        Loops().input_gradient(relu, xp + offset, dyp + offset, n, run_tiles, k_tiles, dxp + offset);
+        loops.input_gradient(relu, xp + offset, dyp + offset, n, run_tiles, k_tiles, dxp + offset);
       });
     }
     const auto type = saved[1].dtype();
