@@ -1,5 +1,7 @@
 """Build macros for every carnet-bench target: copts, warnings and test deps in one place."""
 
+load("@libtorch//:pch.bzl", "TORCH_PCH_INCLUDE_ROOT")
+
 # Warnings are errors in project code only; third-party headers come in
 # through -isystem (cc_library `includes`) and stay quiet.
 CARNET_COPTS = [
@@ -12,13 +14,33 @@ CARNET_COPTS = [
 
 _TEST_DEPS = ["@gtest"]
 
-def carnet_cc_library(name, copts = [], **kwargs):
-    native.cc_library(name = name, copts = CARNET_COPTS + copts, **kwargs)
+# LibTorch precompiled (torch_pch.bzl): a target that depends on @libtorch
+# directly compiles its sources with the PCH, 3-5x faster than parsing
+# torch's headers again in every file. Loading the PCH costs about 1.5 s, so
+# targets without LibTorch do not get it; nor does a LibTorch outside the
+# system include dirs (TORCH_PCH_INCLUDE_ROOT empty, see torch_pch.bzl).
+# `torch_pch = True` gives it to a target whose sources see LibTorch only
+# through the headers of its deps (e.g. train/stage.h's at::Tensor and
+# torch::nn::Module), which would otherwise parse torch without it.
+_TORCH_PCH = "//bazel:torch_pch"
+_TORCH_PCH_COPTS = ["-include-pch", "$(BINDIR)/bazel/torch_pch.pch"]
 
-def carnet_cc_binary(name, copts = [], **kwargs):
-    native.cc_binary(name = name, copts = CARNET_COPTS + copts, **kwargs)
+def _torch_pch(deps, copts, torch_pch):
+    if torch_pch == None:
+        torch_pch = "@libtorch" in deps or "@libtorch//:libtorch" in deps
+    if torch_pch and TORCH_PCH_INCLUDE_ROOT:
+        return deps + [_TORCH_PCH], copts + _TORCH_PCH_COPTS
+    return deps, copts
 
-def carnet_cc_test(name, deps = [], copts = [], size = "small", data = [], tags = [], **kwargs):
+def carnet_cc_library(name, deps = [], copts = [], torch_pch = None, **kwargs):
+    deps, copts = _torch_pch(deps, CARNET_COPTS + copts, torch_pch)
+    native.cc_library(name = name, deps = deps, copts = copts, **kwargs)
+
+def carnet_cc_binary(name, deps = [], copts = [], torch_pch = None, **kwargs):
+    deps, copts = _torch_pch(deps, CARNET_COPTS + copts, torch_pch)
+    native.cc_binary(name = name, deps = deps, copts = copts, **kwargs)
+
+def carnet_cc_test(name, deps = [], copts = [], size = "small", data = [], tags = [], torch_pch = None, **kwargs):
     """A GoogleTest test (gtest_main linked in).
 
     Tests that need a CUDA device must be named *_cuda_test and tagged
@@ -31,10 +53,11 @@ def carnet_cc_test(name, deps = [], copts = [], size = "small", data = [], tags 
     """
     if "@shared//:golden" in data and "isa" not in tags:
         tags = tags + ["isa"]
+    deps, copts = _torch_pch(deps + _TEST_DEPS, CARNET_COPTS + copts, torch_pch)
     native.cc_test(
         name = name,
-        copts = CARNET_COPTS + copts,
-        deps = deps + _TEST_DEPS,
+        copts = copts,
+        deps = deps,
         size = size,
         data = data,
         tags = tags,

@@ -12,6 +12,22 @@ absl::Status JsonFields::TypeError(const std::string& key, const char* expected)
       absl::StrCat(Path(key), ": expected ", expected, ", got ", object_.at(key).dump()));
 }
 
+bool JsonFields::IntegersFit(const nlohmann::json& value, double lo, double hi) {
+  if (value.is_array()) {
+    for (const nlohmann::json& e : value) {
+      if (!IntegersFit(e, lo, hi)) return false;
+    }
+    return true;
+  }
+  if (!value.is_number()) return true;  // strings, objects: nlohmann's own type error
+  if (!value.is_number_integer()) return false;
+  // As doubles: the bounds of any integer type up to 64 bits, rounded
+  // outward only at 2^63 and 2^64, which no spec comes near.
+  const double v = value.is_number_unsigned() ? static_cast<double>(value.get<uint64_t>())
+                                              : static_cast<double>(value.get<int64_t>());
+  return v >= lo && v <= hi;
+}
+
 absl::Status JsonFields::Check(const std::vector<std::string>& known) const {
   if (!object_.is_object()) {
     return absl::InvalidArgumentError(absl::StrCat(where_, ": expected an object, got ", object_.dump()));

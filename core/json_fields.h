@@ -8,7 +8,11 @@
 #ifndef CARNET_CORE_JSON_FIELDS_H_
 #define CARNET_CORE_JSON_FIELDS_H_
 
+#include <array>
+#include <cstdint>
+#include <limits>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -39,11 +43,20 @@ class JsonFields {
 
   // Reads `key` into *out with nlohmann's conversion to T (numbers, strings,
   // std::array, std::vector, ...). Absent, *out keeps its value (its
-  // default) unless `required`.
+  // default) unless `required`. Where T holds integers, every number must be
+  // an integer in the type's range: nlohmann would cast 2.5 to 2, and 1e300
+  // to whatever an out-of-range cast gives (undefined behaviour).
   template <typename T>
   absl::Status Read(const std::string& key, T* out, bool required = false) const {
     if (!object_.is_object() || !object_.contains(key)) {
       return required ? absl::InvalidArgumentError(absl::StrCat(Path(key), ": missing")) : absl::OkStatus();
+    }
+    using Leaf = typename JsonLeaf<T>::type;
+    if constexpr (std::is_integral_v<Leaf> && !std::is_same_v<Leaf, bool>) {
+      if (!IntegersFit(object_.at(key), static_cast<double>(std::numeric_limits<Leaf>::lowest()),
+                       static_cast<double>(std::numeric_limits<Leaf>::max()))) {
+        return TypeError(key, "integers in range");
+      }
     }
     try {
       *out = object_.at(key).get<T>();
@@ -58,6 +71,22 @@ class JsonFields {
   const std::string& where() const { return where_; }
 
  private:
+  // The element type of the containers Read converts to.
+  template <typename T>
+  struct JsonLeaf {
+    using type = T;
+  };
+  template <typename U, size_t N>
+  struct JsonLeaf<std::array<U, N>> {
+    using type = typename JsonLeaf<U>::type;
+  };
+  template <typename U>
+  struct JsonLeaf<std::vector<U>> {
+    using type = typename JsonLeaf<U>::type;
+  };
+  // Every number in `value` (arrays included) is an integer in [lo, hi].
+  static bool IntegersFit(const nlohmann::json& value, double lo, double hi);
+
   absl::Status TypeError(const std::string& key, const char* expected) const;
   const nlohmann::json& object_;
   std::string where_;

@@ -64,5 +64,32 @@ TEST(JsonFieldsTest, ReadConvertsToAnyTypeAndKeepsTheDefaultWhenAbsent) {
   EXPECT_EQ(wrong.message().substr(0, 32), "a.json.name: 3 has the wrong typ");
 }
 
+// nlohmann casts a float to an integer type without a word, and an
+// out-of-range one is undefined behaviour (UBSan's float-cast-overflow
+// found 1e300 in a fuzzed town spec's std::array<int, 4>).
+TEST(JsonFieldsTest, ReadIntoIntegersWantsIntegersInRange) {
+  const json j = json::parse(R"({"box": [1, 2, 3, 4], "half": [1, 2.5, 3, 4], "huge": [1e300, 0, 0, 0],
+                                 "big": 3000000000, "neg": -1, "nested": [[1, 2], [3, 4.5]]})");
+  JsonFields f(j, "t.json");
+  std::array<int, 4> box{};
+  ASSERT_TRUE(f.Read("box", &box).ok());
+  EXPECT_EQ(box, (std::array<int, 4>{1, 2, 3, 4}));
+  EXPECT_EQ(f.Read("half", &box).message(), "t.json.half: expected integers in range, got [1,2.5,3,4]");
+  EXPECT_FALSE(f.Read("huge", &box).ok());
+  EXPECT_EQ(box, (std::array<int, 4>{1, 2, 3, 4}));  // untouched by the refused reads
+  int small = 0;
+  EXPECT_FALSE(f.Read("big", &small).ok());
+  int64_t wide = 0;
+  ASSERT_TRUE(f.Read("big", &wide).ok());
+  EXPECT_EQ(wide, 3000000000);
+  uint32_t unsigned_value = 0;
+  EXPECT_FALSE(f.Read("neg", &unsigned_value).ok());
+  std::vector<std::vector<int>> nested;
+  EXPECT_FALSE(f.Read("nested", &nested).ok());
+  std::vector<std::vector<double>> nested_doubles;
+  ASSERT_TRUE(f.Read("nested", &nested_doubles).ok());  // doubles take any number
+  EXPECT_EQ(nested_doubles[1][1], 4.5);
+}
+
 }  // namespace
 }  // namespace carnet

@@ -37,7 +37,6 @@ RewardTerms ComputeReward(const RewardInput& in) {
 namespace {
 constexpr double kWaypointSpacing = 5.0;
 constexpr int kNoiseTable = 1 << 18;
-const char* const kCameraNames[] = {"front", "left", "right", "rear"};
 const char* ClassName(uint8_t c) {
   static const char* const kNames[] = {"other", "road", "lane_marking", "sidewalk", "building",
                                        "vehicle", "pedestrian", "traffic_light"};

@@ -259,6 +259,7 @@ sh_binary(
 # run specs they plan, and run specs as //train:run reads them.
 carnet_fuzz_target(
     name = "spec_fuzz",
+    torch_pch = True,  # sees LibTorch through its deps' headers
     srcs = ["spec_fuzz.cc"],
     data = [":specs"],
     deps = [

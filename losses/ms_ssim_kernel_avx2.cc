@@ -9,6 +9,13 @@
 #include "losses/ms_ssim_kernel.h"
 #include "losses/ms_ssim_kernel_variants.h"
 
+#if defined(__clang__)
+#pragma clang attribute push(__attribute__((target("avx2"))), apply_to = function)
+#else
 #pragma GCC target("avx2")
+#endif
 #define CARNET_KERNEL_NS avx2
 #include "losses/ms_ssim_kernel_body.inc"
+#if defined(__clang__)
+#pragma clang attribute pop
+#endif

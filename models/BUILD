@@ -115,9 +115,6 @@ carnet_cc_library(
 carnet_cc_test(
     name = "fast_layers_test",
     srcs = ["fast_layers_test.cc"],
-    # Under --config=asan gcc reads LibTorch's optional<Generator>
-    # (intrusive_ptr.h) as maybe-uninitialized, an error under -Werror.
-    copts = ["-Wno-maybe-uninitialized"],
     tags = ["isa"],  # fast vs LibTorch layers in float32
     deps = [
         ":architecture",
@@ -291,6 +288,7 @@ carnet_cc_library(
 
 carnet_cc_test(
     name = "param_table_test",
+    torch_pch = True,  # sees LibTorch through its deps' headers
     srcs = ["param_table_test.cc"],
     deps = [":param_table"],
 )

@@ -7,6 +7,13 @@
 #include "models/batch_norm_kernel.h"
 #include "models/batch_norm_kernel_variants.h"
 
+#if defined(__clang__)
+#pragma clang attribute push(__attribute__((target("avx2"))), apply_to = function)
+#else
 #pragma GCC target("avx2")
+#endif
 #define CARNET_KERNEL_NS avx2
 #include "models/batch_norm_kernel_body.inc"
+#if defined(__clang__)
+#pragma clang attribute pop
+#endif

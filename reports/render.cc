@@ -222,7 +222,7 @@ absl::StatusOr<std::string> StageSection(const std::string& out_dir, const Exper
     spec.y_label = image ? "validation 1 - MS-SSIM" : "validation loss";
     spec.title = absl::StrCat("Stage ", stage, " (", kind, "): ", spec.y_label);
     const bool drawn_above = std::any_of(record.figures.begin(), record.figures.end(), [&](const FigureSpec& f) {
-      return f.kind == "curves" && f.stage == stage && f.column == spec.column;
+      return f.kind == "curves" && f.stage == spec.stage && f.column == spec.column;
     });
     if (drawn_above) continue;
     AppendFigure(out_dir, record, spec, runs, gnuplot, summary, &md);

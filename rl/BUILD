@@ -209,6 +209,7 @@ carnet_cc_test(
 # eval_curve.csv, train_episodes.csv, the metric rows and the episode strip.
 carnet_cc_library(
     name = "dqn_run_files",
+    torch_pch = True,  # sees LibTorch through its deps' headers
     srcs = ["dqn_run_files.cc"],
     hdrs = ["dqn_run_files.h"],
     deps = [
@@ -223,6 +224,7 @@ carnet_cc_library(
 
 carnet_cc_test(
     name = "dqn_run_files_test",
+    torch_pch = True,  # sees LibTorch through its deps' headers
     srcs = ["dqn_run_files_test.cc"],
     deps = [
         ":dqn_run_files",
@@ -286,6 +288,7 @@ carnet_cc_test(
 # The backbone (kind, model options, weights) of a finished //train:run stage.
 carnet_cc_library(
     name = "run_backbone",
+    torch_pch = True,  # sees LibTorch through its deps' headers
     srcs = ["run_backbone.cc"],
     hdrs = ["run_backbone.h"],
     deps = [
@@ -317,6 +320,7 @@ carnet_cc_test(
 # DQN on a frozen backbone from a finished //train:run directory (SPEC 4).
 carnet_cc_binary(
     name = "train_dqn",
+    torch_pch = True,  # sees LibTorch through its deps' headers
     visibility = ["//visibility:public"],
     srcs = ["train_dqn_main.cc"],
     data = ["//envs:specs"],
@@ -341,6 +345,7 @@ carnet_cc_binary(
 # reference points for the DQN's reward.
 carnet_cc_binary(
     name = "reference_policies",
+    torch_pch = True,  # sees LibTorch through its deps' headers
     srcs = ["reference_policies_main.cc"],
     data = ["//envs:specs"],
     deps = [

@@ -52,6 +52,7 @@ carnet_cc_binary(
 
 carnet_cc_binary(
     name = "param_count",
+    torch_pch = True,  # sees LibTorch through its deps' headers
     visibility = ["//visibility:public"],
     srcs = ["param_count_main.cc"],
     deps = [

@@ -25,6 +25,7 @@ carnet_cc_library(
 
 carnet_cc_test(
     name = "spec_test",
+    torch_pch = True,  # sees LibTorch through its deps' headers
     srcs = ["spec_test.cc"],
     data = [":specs"],
     deps = [
@@ -116,6 +117,7 @@ carnet_cc_test(
 # retrained on any key change, a SIGKILL'd shared stage resumed by its next user.
 carnet_cc_test(
     name = "shared_stages_test",
+    torch_pch = True,  # sees LibTorch through its deps' headers
     size = "medium",
     srcs = ["shared_stages_test.cc"],
     data = [":run"],
@@ -186,6 +188,7 @@ carnet_cc_library(
 
 carnet_cc_library(
     name = "builtin_stages",
+    torch_pch = True,  # sees LibTorch through its deps' headers
     visibility = ["//visibility:public"],
     srcs = ["builtin_stages.cc"],
     hdrs = ["builtin_stages.h"],
@@ -221,6 +224,7 @@ carnet_cc_library(
 # The run spec's model and data sections as models/ and data/ options.
 carnet_cc_library(
     name = "model_spec",
+    torch_pch = True,  # sees LibTorch through its deps' headers
     visibility = ["//visibility:public"],
     srcs = ["model_spec.cc"],
     hdrs = ["model_spec.h"],
@@ -305,6 +309,7 @@ carnet_cc_library(
 
 carnet_cc_binary(
     name = "run",
+    torch_pch = True,  # sees LibTorch through its deps' headers
     visibility = ["//visibility:public"],
     srcs = ["run_main.cc"],
     deps = [
@@ -324,6 +329,7 @@ carnet_cc_binary(
 # with a result.json bitwise equal to an uninterrupted run's.
 carnet_cc_test(
     name = "resume_test",
+    torch_pch = True,  # sees LibTorch through its deps' headers
     size = "medium",
     srcs = ["resume_test.cc"],
     data = [
@@ -359,6 +365,7 @@ carnet_cc_test(
 
 carnet_cc_library(
     name = "testing",
+    torch_pch = True,  # sees LibTorch through its deps' headers
     testonly = True,
     srcs = ["testing.cc"],
     hdrs = ["testing.h"],

@@ -124,7 +124,7 @@ TEST(EngineTest, ScheduleHalvesTheLrOnAPlateauAndStopsEarly) {
 TEST(EngineTest, MinImprovementCountsSmallGainsAsAPlateau) {
   // Without noise the toy loss falls every epoch, by less and less: with a
   // 5% relative threshold the small late gains count as a plateau.
-  const char* kStage = R"({"seed": 2, "stages": [{"name": "fit", "kind": "toy_regression", "epochs": 60,
+  constexpr char kStage[] = R"({"seed": 2, "stages": [{"name": "fit", "kind": "toy_regression", "epochs": 60,
       "patience_lr": 2, "patience_es": 4, "min_improvement": %s, "optimizer": {"lr": 0.003},
       "options": {"noise": 0.0, "examples": 100}}]})";
   const auto strict = RunToy(Spec(absl::StrFormat(kStage, "0")), FreshTestDir("min_improvement_0"));
