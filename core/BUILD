@@ -89,7 +89,12 @@ carnet_cc_library(
     name = "cpu_isa",
     visibility = ["//visibility:public"],
     srcs = ["cpu_isa.cc"],
-    hdrs = ["cpu_isa.h"],
+    # The begin/end pair brackets a kernel's AVX2 variant (no include guards).
+    hdrs = [
+        "avx2_functions_begin.h",
+        "avx2_functions_end.h",
+        "cpu_isa.h",
+    ],
     deps = ["@absl"],
 )
 
