@@ -1,23 +1,74 @@
-# Project build macros (defs.bzl) and LibTorch precompiled (torch_pch.bzl).
+# Project build macros (defs.bzl) and the precompiled headers they give to
+# every C++ target (precompiled_header.bzl).
 
 load("@libtorch//:pch.bzl", "TORCH_PCH_INCLUDE_ROOT")
 load(":defs.bzl", "CARNET_COPTS", "carnet_cc_test")
-load(":torch_pch.bzl", "torch_pch")
+load(":precompiled_header.bzl", "precompiled_header")
 
 exports_files(["run_args.sh"])
 
-# Only where LibTorch's headers are in a system include dir (Debian's): see
-# TORCH_PCH_INCLUDE_ROOT in third_party/system_libs.bzl.
-torch_pch(
-    name = "torch_pch",
+# What most translation units parse besides LibTorch (the 20-odd headers
+# included most often, measured with clang's -ftime-trace): abseil's
+# status and string headers and nlohmann/json, from /usr/include, where the
+# Debian packages behind @absl and @nlohmann_json put them.
+_COMMON_HEADERS = ["/usr/include/" + h for h in [
+    "absl/status/status.h",
+    "absl/status/statusor.h",
+    "absl/strings/match.h",
+    "absl/strings/str_cat.h",
+    "absl/strings/str_format.h",
+    "absl/strings/str_join.h",
+    "absl/strings/str_split.h",
+    "nlohmann/json.hpp",
+]]
+
+# For the targets without LibTorch that use abseil or nlohmann/json.
+precompiled_header(
+    name = "base_pch",
+    also = _COMMON_HEADERS[1:],
     copts = CARNET_COPTS,
-    include_root = TORCH_PCH_INCLUDE_ROOT,
+    header = _COMMON_HEADERS[0],
     visibility = ["//visibility:public"],
-    deps = ["@libtorch"],
+    deps = [
+        "@absl",
+        "@nlohmann_json",
+    ],
+)
+
+# LibTorch and the common headers, for the targets that use LibTorch. Only
+# where LibTorch's headers are in a system include dir (Debian's): see
+# TORCH_PCH_INCLUDE_ROOT in third_party/system_libs.bzl.
+precompiled_header(
+    name = "torch_pch",
+    also = _COMMON_HEADERS,
+    copts = CARNET_COPTS,
+    header = TORCH_PCH_INCLUDE_ROOT + "/torch/csrc/api/include/torch/torch.h",
+    system_includes = [TORCH_PCH_INCLUDE_ROOT + "/torch/csrc/api/include"],
+    visibility = ["//visibility:public"],
+    deps = [
+        "@absl",
+        "@libtorch",
+        "@nlohmann_json",
+    ],
 ) if TORCH_PCH_INCLUDE_ROOT else None
 
+# Both PCHs reach the compiles they are for: these files use LibTorch,
+# abseil and nlohmann/json without including them.
 carnet_cc_test(
     name = "torch_pch_test",
     srcs = ["torch_pch_test.cc"],
-    deps = ["@libtorch"],
+    deps = [
+        "@absl",
+        "@libtorch",
+        "@nlohmann_json",
+    ],
 ) if TORCH_PCH_INCLUDE_ROOT else None
+
+carnet_cc_test(
+    name = "base_pch_test",
+    srcs = ["base_pch_test.cc"],
+    deps = [
+        "@absl",
+        "@nlohmann_json",
+    ],
+)

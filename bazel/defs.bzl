@@ -14,30 +14,36 @@ CARNET_COPTS = [
 
 _TEST_DEPS = ["@gtest"]
 
-# LibTorch precompiled (torch_pch.bzl): a target that depends on @libtorch
-# directly compiles its sources with the PCH, 3-5x faster than parsing
-# torch's headers again in every file. Loading the PCH costs about 1.5 s, so
-# targets without LibTorch do not get it; nor does a LibTorch outside the
-# system include dirs (TORCH_PCH_INCLUDE_ROOT empty, see torch_pch.bzl).
+# Precompiled headers (precompiled_header.bzl, bazel/BUILD): a target that
+# depends on @libtorch compiles its sources with //bazel:torch_pch (LibTorch,
+# abseil's status and strings, nlohmann/json), 3-5x faster than parsing
+# torch's headers again in every file; one that depends on @absl or
+# @nlohmann_json but not LibTorch gets //bazel:base_pch (the same without
+# LibTorch, 20-30% off a typical TU). Loading the torch PCH costs about
+# 1.5 s, so targets without LibTorch never get it, nor does a LibTorch
+# outside the system include dirs (TORCH_PCH_INCLUDE_ROOT empty).
 # `torch_pch = True` gives it to a target whose sources see LibTorch only
 # through the headers of its deps (e.g. train/stage.h's at::Tensor and
 # torch::nn::Module), which would otherwise parse torch without it.
-_TORCH_PCH = "//bazel:torch_pch"
-_TORCH_PCH_COPTS = ["-include-pch", "$(BINDIR)/bazel/torch_pch.pch"]
+def _pch(name):
+    return ["//bazel:" + name], ["-include-pch", "$(BINDIR)/bazel/%s.pch" % name]
 
-def _torch_pch(deps, copts, torch_pch):
+def _with_pch(deps, copts, torch_pch):
     if torch_pch == None:
-        torch_pch = "@libtorch" in deps or "@libtorch//:libtorch" in deps
+        torch_pch = "@libtorch" in deps
+    pch_deps, pch_copts = [], []
     if torch_pch and TORCH_PCH_INCLUDE_ROOT:
-        return deps + [_TORCH_PCH], copts + _TORCH_PCH_COPTS
-    return deps, copts
+        pch_deps, pch_copts = _pch("torch_pch")
+    elif "@absl" in deps or "@nlohmann_json" in deps:
+        pch_deps, pch_copts = _pch("base_pch")
+    return deps + pch_deps, copts + pch_copts
 
 def carnet_cc_library(name, deps = [], copts = [], torch_pch = None, **kwargs):
-    deps, copts = _torch_pch(deps, CARNET_COPTS + copts, torch_pch)
+    deps, copts = _with_pch(deps, CARNET_COPTS + copts, torch_pch)
     native.cc_library(name = name, deps = deps, copts = copts, **kwargs)
 
 def carnet_cc_binary(name, deps = [], copts = [], torch_pch = None, **kwargs):
-    deps, copts = _torch_pch(deps, CARNET_COPTS + copts, torch_pch)
+    deps, copts = _with_pch(deps, CARNET_COPTS + copts, torch_pch)
     native.cc_binary(name = name, deps = deps, copts = copts, **kwargs)
 
 def carnet_cc_test(name, deps = [], copts = [], size = "small", data = [], tags = [], torch_pch = None, **kwargs):
@@ -53,7 +59,7 @@ def carnet_cc_test(name, deps = [], copts = [], size = "small", data = [], tags 
     """
     if "@shared//:golden" in data and "isa" not in tags:
         tags = tags + ["isa"]
-    deps, copts = _torch_pch(deps + _TEST_DEPS, CARNET_COPTS + copts, torch_pch)
+    deps, copts = _with_pch(deps + _TEST_DEPS, CARNET_COPTS + copts, torch_pch)
     native.cc_test(
         name = name,
         copts = copts,

@@ -536,7 +536,10 @@ int FuzzMain(int argc, char** argv, const Target& target) {
   }
   const std::string scratch = scratch_root + "/scratch";
   auto reset_scratch = [&] {
+    // Most inputs leave it empty; an rmdir and mkdir per input cost more
+    // than many readers do.
     std::error_code ec;
+    if (fs::is_directory(scratch, ec) && fs::is_empty(scratch, ec) && !ec) return;
     fs::remove_all(scratch, ec);
     fs::create_directories(scratch, ec);
   };
@@ -550,12 +553,18 @@ int FuzzMain(int argc, char** argv, const Target& target) {
   int64_t findings_count = 0;
   int64_t accepted = 0, refused = 0;
   std::map<std::string, std::pair<int64_t, std::string>> signatures;  // -> count, first message
-  auto keep_finding = [&](const std::string& why) {
+  // A finding is kept once per kind and error shape: the first input that
+  // found it is written (synced, so thousands of repeats of one bug would
+  // cost minutes of fsync), the repeats are counted.
+  std::map<std::string, int64_t> finding_repeats;
+  auto keep_finding = [&](const std::string& why, const absl::Status& error) {
+    ++findings_count;
+    const std::string key = absl::StrCat(why, " / ", ErrorSignature(error));
+    if (finding_repeats[key]++ > 0) return;
     const std::string path = absl::StrCat(findings, "/", why, "-", target.name, "-", BundleName(g_current_encoded));
     (void)WriteFileAtomically(path, g_current_encoded);
-    std::fprintf(stderr, "fuzz %s: FINDING (%s); input written to %s\n", target.name.c_str(), why.c_str(),
-                 path.c_str());
-    ++findings_count;
+    std::fprintf(stderr, "fuzz %s: FINDING (%s); input written to %s (repeats of this finding are counted, not kept)\n",
+                 target.name.c_str(), why.c_str(), path.c_str());
   };
   // Runs one input; true if it was accepted, the error in *error otherwise.
   auto run_one = [&](const Bundle& input, absl::Status* error) {
@@ -567,19 +576,23 @@ int FuzzMain(int argc, char** argv, const Target& target) {
       st = target.run(input, scratch);
     } catch (const std::exception& e) {
       watchdog.Stop();
-      std::fprintf(stderr, "fuzz %s: an exception escaped the reader: %s\n", target.name.c_str(), e.what());
-      keep_finding("exception");
-      st = absl::InternalError("exception");
+      st = absl::InternalError(absl::StrCat("exception: ", e.what()));
+      if (!finding_repeats.count(absl::StrCat("exception / ", ErrorSignature(st)))) {
+        std::fprintf(stderr, "fuzz %s: an exception escaped the reader: %s\n", target.name.c_str(), e.what());
+      }
+      keep_finding("exception", st);
     } catch (...) {
       watchdog.Stop();
-      keep_finding("exception");
-      st = absl::InternalError("exception");
+      st = absl::InternalError("exception: not a std::exception");
+      keep_finding("exception", st);
     }
     watchdog.Stop();
-    if (!st.ok() && st.message().empty()) keep_finding("empty-error");
+    if (!st.ok() && st.message().empty()) keep_finding("empty-error", st);
     if (IsInvariantViolation(st)) {
-      std::fprintf(stderr, "fuzz %s: %s\n", target.name.c_str(), std::string(st.message()).c_str());
-      keep_finding("invariant");
+      if (!finding_repeats.count(absl::StrCat("invariant / ", ErrorSignature(st)))) {
+        std::fprintf(stderr, "fuzz %s: %s\n", target.name.c_str(), std::string(st.message()).c_str());
+      }
+      keep_finding("invariant", st);
     }
     *error = st;
     return st.ok();
@@ -663,10 +676,13 @@ int FuzzMain(int argc, char** argv, const Target& target) {
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf(
       "fuzz %s: %zu seeds, %lld corpus inputs, %lld mutated inputs in %.1f s (%.0f/s): %lld accepted, %lld refused "
-      "with %zu kinds of error, %lld findings\n",
+      "with %zu kinds of error, %lld findings (%zu distinct)\n",
       target.name.c_str(), seeds->size(), static_cast<long long>(corpus_inputs), static_cast<long long>(done), elapsed,
       done / std::max(elapsed, 1e-9), static_cast<long long>(accepted), static_cast<long long>(refused),
-      signatures.size(), static_cast<long long>(findings_count));
+      signatures.size(), static_cast<long long>(findings_count), finding_repeats.size());
+  for (const auto& [key, count] : finding_repeats) {
+    std::printf("  finding %8lld x %s\n", static_cast<long long>(count), key.c_str());
+  }
   // Where the inputs stopped: the most frequent errors, one example each.
   std::vector<std::pair<int64_t, std::string>> top;
   for (const auto& [signature, entry] : signatures) top.push_back(entry);

@@ -20,9 +20,9 @@
 //  - A finding is a crash (signal, or a sanitizer report under
 //    --config=asan), a hang (--timeout_s), an exception escaping the reader
 //    (readers return absl::Status), an error with an empty message, or a
-//    target's InvariantViolation. The
-//    input that found it is written to --findings; add it to the target's
-//    corpus once fixed.
+//    target's InvariantViolation. The first input that found it is written
+//    to --findings (once per kind and error shape; repeats are counted in
+//    the summary); add it to the target's corpus once fixed.
 //
 // Deterministic: the same --seed, pool and --iterations give the same inputs.
 // Usage of a target binary:

@@ -96,7 +96,8 @@ TEST(PlannerTest, ExpandsVariantsTimesSeedsWithProfilePatches) {
   EXPECT_EQ(doc["threads"], 1);
   ASSERT_EQ(doc["stages"].size(), 3u);
   EXPECT_EQ(doc["stages"][1], Json::parse(R"({"name": "joint", "kind": "carnet_joint", "init_from": "ae",
-                                             "epochs": 2, "max_train_batches": 4, "max_eval_batches": 2})"));
+                                             "epochs": 2, "max_train_batches": 4, "max_eval_batches": 2,
+                                             "batch_size": 16})"));
   ASSERT_EQ(plan->datasets.size(), 1u);
   const DatasetPlan& sim = plan->datasets[0];
   EXPECT_EQ(sim.dir, "/data/simulator-" + sim.hash);
