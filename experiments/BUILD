@@ -270,8 +270,8 @@ carnet_fuzz_target(
         "@absl",
     ],
     # Planning a mutated spec for three profiles and parsing every run it
-    # plans costs 15-40 ms an input (more once inputs with many runs join
-    # the pool): 600 keep this test under 30 s; longer runs with --seconds.
+    # plans costs 13-33 ms an input here (more once inputs with many runs
+    # join the pool): 600 keep this test short; longer runs with --seconds.
     iterations = 600,
     # Its deps are the trainer's stages (most of the tree, LibTorch models):
     # under ASan in `bazel test --config=asan //...`, not in CI's fuzz pass.
