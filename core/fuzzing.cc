@@ -563,8 +563,8 @@ int FuzzMain(int argc, char** argv, const Target& target) {
     if (finding_repeats[key]++ > 0) return;
     const std::string path = absl::StrCat(findings, "/", why, "-", target.name, "-", BundleName(g_current_encoded));
     (void)WriteFileAtomically(path, g_current_encoded);
-    std::fprintf(stderr, "fuzz %s: FINDING (%s); input written to %s (repeats of this finding are counted, not kept)\n",
-                 target.name.c_str(), why.c_str(), path.c_str());
+    std::fprintf(stderr, "fuzz %s: FINDING (%s): %s; input written to %s (repeats are counted, not kept)\n",
+                 target.name.c_str(), why.c_str(), std::string(error.message()).c_str(), path.c_str());
   };
   // Runs one input; true if it was accepted, the error in *error otherwise.
   auto run_one = [&](const Bundle& input, absl::Status* error) {
@@ -576,24 +576,16 @@ int FuzzMain(int argc, char** argv, const Target& target) {
       st = target.run(input, scratch);
     } catch (const std::exception& e) {
       watchdog.Stop();
-      st = absl::InternalError(absl::StrCat("exception: ", e.what()));
-      if (!finding_repeats.count(absl::StrCat("exception / ", ErrorSignature(st)))) {
-        std::fprintf(stderr, "fuzz %s: an exception escaped the reader: %s\n", target.name.c_str(), e.what());
-      }
+      st = absl::InternalError(absl::StrCat("an exception escaped the reader: ", e.what()));
       keep_finding("exception", st);
     } catch (...) {
       watchdog.Stop();
-      st = absl::InternalError("exception: not a std::exception");
+      st = absl::InternalError("an exception escaped the reader: not a std::exception");
       keep_finding("exception", st);
     }
     watchdog.Stop();
     if (!st.ok() && st.message().empty()) keep_finding("empty-error", st);
-    if (IsInvariantViolation(st)) {
-      if (!finding_repeats.count(absl::StrCat("invariant / ", ErrorSignature(st)))) {
-        std::fprintf(stderr, "fuzz %s: %s\n", target.name.c_str(), std::string(st.message()).c_str());
-      }
-      keep_finding("invariant", st);
-    }
+    if (IsInvariantViolation(st)) keep_finding("invariant", st);
     *error = st;
     return st.ok();
   };
