@@ -55,6 +55,22 @@ carnet_cc_library(
 )
 
 carnet_cc_library(
+    name = "q_head",
+    srcs = ["q_head.cc"],
+    hdrs = ["q_head.h"],
+    deps = ["@libtorch"],
+)
+
+carnet_cc_test(
+    name = "q_head_test",
+    srcs = ["q_head_test.cc"],
+    deps = [
+        ":q_head",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_library(
     name = "dqn_agent",
     visibility = ["//visibility:public"],
     srcs = ["dqn_agent.cc"],
@@ -62,6 +78,7 @@ carnet_cc_library(
     deps = [
         ":feature_extractor",
         ":prioritized_replay",
+        ":q_head",
         "//core:atomic_file",
         "//core:seeding",
         "//core:status_macros",

@@ -1,44 +1,25 @@
 #include "rl/dqn_agent.h"
 
-#include <ATen/CPUGeneratorImpl.h>
+#include <torch/serialize.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cmath>
 #include <deque>
 #include <limits>
 #include <random>
 #include <sstream>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "core/atomic_file.h"
 #include "core/seeding.h"
 #include "core/status_macros.h"
+#include "rl/q_head.h"
 
 namespace carnet::rl {
 namespace {
-
-// in > hidden... > num_actions, ReLU between, no activation on the Q values.
-// Initialised as torch.nn.Linear does (uniform +-1/sqrt(fan_in) for weight
-// and bias) but from a private generator, so no global RNG is touched.
-torch::nn::Sequential MakeHead(int64_t in, const std::vector<int64_t>& hidden, int64_t out, uint64_t seed) {
-  torch::nn::Sequential head;
-  at::Generator gen = at::detail::createCPUGenerator(seed);
-  int64_t width = in;
-  std::vector<int64_t> widths = hidden;
-  widths.push_back(out);
-  for (size_t i = 0; i < widths.size(); ++i) {
-    torch::nn::Linear linear(width, widths[i]);
-    torch::NoGradGuard no_grad;
-    const double bound = 1.0 / std::sqrt(static_cast<double>(width));
-    linear->weight.uniform_(-bound, bound, gen);
-    linear->bias.uniform_(-bound, bound, gen);
-    head->push_back(linear);
-    if (i + 1 < widths.size()) head->push_back(torch::nn::ReLU());
-    width = widths[i];
-  }
-  return head;
-}
 
 std::string Serialize(const std::mt19937_64& rng) {
   std::ostringstream s;
@@ -81,8 +62,11 @@ struct DqnAgent::Impl {
   DqnConfig config;
   std::shared_ptr<FeatureExtractor> backbone;
   std::vector<int64_t> obs_shape;
-  torch::nn::Sequential online{nullptr}, target{nullptr};
-  std::unique_ptr<torch::optim::Adam> optimizer;
+  // The online and target heads and the online head's Adam and gradient
+  // buffer, all flat (rl/q_head.h).
+  std::unique_ptr<MlpQHead> online, target;
+  std::unique_ptr<FlatAdam> optimizer;
+  at::Tensor grad;
   std::unique_ptr<PrioritizedReplay> replay;
   std::mt19937_64 exploration;
   std::deque<PendingStep> pending;
@@ -92,12 +76,7 @@ struct DqnAgent::Impl {
 
   at::Tensor Features(const at::Tensor& obs) { return backbone->Extract(obs.to(torch::kFloat)); }
 
-  void SyncTarget() {
-    torch::NoGradGuard no_grad;
-    const auto src = online->parameters();
-    auto dst = target->parameters();
-    for (size_t i = 0; i < src.size(); ++i) dst[i].copy_(src[i]);
-  }
+  void SyncTarget() { target->flat().copy_(online->flat()); }
 
   // The n-step transition that starts at pending.front(), ending at
   // `next_obs` after pending.size() (<= n) rewards.
@@ -134,11 +113,13 @@ absl::StatusOr<std::unique_ptr<DqnAgent>> DqnAgent::Create(const DqnConfig& conf
   impl->backbone = std::move(backbone);
   impl->obs_shape = obs_shape;
   ASSIGN_OR_RETURN(impl->replay, PrioritizedReplay::Create(config.replay, std::move(obs_shape), seeds.Seed("replay")));
-  impl->online = MakeHead(impl->backbone->feature_dim(), config.hidden, config.num_actions, seeds.Seed("head_init"));
-  impl->target = std::dynamic_pointer_cast<torch::nn::SequentialImpl>(impl->online->clone());
-  for (at::Tensor& p : impl->target->parameters()) p.set_requires_grad(false);
-  impl->optimizer = std::make_unique<torch::optim::Adam>(impl->online->parameters(),
-                                                         torch::optim::AdamOptions(config.learning_rate));
+  const int64_t in = impl->backbone->feature_dim();
+  impl->online = std::make_unique<MlpQHead>(in, config.hidden, config.num_actions);
+  impl->online->InitLikeTorchLinear(seeds.Seed("head_init"));
+  impl->target = std::make_unique<MlpQHead>(in, config.hidden, config.num_actions);
+  impl->SyncTarget();
+  impl->optimizer = std::make_unique<FlatAdam>(impl->online->num_parameters(), config.learning_rate);
+  impl->grad = at::zeros_like(impl->online->flat());
   impl->exploration = seeds.Rng("exploration");
   return std::unique_ptr<DqnAgent>(new DqnAgent(std::move(impl)));
 }
@@ -153,7 +134,7 @@ double DqnAgent::Epsilon() const {
 
 at::Tensor DqnAgent::QValues(const at::Tensor& obs_batch) {
   torch::NoGradGuard no_grad;
-  return impl_->online->forward(impl_->Features(obs_batch));
+  return impl_->online->Forward(impl_->Features(obs_batch).contiguous());
 }
 
 int64_t DqnAgent::Greedy(const at::Tensor& obs) { return QValues(obs.unsqueeze(0)).argmax(1).item<int64_t>(); }
@@ -194,36 +175,53 @@ absl::Status DqnAgent::TrainStep() {
   Impl& m = *impl_;
   const DqnConfig& c = m.config;
   ASSIGN_OR_RETURN(ReplayBatch batch, m.replay->Sample(c.batch_size, m.replay->BetaAt(m.steps)));
-  at::Tensor features = m.Features(batch.obs);
-  at::Tensor next_features = m.Features(batch.next_obs);
-  at::Tensor target_q;
-  {
-    torch::NoGradGuard no_grad;
-    const at::Tensor next_target = m.target->forward(next_features);
-    at::Tensor bootstrap;
-    if (c.double_q) {
-      const at::Tensor best = m.online->forward(next_features).argmax(1, /*keepdim=*/true);
-      bootstrap = next_target.gather(1, best).squeeze(1);
-    } else {
-      bootstrap = std::get<0>(next_target.max(1));
-    }
-    target_q = batch.rewards + batch.discounts * bootstrap;
-  }
-  const at::Tensor q = m.online->forward(features).gather(1, batch.actions.unsqueeze(1)).squeeze(1);
-  const at::Tensor td = q - target_q;
-  const at::Tensor per_sample =
-      c.huber ? torch::smooth_l1_loss(q, target_q, at::Reduction::None, /*beta=*/1.0) : 0.5 * td * td;
-  const at::Tensor loss = (batch.weights * per_sample).mean();
-  m.optimizer->zero_grad();
-  loss.backward();
-  if (c.grad_clip_norm > 0) torch::nn::utils::clip_grad_norm_(m.online->parameters(), c.grad_clip_norm);
-  m.optimizer->step();
-  ++m.updates;
-  m.last_loss = loss.item<double>();
+  const at::Tensor features = m.Features(batch.obs).contiguous();
+  const at::Tensor next_features = m.Features(batch.next_obs).contiguous();
+  const at::Tensor next_target = m.target->Forward(next_features);
+  const at::Tensor next_online = c.double_q ? m.online->Forward(next_features) : at::Tensor();
+  std::vector<at::Tensor> layer_inputs;
+  const at::Tensor q = m.online->Forward(features, &layer_inputs);
 
-  const at::Tensor td_abs = td.detach().abs().to(torch::kDouble).contiguous();
-  const double* p = td_abs.data_ptr<double>();
-  return m.replay->UpdatePriorities(batch.indices, std::vector<double>(p, p + td_abs.numel()));
+  // One pass over the batch: the bootstrapped target, the TD error, the
+  // importance-weighted loss mean(w * l(td)) and its gradient w * l'(td) / B
+  // at the taken action (zero elsewhere).
+  const int64_t n = q.size(0), num_actions = q.size(1);
+  at::Tensor grad_q = at::zeros_like(q);
+  const auto q_at = q.accessor<float, 2>();
+  const auto target_at = next_target.accessor<float, 2>();
+  const auto actions = batch.actions.accessor<int64_t, 1>();
+  const auto rewards = batch.rewards.accessor<float, 1>();
+  const auto discounts = batch.discounts.accessor<float, 1>();
+  const auto weights = batch.weights.accessor<float, 1>();
+  auto grad_at = grad_q.accessor<float, 2>();
+  std::vector<double> td_abs(n);
+  double loss_sum = 0;
+  for (int64_t i = 0; i < n; ++i) {
+    // argmax / max take the first of equal values, as torch's do.
+    int64_t best = 0;
+    if (c.double_q) {
+      const auto row = next_online.accessor<float, 2>()[i];
+      for (int64_t a = 1; a < num_actions; ++a) best = row[a] > row[best] ? a : best;
+    } else {
+      for (int64_t a = 1; a < num_actions; ++a) best = target_at[i][a] > target_at[i][best] ? a : best;
+    }
+    const float bootstrap = discounts[i] * target_at[i][best];
+    const float target_q = rewards[i] + bootstrap;
+    const float td = q_at[i][actions[i]] - target_q;
+    const float abs_td = std::fabs(td);
+    // Huber with delta 1 (smooth L1, beta 1), or td^2 / 2.
+    const float loss = c.huber ? (abs_td < 1 ? 0.5f * td * td : abs_td - 0.5f) : 0.5f * td * td;
+    const float slope = c.huber ? std::clamp(td, -1.f, 1.f) : td;
+    loss_sum += static_cast<double>(weights[i] * loss);
+    grad_at[i][actions[i]] = weights[i] * slope / static_cast<float>(n);
+    td_abs[i] = abs_td;
+  }
+  m.online->Backward(layer_inputs, grad_q, m.grad);
+  if (c.grad_clip_norm > 0) ClipGradNorm(m.grad, c.grad_clip_norm);
+  m.optimizer->Step(m.online->flat(), m.grad);
+  ++m.updates;
+  m.last_loss = loss_sum / static_cast<double>(n);
+  return m.replay->UpdatePriorities(batch.indices, td_abs);
 }
 
 int64_t DqnAgent::steps() const { return impl_->steps; }
@@ -231,17 +229,12 @@ int64_t DqnAgent::updates() const { return impl_->updates; }
 double DqnAgent::last_loss() const { return impl_->last_loss; }
 const DqnConfig& DqnAgent::config() const { return impl_->config; }
 PrioritizedReplay& DqnAgent::replay() { return *impl_->replay; }
-std::vector<at::Tensor> DqnAgent::OnlineParameters() const { return impl_->online->parameters(); }
-std::vector<at::Tensor> DqnAgent::TargetParameters() const { return impl_->target->parameters(); }
-
-int64_t DqnAgent::HeadParameterCount() const {
-  int64_t n = 0;
-  for (const at::Tensor& p : impl_->online->parameters()) n += p.numel();
-  return n;
-}
+std::vector<at::Tensor> DqnAgent::OnlineParameters() const { return impl_->online->Parameters(); }
+std::vector<at::Tensor> DqnAgent::TargetParameters() const { return impl_->target->Parameters(); }
+int64_t DqnAgent::HeadParameterCount() const { return impl_->online->num_parameters(); }
 
 absl::Status DqnAgent::WarmStartHead(const std::vector<at::Tensor>& weights) {
-  std::vector<at::Tensor> params = impl_->online->parameters();
+  std::vector<at::Tensor> params = impl_->online->Parameters();
   if (weights.size() != params.size()) {
     return absl::InvalidArgumentError(
         absl::StrCat("dqn warm start: ", weights.size(), " tensors for a head of ", params.size()));
@@ -264,14 +257,13 @@ absl::Status DqnAgent::WarmStartHead(const std::vector<at::Tensor>& weights) {
 absl::Status DqnAgent::Save(const std::string& path) const {
   const Impl& m = *impl_;
   torch::serialize::OutputArchive archive;
-  torch::serialize::OutputArchive online, target, optimizer, replay;
-  m.online->save(online);
-  m.target->save(target);
-  m.optimizer->save(optimizer);
+  torch::serialize::OutputArchive replay;
   m.replay->SaveTo(replay);
-  archive.write("online", online);
-  archive.write("target", target);
-  archive.write("optimizer", optimizer);
+  archive.write("online_head", m.online->flat());
+  archive.write("target_head", m.target->flat());
+  archive.write("adam_exp_avg", m.optimizer->exp_avg());
+  archive.write("adam_exp_avg_sq", m.optimizer->exp_avg_sq());
+  archive.write("adam_step", c10::IValue(m.optimizer->step()));
   archive.write("replay", replay);
   archive.write("num_actions", c10::IValue(m.config.num_actions));
   archive.write("steps", c10::IValue(m.steps));
@@ -306,18 +298,37 @@ absl::Status DqnAgent::Load(const std::string& path) {
       return absl::FailedPreconditionError(absl::StrCat("dqn checkpoint ", path, ": num_actions ",
                                                         num_actions.toInt(), ", this agent has ", m.config.num_actions));
     }
-    torch::serialize::InputArchive online, target, optimizer, replay;
+    // The head's flat buffers and the replay are checked before anything is
+    // copied: a mismatch leaves the agent untouched.
+    at::Tensor online, target, exp_avg, exp_avg_sq;
+    if (!archive.try_read("online_head", online)) {
+      return absl::FailedPreconditionError(absl::StrCat(
+          "dqn checkpoint ", path, ": no \"online_head\" (written before the flat Q head of rl/q_head.h; "
+          "train this run again)"));
+    }
+    archive.read("target_head", target);
+    archive.read("adam_exp_avg", exp_avg);
+    archive.read("adam_exp_avg_sq", exp_avg_sq);
+    for (const auto& [name, t] : {std::pair{"online_head", &online}, std::pair{"target_head", &target},
+                                  std::pair{"adam_exp_avg", &exp_avg}, std::pair{"adam_exp_avg_sq", &exp_avg_sq}}) {
+      if (t->dim() != 1 || t->numel() != m.online->num_parameters() || t->scalar_type() != at::kFloat) {
+        return absl::FailedPreconditionError(absl::StrCat("dqn checkpoint ", path, ": ", name, " has ", t->numel(),
+                                                          " values, this agent's head has ",
+                                                          m.online->num_parameters(), " float32"));
+      }
+    }
+    c10::IValue adam_step;
+    archive.read("adam_step", adam_step);
+    torch::serialize::InputArchive replay;
     archive.read("replay", replay);
-    // The replay checks its own shape first: a mismatch leaves the agent untouched.
     if (absl::Status s = m.replay->LoadFrom(replay); !s.ok()) {
       return absl::Status(s.code(), absl::StrCat("dqn checkpoint ", path, ": ", s.message()));
     }
-    archive.read("online", online);
-    archive.read("target", target);
-    archive.read("optimizer", optimizer);
-    m.online->load(online);
-    m.target->load(target);
-    m.optimizer->load(optimizer);
+    m.online->flat().copy_(online);
+    m.target->flat().copy_(target);
+    m.optimizer->exp_avg().copy_(exp_avg);
+    m.optimizer->exp_avg_sq().copy_(exp_avg_sq);
+    m.optimizer->step() = adam_step.toInt();
     archive.read("steps", steps);
     archive.read("updates", updates);
     archive.read("last_loss", last_loss);
