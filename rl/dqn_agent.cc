@@ -62,11 +62,9 @@ struct DqnAgent::Impl {
   DqnConfig config;
   std::shared_ptr<FeatureExtractor> backbone;
   std::vector<int64_t> obs_shape;
-  // The online and target heads and the online head's Adam and gradient
-  // buffer, all flat (rl/q_head.h).
+  // The online and target heads and the online head's Adam, all flat (rl/q_head.h).
   std::unique_ptr<MlpQHead> online, target;
   std::unique_ptr<FlatAdam> optimizer;
-  at::Tensor grad;
   std::unique_ptr<PrioritizedReplay> replay;
   std::mt19937_64 exploration;
   std::deque<PendingStep> pending;
@@ -119,7 +117,6 @@ absl::StatusOr<std::unique_ptr<DqnAgent>> DqnAgent::Create(const DqnConfig& conf
   impl->target = std::make_unique<MlpQHead>(in, config.hidden, config.num_actions);
   impl->SyncTarget();
   impl->optimizer = std::make_unique<FlatAdam>(impl->online->num_parameters(), config.learning_rate);
-  impl->grad = at::zeros_like(impl->online->flat());
   impl->exploration = seeds.Rng("exploration");
   return std::unique_ptr<DqnAgent>(new DqnAgent(std::move(impl)));
 }
@@ -216,9 +213,9 @@ absl::Status DqnAgent::TrainStep() {
     grad_at[i][actions[i]] = weights[i] * slope / static_cast<float>(n);
     td_abs[i] = abs_td;
   }
-  m.online->Backward(layer_inputs, grad_q, m.grad);
-  if (c.grad_clip_norm > 0) ClipGradNorm(m.grad, c.grad_clip_norm);
-  m.optimizer->Step(m.online->flat(), m.grad);
+  m.online->Backward(layer_inputs, grad_q);
+  if (c.grad_clip_norm > 0) ClipGradNorm(m.online->grad(), c.grad_clip_norm);
+  m.optimizer->Step(m.online->flat(), m.online->grad());
   ++m.updates;
   m.last_loss = loss_sum / static_cast<double>(n);
   return m.replay->UpdatePriorities(batch.indices, td_abs);
@@ -234,7 +231,7 @@ std::vector<at::Tensor> DqnAgent::TargetParameters() const { return impl_->targe
 int64_t DqnAgent::HeadParameterCount() const { return impl_->online->num_parameters(); }
 
 absl::Status DqnAgent::WarmStartHead(const std::vector<at::Tensor>& weights) {
-  std::vector<at::Tensor> params = impl_->online->Parameters();
+  const std::vector<at::Tensor>& params = impl_->online->Parameters();
   if (weights.size() != params.size()) {
     return absl::InvalidArgumentError(
         absl::StrCat("dqn warm start: ", weights.size(), " tensors for a head of ", params.size()));

@@ -4,61 +4,66 @@
 #include <ATen/CPUGeneratorImpl.h>
 
 #include <cmath>
-#include <utility>
 
 namespace carnet::rl {
 
-MlpQHead::MlpQHead(int64_t in, std::vector<int64_t> hidden, int64_t out) {
-  hidden.push_back(out);
-  int64_t offset = 0, width = in;
-  for (const int64_t w : hidden) {
-    layers_.push_back({width, w, offset});
-    offset += w * width + w;
-    width = w;
-  }
-  flat_ = at::zeros({offset}, at::kFloat);
-}
+namespace {
 
-void MlpQHead::InitLikeTorchLinear(uint64_t seed) {
-  at::Generator gen = at::detail::createCPUGenerator(seed);
-  const std::vector<at::Tensor> views = Parameters();
-  for (size_t i = 0; i < layers_.size(); ++i) {
-    const double bound = 1.0 / std::sqrt(static_cast<double>(layers_[i].in));
-    at::Tensor weight = views[2 * i], bias = views[2 * i + 1];
-    weight.uniform_(-bound, bound, gen);
-    bias.uniform_(-bound, bound, gen);
-  }
-}
-
-std::vector<at::Tensor> MlpQHead::Views(const at::Tensor& buffer) const {
+// [weight, bias] views of `buffer` per layer of widths in > ... > out.
+std::vector<at::Tensor> LayerViews(const at::Tensor& buffer, int64_t in, const std::vector<int64_t>& widths) {
   std::vector<at::Tensor> views;
-  for (const Layer& l : layers_) {
-    views.push_back(buffer.narrow(0, l.offset, l.out * l.in).view({l.out, l.in}));
-    views.push_back(buffer.narrow(0, l.offset + l.out * l.in, l.out));
+  int64_t offset = 0;
+  for (const int64_t w : widths) {
+    views.push_back(buffer.narrow(0, offset, w * in).view({w, in}));
+    views.push_back(buffer.narrow(0, offset + w * in, w));
+    offset += w * in + w;
+    in = w;
   }
   return views;
 }
 
+}  // namespace
+
+MlpQHead::MlpQHead(int64_t in, std::vector<int64_t> hidden, int64_t out) {
+  hidden.push_back(out);
+  int64_t size = 0, width = in;
+  for (const int64_t w : hidden) {
+    fan_in_.push_back(width);
+    size += w * width + w;
+    width = w;
+  }
+  flat_ = at::zeros({size}, at::kFloat);
+  grad_ = at::zeros({size}, at::kFloat);
+  params_ = LayerViews(flat_, in, hidden);
+  grads_ = LayerViews(grad_, in, hidden);
+}
+
+void MlpQHead::InitLikeTorchLinear(uint64_t seed) {
+  at::Generator gen = at::detail::createCPUGenerator(seed);
+  for (size_t i = 0; i < fan_in_.size(); ++i) {
+    const double bound = 1.0 / std::sqrt(static_cast<double>(fan_in_[i]));
+    params_[2 * i].uniform_(-bound, bound, gen);      // weight
+    params_[2 * i + 1].uniform_(-bound, bound, gen);  // bias
+  }
+}
+
 at::Tensor MlpQHead::Forward(const at::Tensor& x, std::vector<at::Tensor>* layer_inputs) const {
-  const std::vector<at::Tensor> params = Parameters();
+  const size_t layers = fan_in_.size();
   at::Tensor h = x;
-  for (size_t i = 0; i < layers_.size(); ++i) {
+  for (size_t i = 0; i < layers; ++i) {
     if (layer_inputs != nullptr) layer_inputs->push_back(h);
-    h = at::addmm(params[2 * i + 1], h, params[2 * i].t());
-    if (i + 1 < layers_.size()) h = at::relu(h);
+    h = at::addmm(params_[2 * i + 1], h, params_[2 * i].t());
+    if (i + 1 < layers) h = at::relu(h);
   }
   return h;
 }
 
-void MlpQHead::Backward(const std::vector<at::Tensor>& layer_inputs, at::Tensor grad_out,
-                        at::Tensor& grad_flat) const {
-  const std::vector<at::Tensor> params = Parameters();
-  std::vector<at::Tensor> grads = Views(grad_flat);
-  for (size_t i = layers_.size(); i-- > 0;) {
-    at::mm_out(grads[2 * i], grad_out.t(), layer_inputs[i]);  // [out, B] x [B, in]
-    at::sum_out(grads[2 * i + 1], grad_out, {0});
+void MlpQHead::Backward(const std::vector<at::Tensor>& layer_inputs, at::Tensor grad_out) {
+  for (size_t i = fan_in_.size(); i-- > 0;) {
+    at::mm_out(grads_[2 * i], grad_out.t(), layer_inputs[i]);  // [out, B] x [B, in]
+    at::sum_out(grads_[2 * i + 1], grad_out, {0});
     // Through the layer and the ReLU before it (whose output is this layer's input).
-    if (i > 0) grad_out = at::threshold_backward(at::mm(grad_out, params[2 * i]), layer_inputs[i], 0);
+    if (i > 0) grad_out = at::threshold_backward(at::mm(grad_out, params_[2 * i]), layer_inputs[i], 0);
   }
 }
 

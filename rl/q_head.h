@@ -22,8 +22,13 @@ namespace carnet::rl {
 
 class MlpQHead {
  public:
-  // in > hidden... > out, zero weights; see InitLikeTorchLinear.
+  // in > hidden... > out, zero weights and gradient; see InitLikeTorchLinear.
   MlpQHead(int64_t in, std::vector<int64_t> hidden, int64_t out);
+  // The per-layer views share the buffers: a copy would alias them.
+  MlpQHead(const MlpQHead&) = delete;
+  MlpQHead& operator=(const MlpQHead&) = delete;
+  MlpQHead(MlpQHead&&) = default;
+  MlpQHead& operator=(MlpQHead&&) = default;
 
   // torch.nn.Linear's initialisation (uniform +-1/sqrt(fan_in) for weight,
   // then bias, layer by layer) from a private generator seeded with `seed`:
@@ -31,28 +36,29 @@ class MlpQHead {
   void InitLikeTorchLinear(uint64_t seed);
 
   int64_t num_parameters() const { return flat_.numel(); }
-  // Every weight and bias, one contiguous float32 buffer.
+  // Every weight and bias, one contiguous float32 buffer, and the gradient
+  // Backward writes, in the same layout.
   const at::Tensor& flat() const { return flat_; }
   at::Tensor& flat() { return flat_; }
-  // Views of `buffer` (this head's flat layout, e.g. a gradient) as
-  // [weight0, bias0, weight1, bias1, ...]: torch.nn.Sequential's order.
-  std::vector<at::Tensor> Views(const at::Tensor& buffer) const;
-  std::vector<at::Tensor> Parameters() const { return Views(flat_); }
+  const at::Tensor& grad() const { return grad_; }
+  at::Tensor& grad() { return grad_; }
+  // [weight0, bias0, weight1, bias1, ...] (torch.nn.Sequential's order) as
+  // views of flat() and of grad().
+  const std::vector<at::Tensor>& Parameters() const { return params_; }
+  const std::vector<at::Tensor>& Gradients() const { return grads_; }
 
   // Q values [B, out] of features [B, in] (float32, no gradients).
   at::Tensor Forward(const at::Tensor& x) const { return Forward(x, nullptr); }
   // The same, recording each layer's input (x, then every ReLU output) for Backward.
   at::Tensor Forward(const at::Tensor& x, std::vector<at::Tensor>* layer_inputs) const;
-  // Writes d loss / d parameters into `grad_flat` (this head's layout,
-  // overwritten) for `grad_out` = d loss / d Q of the recorded forward.
-  void Backward(const std::vector<at::Tensor>& layer_inputs, at::Tensor grad_out, at::Tensor& grad_flat) const;
+  // Overwrites grad() with d loss / d parameters for `grad_out` = d loss / d Q
+  // of the recorded forward.
+  void Backward(const std::vector<at::Tensor>& layer_inputs, at::Tensor grad_out);
 
  private:
-  struct Layer {
-    int64_t in, out, offset;  // offset of the weight in the flat buffer; the bias follows it
-  };
-  std::vector<Layer> layers_;
-  at::Tensor flat_;
+  std::vector<int64_t> fan_in_;  // per layer
+  at::Tensor flat_, grad_;
+  std::vector<at::Tensor> params_, grads_;  // views, made once
 };
 
 // torch.nn.utils.clip_grad_norm_ (L2) on one flat gradient: scales it by

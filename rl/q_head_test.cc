@@ -58,7 +58,8 @@ MlpQHead Head(uint64_t seed) {
 TEST(MlpQHead, InitialisesAndComputesQExactlyAsTorchLinear) {
   const MlpQHead head = Head(7);
   torch::nn::Sequential reference = TorchHead(7);
-  const std::vector<at::Tensor> ours = head.Parameters(), theirs = reference->parameters();
+  const std::vector<at::Tensor>& ours = head.Parameters();
+  const std::vector<at::Tensor> theirs = reference->parameters();
   ASSERT_EQ(ours.size(), theirs.size());
   for (size_t i = 0; i < ours.size(); ++i) EXPECT_TRUE(torch::equal(ours[i], theirs[i])) << "tensor " << i;
   EXPECT_EQ(head.num_parameters(), 58249);
@@ -70,7 +71,7 @@ TEST(MlpQHead, InitialisesAndComputesQExactlyAsTorchLinear) {
 }
 
 TEST(MlpQHead, BackwardMatchesAutograd) {
-  const MlpQHead head = Head(3);
+  MlpQHead head = Head(3);
   torch::nn::Sequential reference = TorchHead(3);
   at::Generator gen = at::detail::createCPUGenerator(2);
   const at::Tensor x = torch::randn({64, kIn}, gen);
@@ -78,11 +79,11 @@ TEST(MlpQHead, BackwardMatchesAutograd) {
 
   std::vector<at::Tensor> inputs;
   head.Forward(x, &inputs);
-  at::Tensor grad = torch::empty_like(head.flat());
-  head.Backward(inputs, grad_q, grad);
+  head.Backward(inputs, grad_q);
 
   (reference->forward(x) * grad_q).sum().backward();
-  const std::vector<at::Tensor> ours = head.Views(grad), theirs = reference->parameters();
+  const std::vector<at::Tensor>& ours = head.Gradients();
+  const std::vector<at::Tensor> theirs = reference->parameters();
   for (size_t i = 0; i < ours.size(); ++i) {
     EXPECT_LT(MaxAbsDiffOverScale(ours[i], theirs[i].grad()), kRelTolerance) << "gradient " << i;
   }
@@ -90,7 +91,7 @@ TEST(MlpQHead, BackwardMatchesAutograd) {
 
 TEST(ClipGradNorm, MatchesTorchClipGradNorm) {
   torch::nn::Sequential reference = TorchHead(4);
-  const MlpQHead head = Head(4);
+  MlpQHead head = Head(4);
   at::Generator gen = at::detail::createCPUGenerator(5);
   const at::Tensor x = torch::randn({64, kIn}, gen);
   (reference->forward(x) * 10).sum().backward();
@@ -102,14 +103,14 @@ TEST(ClipGradNorm, MatchesTorchClipGradNorm) {
   ASSERT_EQ(flat.numel(), head.num_parameters());
 
   for (const double max_norm : {1.0, 1e6}) {  // clipping, and not
-    at::Tensor ours = flat.clone();
-    const double norm = ClipGradNorm(ours, max_norm);
+    head.grad().copy_(flat);
+    const double norm = ClipGradNorm(head.grad(), max_norm);
     torch::nn::Sequential copy = TorchHead(4);
     std::vector<at::Tensor> params = copy->parameters();
     for (size_t i = 0; i < params.size(); ++i) params[i].mutable_grad() = reference->parameters()[i].grad().clone();
     const double theirs = torch::nn::utils::clip_grad_norm_(params, max_norm);
     EXPECT_NEAR(norm, theirs, kRelTolerance * theirs);
-    const std::vector<at::Tensor> views = head.Views(ours);
+    const std::vector<at::Tensor>& views = head.Gradients();
     for (size_t i = 0; i < params.size(); ++i) {
       EXPECT_LT(MaxAbsDiffOverScale(views[i], params[i].grad()), kRelTolerance) << "max_norm " << max_norm;
     }
@@ -122,7 +123,6 @@ TEST(FlatAdam, FollowsTorchAdamOverManySteps) {
   torch::optim::Adam adam(reference->parameters(), torch::optim::AdamOptions(5e-3));
   FlatAdam flat_adam(head.num_parameters(), 5e-3);
   at::Generator gen = at::detail::createCPUGenerator(8);
-  at::Tensor grad = torch::empty_like(head.flat());
   for (int step = 0; step < 20; ++step) {
     const at::Tensor x = torch::randn({64, kIn}, gen);
     const at::Tensor grad_q = torch::randn({64, kOut}, gen);
@@ -130,14 +130,15 @@ TEST(FlatAdam, FollowsTorchAdamOverManySteps) {
     // the whole update loop, as the agent runs it.
     std::vector<at::Tensor> inputs;
     head.Forward(x, &inputs);
-    head.Backward(inputs, grad_q, grad);
-    flat_adam.Step(head.flat(), grad);
+    head.Backward(inputs, grad_q);
+    flat_adam.Step(head.flat(), head.grad());
     adam.zero_grad();
     (reference->forward(x) * grad_q).sum().backward();
     adam.step();
   }
   EXPECT_EQ(flat_adam.step(), 20);
-  const std::vector<at::Tensor> ours = head.Parameters(), theirs = reference->parameters();
+  const std::vector<at::Tensor>& ours = head.Parameters();
+  const std::vector<at::Tensor> theirs = reference->parameters();
   for (size_t i = 0; i < ours.size(); ++i) {
     EXPECT_LT(MaxAbsDiffOverScale(ours[i], theirs[i]), kRelTolerance) << "tensor " << i;
   }
@@ -147,14 +148,13 @@ TEST(MlpQHead, UpdatesAreBitwiseReproducible) {
   const auto run = [] {
     MlpQHead head = Head(9);
     FlatAdam adam(head.num_parameters(), 1e-3);
-    at::Tensor grad = torch::empty_like(head.flat());
     at::Generator gen = at::detail::createCPUGenerator(10);
     for (int step = 0; step < 5; ++step) {
       std::vector<at::Tensor> inputs;
       head.Forward(torch::randn({64, kIn}, gen), &inputs);
-      head.Backward(inputs, torch::randn({64, kOut}, gen), grad);
-      ClipGradNorm(grad, 1.0);
-      adam.Step(head.flat(), grad);
+      head.Backward(inputs, torch::randn({64, kOut}, gen));
+      ClipGradNorm(head.grad(), 1.0);
+      adam.Step(head.flat(), head.grad());
     }
     return head.flat().clone();
   };
