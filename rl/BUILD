@@ -64,6 +64,7 @@ carnet_cc_library(
 carnet_cc_test(
     name = "q_head_test",
     srcs = ["q_head_test.cc"],
+    tags = ["isa"],  # hand-written backward and Adam vs LibTorch's in float32
     deps = [
         ":q_head",
         "@libtorch",

@@ -6,6 +6,7 @@
 #include <torch/torch.h>
 
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "gtest/gtest.h"
@@ -23,9 +24,13 @@ const std::vector<int64_t> kHidden = {128, 128, 64};
 // kernels), i.e. a few float32 ulps of each value's scale.
 constexpr double kRelTolerance = 1e-5;
 
+// max |a - b| / max |b|, printed so that the margin under kRelTolerance is
+// visible in the test log on every machine (ci/isa_caps runs this test too).
 double MaxAbsDiffOverScale(const at::Tensor& a, const at::Tensor& b) {
   const double scale = std::max(b.abs().max().item<double>(), 1e-30);
-  return (a - b).abs().max().item<double>() / scale;
+  const double d = (a - b).abs().max().item<double>() / scale;
+  std::printf("  relative difference %.3g\n", d);
+  return d;
 }
 
 // torch.nn.Sequential of Linear + ReLU built and initialised as the DQN agent
