@@ -9,6 +9,11 @@
 #   bash reports/publish_results.sh [--allow-mixed-builds] --suite OUT PROFILE
 #     a whole //experiments:suite output tree (one folder per experiment and
 #     CLAIMS.md at the top) -> reports/results/<profile>
+#   bash reports/publish_results.sh [--allow-mixed-builds] --suite OUT PROFILE EXPERIMENT...
+#     only the named (finished) experiments of OUT, and its params/ if it has
+#     one; the other experiments already in reports/results/<profile> stay. For
+#     a suite run in batches of experiments, e.g. one per sitting on machines
+#     that may not come back: each published experiment lists its own build.
 #
 # It refuses runs that do not all come from one clean stamped build (the
 # binaries' git commit and dirty flag in each run.json, //reports:provenance)
@@ -19,7 +24,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 allow=()
 if [[ "${1:-}" == --allow-mixed-builds ]]; then allow=(--allow_mixed_builds); shift; fi
-usage="usage: publish_results.sh [--allow-mixed-builds] EXPERIMENT PROFILE | --suite OUT PROFILE"
+usage="usage: publish_results.sh [--allow-mixed-builds] EXPERIMENT PROFILE | --suite OUT PROFILE [EXPERIMENT...]"
 
 # Checks one experiment output directory's provenance and renders it.
 check_and_render() {
@@ -51,16 +56,52 @@ copy_tree() {
   mv "$tmp" "$dst"
 }
 
+# The tree to publish when only some experiments of a suite output are named:
+# those experiments (and params/, if the suite wrote it) from src without
+# checkpoints, locks and temporaries, and every other experiment (and params/)
+# of the published tree dst as it is.
+stage_tree() {
+  local src="$1" dst="$2" stage="$3" name
+  shift 3
+  rm -rf "$stage"
+  mkdir -p "$stage"
+  for name in "$@"; do
+    [[ -f "$src/$name/experiment.json" ]] || { echo "publish_results: no experiment $name under $src" >&2; return 1; }
+    tar -C "$src" --exclude=checkpoints --exclude=lock --exclude='*.tmp.*' -cf - "$name" | tar -C "$stage" -xf -
+  done
+  if [[ -d "$src/params" ]]; then
+    cp -r "$src/params" "$stage/"
+    [[ ! -f "$src/params.log" ]] || cp "$src/params.log" "$stage/"
+  fi
+  if [[ -d "$dst" ]]; then
+    for name in "$dst"/*/; do
+      name="$(basename "$name")"
+      [[ -d "$dst/$name" && ! -e "$stage/$name" ]] || continue
+      cp -r "$dst/$name" "$stage/"
+      [[ "$name" != params || ! -f "$dst/params.log" ]] || cp "$dst/params.log" "$stage/"
+    done
+  fi
+}
+
 if [[ "${1:-}" == --suite ]]; then
-  [[ $# -eq 3 ]] || { echo "$usage" >&2; exit 2; }
-  src="$(cd "$2" && pwd)"; dst="reports/results/$3"
+  [[ $# -ge 3 ]] || { echo "$usage" >&2; exit 2; }
+  src="$(cd "$2" && pwd)"; dst="reports/results/$3"; from="$src"
+  shift 3
+  if [[ $# -gt 0 ]]; then
+    stage="$(pwd)/$dst.stage.$$"
+    trap 'rm -rf "$stage"' EXIT
+    stage_tree "$src" "$dst" "$stage" "$@"
+    # The suite renders its experiments only when it ends.
+    for name in "$@"; do bazel run //reports:render -- --out="$stage/$name"; done
+    src="$stage"
+  fi
   shopt -s nullglob
   records=("$src"/*/experiment.json)
   [[ ${#records[@]} -gt 0 ]] || { echo "publish_results: no experiment under $src" >&2; exit 1; }
   for record in "${records[@]}"; do check_and_render "$(dirname "$record")"; done
   copy_tree "$src" "$dst"
   bazel run //reports:render -- --tree="$dst"
-  echo "published $src -> $dst (${#records[@]} experiments, $(du -sh "$dst" | cut -f1))"
+  echo "published $from -> $dst (${#records[@]} experiments, $(du -sh "$dst" | cut -f1))"
   exit 0
 fi
 
