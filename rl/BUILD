@@ -90,9 +90,6 @@ carnet_cc_library(
 
 carnet_cc_test(
     name = "dqn_agent_test",
-    # About 10 s of CPU (1,150 learner updates); "medium" only so that a
-    # heavily shared machine does not hit the 60 s limit of "small".
-    size = "medium",
     srcs = ["dqn_agent_test.cc"],
     deps = [
         "//core:testing",

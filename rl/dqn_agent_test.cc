@@ -1,6 +1,7 @@
 #include "rl/dqn_agent.h"
 
 #include <torch/nn.h>
+#include <torch/serialize.h>
 #include <torch/utils.h>
 
 #include <cstdlib>
@@ -224,6 +225,39 @@ TEST(DqnAgent, ResumeEqualsUninterrupted) {
   const absl::Status status = wrong->Load(path);
   EXPECT_EQ(status.code(), absl::StatusCode::kFailedPrecondition);
   EXPECT_NE(std::string(status.message()).find("num_actions"), std::string::npos);
+}
+
+// A checkpoint whose head does not fit (other hidden widths), or one written
+// before the flat Q head (sub-archives "online"/"target"/"optimizer"), is
+// refused with its file and field named, and the agent is left as it was.
+TEST(DqnAgent, RefusesCheckpointsOfAnotherHead) {
+  SetTorchThreads(1);
+  DqnConfig c = ChainConfig2();
+  ChainTask task(ChainConfig{});
+  auto agent = MakeAgent(c, MakeIdentityExtractor(8), 8, 3);
+  RunSteps(*agent, task, 150);
+  const std::vector<at::Tensor> before = Clones(agent->OnlineParameters());
+
+  DqnConfig narrow = c;
+  narrow.hidden = {16, 16};
+  auto other = MakeAgent(narrow, MakeIdentityExtractor(8), 8, 4);
+  const std::string path = TestTempDir("dqn_other_head.pt");
+  ASSERT_TRUE(other->Save(path).ok());
+  absl::Status status = agent->Load(path);
+  EXPECT_EQ(status.code(), absl::StatusCode::kFailedPrecondition) << status;
+  EXPECT_NE(std::string(status.message()).find(path + ": online_head has "), std::string::npos) << status;
+  EXPECT_TRUE(SameTensors(agent->OnlineParameters(), before));
+  EXPECT_EQ(agent->steps(), 150);
+
+  torch::serialize::OutputArchive old_format, online;
+  old_format.write("num_actions", c10::IValue(c.num_actions));
+  old_format.write("online", online);
+  const std::string old_path = TestTempDir("dqn_old_format.pt");
+  old_format.save_to(old_path);
+  status = agent->Load(old_path);
+  EXPECT_EQ(status.code(), absl::StatusCode::kFailedPrecondition) << status;
+  EXPECT_NE(std::string(status.message()).find("no \"online_head\""), std::string::npos) << status;
+  EXPECT_TRUE(SameTensors(agent->OnlineParameters(), before));
 }
 
 }  // namespace

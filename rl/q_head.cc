@@ -77,7 +77,8 @@ double ClipGradNorm(at::Tensor& grad_flat, double max_norm) {
 FlatAdam::FlatAdam(int64_t size, double learning_rate)
     : learning_rate_(learning_rate),
       exp_avg_(at::zeros({size}, at::kFloat)),
-      exp_avg_sq_(at::zeros({size}, at::kFloat)) {}
+      exp_avg_sq_(at::zeros({size}, at::kFloat)),
+      denom_(at::empty({size}, at::kFloat)) {}
 
 // torch/csrc/api/src/optim/adam.cpp, term for term.
 void FlatAdam::Step(at::Tensor& params, const at::Tensor& grad) {
@@ -86,8 +87,8 @@ void FlatAdam::Step(at::Tensor& params, const at::Tensor& grad) {
   const double bias_correction2 = 1 - std::pow(beta2_, static_cast<double>(step_));
   exp_avg_.mul_(beta1_).add_(grad, 1 - beta1_);
   exp_avg_sq_.mul_(beta2_).addcmul_(grad, grad, 1 - beta2_);
-  const at::Tensor denom = (exp_avg_sq_.sqrt() / std::sqrt(bias_correction2)).add_(eps_);
-  params.addcdiv_(exp_avg_, denom, -learning_rate_ / bias_correction1);
+  at::sqrt_out(denom_, exp_avg_sq_).div_(std::sqrt(bias_correction2)).add_(eps_);
+  params.addcdiv_(exp_avg_, denom_, -learning_rate_ / bias_correction1);
 }
 
 }  // namespace carnet::rl

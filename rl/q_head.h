@@ -80,6 +80,10 @@ class FlatAdam {
   double learning_rate_;
   double beta1_ = 0.9, beta2_ = 0.999, eps_ = 1e-8;  // torch's defaults
   at::Tensor exp_avg_, exp_avg_sq_;
+  // sqrt(v) / sqrt(1 - beta2^t) + eps, kept: a fresh buffer of this size each
+  // step goes back to the OS when freed (glibc trims the heap), so every
+  // step paid page faults for it.
+  at::Tensor denom_;
   int64_t step_ = 0;
 };
 
