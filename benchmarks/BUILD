@@ -130,3 +130,11 @@ sh_test(
         "//core:expect_refusal.sh",
     ],
 )
+
+# benchmarks/sitting.sh: versions alternated in one sitting, the rest of the
+# machine's work paused for it.
+sh_test(
+    name = "sitting_test",
+    srcs = ["sitting_test.sh"],
+    data = ["sitting.sh"],
+)
