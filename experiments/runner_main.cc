@@ -404,25 +404,7 @@ int RunSuite(const std::string& runfiles, const ex::PlanOptions& plan_options, e
   if (!absl::GetFlag(FLAGS_render)) return rc;
   auto published = carnet::reports::LoadPublished(runfiles + "/" + carnet::reports::kDefaultPublishedPath);
   if (!published.ok()) return Fail(published.status());
-  // A batch (--suite_experiments) renders its own experiments first: the
-  // tree may hold others, still training in another batch, whose tables
-  // cannot be rendered yet; CLAIMS.md then waits for them.
-  if (!absl::GetFlag(FLAGS_suite_experiments).empty()) {
-    for (const std::string& name : names) {
-      auto rendered = carnet::reports::RenderExperiment(absl::StrCat(out, "/", name), *published);
-      if (!rendered.ok()) return Fail(rendered.status());
-      for (const std::string& e : rendered->figure_errors) {
-        std::fprintf(stderr, "error: %s: figure %s\n", name.c_str(), e.c_str());
-        rc = 1;
-      }
-    }
-  }
   auto tree = carnet::reports::RenderTree(out, *published);
-  if (!tree.ok() && !absl::GetFlag(FLAGS_suite_experiments).empty()) {
-    std::printf("rendered %zu experiments; %s/CLAIMS.md not written, the tree's other experiments are not done: %s\n",
-                names.size(), out.c_str(), std::string(tree.status().message()).c_str());
-    return rc;
-  }
   if (!tree.ok()) return Fail(tree.status());
   for (size_t i = 0; i < tree->experiments.size(); ++i) {
     for (const std::string& e : tree->rendered[i].figure_errors) {
@@ -431,6 +413,7 @@ int RunSuite(const std::string& runfiles, const ex::PlanOptions& plan_options, e
     }
   }
   std::printf("rendered %zu experiments: %s/CLAIMS.md\n", tree->experiments.size(), out.c_str());
+  for (const std::string& w : tree->waiting) std::printf("not rendered yet (a variant has no finished run): %s\n", w.c_str());
   return rc;
 }
 

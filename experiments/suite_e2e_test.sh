@@ -73,11 +73,12 @@ grep -q "runs: 0 trained, 8 reused, 0 failed" "$t/again.log" || { cat "$t/again.
 
 # One batch of experiments into a tree whose other experiment is not done
 # (here: toy_b planned, no run finished): the batch's experiments are
-# rendered, CLAIMS.md waits, and the batch succeeds.
+# rendered, CLAIMS.md names toy_b as waiting, and the batch succeeds.
 mkdir -p "$t/batch/toy_b" && cp "$t/suite/toy_b/experiment.json" "$t/batch/toy_b/"
 "$runner" --suite --suite_specs="$specs" --suite_experiments=toy_a --jobs=2 --out="$t/batch" --data_root="$t/data" \
   > "$t/batch.log" 2>&1 || { cat "$t/batch.log"; fail "a batch beside an unfinished experiment"; }
-grep -q "CLAIMS.md not written, the tree's other experiments are not done" "$t/batch.log" || { cat "$t/batch.log"; fail "batch: CLAIMS.md"; }
+grep -q "not rendered yet (a variant has no finished run): toy_b" "$t/batch.log" || { cat "$t/batch.log"; fail "batch: toy_b waits"; }
 [[ -s "$t/batch/toy_a/README.md" && -s "$t/batch/toy_a/tables/toy_a.md" ]] || fail "batch: toy_a not rendered"
-[[ ! -e "$t/batch/CLAIMS.md" ]] || fail "batch: CLAIMS.md written over an unfinished tree"
+[[ ! -e "$t/batch/toy_b/README.md" ]] || fail "batch: the unfinished toy_b rendered"
+grep -q "^- toy_b: not rendered yet, variant '" "$t/batch/CLAIMS.md" || { cat "$t/batch/CLAIMS.md"; fail "batch: CLAIMS.md names toy_b"; }
 echo "PASS"

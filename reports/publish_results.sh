@@ -91,8 +91,6 @@ if [[ "${1:-}" == --suite ]]; then
     stage="$(pwd)/$dst.stage.$$"
     trap 'rm -rf "$stage"' EXIT
     stage_tree "$src" "$dst" "$stage" "$@"
-    # The suite renders its experiments only when it ends.
-    for name in "$@"; do bazel run //reports:render -- --out="$stage/$name"; done
     src="$stage"
   fi
   shopt -s nullglob

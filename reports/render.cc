@@ -39,6 +39,19 @@ std::string FinishedRunDir(const std::string& out_dir, const PlannedRunRecord& p
   return RunFinished(absl::StrCat(out_dir, "/", rel)) ? rel : "";
 }
 
+// The first variant with planned runs of which none has finished ("" when
+// every variant has one): its tables cannot be rendered yet.
+std::string VariantWithoutFinishedRun(const std::string& out_dir, const ExperimentRecord& record) {
+  std::map<std::string, int> finished;
+  for (const PlannedRunRecord& planned : record.runs) {
+    finished[planned.variant] += FinishedRunDir(out_dir, planned).empty() ? 0 : 1;
+  }
+  for (const auto& [variant, n] : finished) {
+    if (n == 0) return variant;
+  }
+  return "";
+}
+
 std::vector<const VariantInfo*> Selected(const ExperimentRecord& record, const std::vector<std::string>& subset) {
   std::vector<const VariantInfo*> out;
   if (subset.empty()) {
@@ -311,15 +324,26 @@ void FindExperiments(const std::string& root, const std::string& rel, std::vecto
 absl::StatusOr<TreeSummary> RenderTree(const std::string& tree_dir, const Published& published,
                                        const GnuplotOptions& gnuplot) {
   TreeSummary tree;
-  FindExperiments(tree_dir, "", &tree.experiments);
-  if (tree.experiments.empty()) {
+  std::vector<std::string> found;
+  FindExperiments(tree_dir, "", &found);
+  if (found.empty()) {
     return absl::NotFoundError(absl::StrCat(tree_dir, ": no experiment output directory (with ",
                                             kExperimentRecordFile, ") below it"));
   }
   std::vector<SummaryEntry> claims;
   std::string index;
-  for (const std::string& rel : tree.experiments) {
-    ASSIGN_OR_RETURN(RenderSummary s, RenderExperiment(absl::StrCat(tree_dir, "/", rel), published, gnuplot));
+  for (const std::string& rel : found) {
+    const std::string dir = absl::StrCat(tree_dir, "/", rel);
+    // An experiment still training (e.g. in another batch of a suite) waits,
+    // named in the index, until every variant has a finished run.
+    ASSIGN_OR_RETURN(ExperimentRecord record, LoadExperimentRecord(dir));
+    if (const std::string variant = VariantWithoutFinishedRun(dir, record); !variant.empty()) {
+      absl::StrAppend(&index, "- ", rel, ": not rendered yet, variant '", variant, "' has no finished run\n");
+      tree.waiting.push_back(rel);
+      continue;
+    }
+    tree.experiments.push_back(rel);
+    ASSIGN_OR_RETURN(RenderSummary s, RenderExperiment(dir, published, gnuplot));
     for (SummaryEntry e : s.claims) {
       e.experiment = rel;  // the path names the profile too, and is where the runs are
       claims.push_back(std::move(e));

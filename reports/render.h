@@ -44,13 +44,16 @@ absl::StatusOr<RenderSummary> RenderExperiment(const std::string& out_dir, const
 struct TreeSummary {
   std::vector<std::string> experiments;  // output directories rendered, relative to the tree
   std::vector<RenderSummary> rendered;   // in the same order
+  std::vector<std::string> waiting;      // not rendered: a variant has no finished run yet
 };
 
 // Renders every experiment output directory below `tree_dir` (each directory
 // holding experiment.json; run directories are not searched) and writes
 // <tree_dir>/CLAIMS.md: the claims summary over all of them, with Holm over
 // the whole tree and pooled estimates where one comparison was made in
-// several experiments.
+// several experiments. An experiment in which some variant has no finished
+// run yet (still training, e.g. in another batch of a suite) is not
+// rendered: CLAIMS.md lists it as waiting, and its claims read untested.
 absl::StatusOr<TreeSummary> RenderTree(const std::string& tree_dir, const Published& published,
                                        const GnuplotOptions& gnuplot = {});
 

@@ -1,6 +1,7 @@
 #include "reports/render.h"
 
 #include <cstdlib>
+#include <filesystem>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -183,6 +184,26 @@ TEST(RenderTest, ATreeGetsOneClaimsPageWithPooling) {
   EXPECT_NE(claims.find("| 9 | GRU overfits less than LSTM"), std::string::npos) << claims;
   EXPECT_TRUE(ReadFile(a + "/README.md").ok());
   EXPECT_FALSE(RenderTree(tree + "/nowhere", *published).ok());
+}
+
+TEST(RenderTest, ATreeLeavesAnExperimentWithoutRunsOfAVariantWaiting) {
+  const std::string tree = TestTempDir("tree_waiting");
+  MakeExperiment("tree_waiting/done/cpu");
+  const std::string training = MakeExperiment("tree_waiting/training/cpu");
+  // World Models still training: none of its runs has an outcome yet.
+  for (const char* run : {"runs/wm/s0", "runs/wm/s1"}) {
+    ASSERT_TRUE(std::filesystem::remove(absl::StrCat(training, "/", run, "/outcome.json"))) << run;
+  }
+  auto published = LoadPublished(kDefaultPublishedPath);
+  auto summary = RenderTree(tree, *published);
+  ASSERT_TRUE(summary.ok()) << summary.status();
+  EXPECT_EQ(summary->experiments, (std::vector<std::string>{"done/cpu"}));
+  EXPECT_EQ(summary->waiting, (std::vector<std::string>{"training/cpu"}));
+  EXPECT_FALSE(ReadFile(training + "/README.md").ok());
+  const std::string claims = *ReadFile(tree + "/CLAIMS.md");
+  EXPECT_NE(claims.find("- training/cpu: not rendered yet, variant 'wm' has no finished run"), std::string::npos)
+      << claims;
+  EXPECT_NE(claims.find("- [done/cpu](done/cpu/README.md): "), std::string::npos) << claims;
 }
 
 TEST(RenderTest, RenderingTwiceGivesTheSameBytes) {
