@@ -42,7 +42,11 @@ std::string WorldXml(const Town& town, const Appearance& a, const WorldOptions& 
   absl::StrAppend(&x, "<size njmax=\"300\" nconmax=\"100\"/>\n");
   absl::StrAppend(&x, "<statistic extent=\"", kExtent, "\" center=\"", cx, " ", cy, " 0\"/>\n");
   absl::StrAppend(&x, "<visual>\n<global offwidth=\"", o.image_width, "\" offheight=\"", o.image_height, "\"/>\n");
-  absl::StrAppend(&x, "<quality shadowsize=\"0\" offsamples=\"0\" numslices=\"12\" numstacks=\"8\"/>\n");
+  // numquads 1: a box face is one quad, not MuJoCo's default 4x4. The light is
+  // one directional sun with a faint specular term and the headlight has none,
+  // so the finer grid moved pixels by at most 1-2 of 255 (snapshot frames of
+  // both appearances), and llvmpipe paid a third more per frame for it.
+  absl::StrAppend(&x, "<quality shadowsize=\"0\" offsamples=\"0\" numslices=\"12\" numstacks=\"8\" numquads=\"1\"/>\n");
   absl::StrAppend(&x, "<map znear=\"", 0.1 / kExtent, "\" zfar=\"", 500 / kExtent, "\" fogstart=\"",
                   a.haze_start / kExtent, "\" fogend=\"", a.haze_end / kExtent, "\"/>\n");
   absl::StrAppend(&x, "<rgba fog=\"", Rgb(a.haze_rgb), " 1\" haze=\"", Rgb(a.haze_rgb), " 1\"/>\n");

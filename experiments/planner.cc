@@ -22,7 +22,8 @@ namespace {
 // tool's version when the same args would produce different data, so that a
 // recipe's directory (named by its hash) never holds stale data.
 // simulator 2: the town's decoration is seeded from the seed tree.
-const std::map<std::string, int> kToolVersions = {{"simulator", 2}, {"synthetic", 1}};
+// simulator 3: boxes are drawn as one quad per face (envs/world.cc).
+const std::map<std::string, int> kToolVersions = {{"simulator", 3}, {"synthetic", 1}};
 
 // Replaces every string "$<name>" by the dataset's directory.
 absl::Status SubstituteDatasets(Json& j, const std::map<std::string, std::string>& dirs, const std::string& where) {
