@@ -1,6 +1,7 @@
 #include "rl/driving_backbone.h"
 
 #include <torch/nn.h>
+#include <c10/core/InferenceMode.h>
 #include <torch/utils.h>
 
 #include "absl/strings/str_cat.h"
@@ -110,7 +111,7 @@ int64_t DrivingBackbone::feature_dim() const { return impl_->feature_dim; }
 const std::vector<at::Tensor>& DrivingBackbone::imitation_head() const { return impl_->imitation_head; }
 
 absl::StatusOr<at::Tensor> DrivingBackbone::Features(const BackboneWindow& window) {
-  torch::NoGradGuard no_grad;
+  c10::InferenceMode inference;  // frozen: no autograd bookkeeping at all
   if (impl_->kind == BackboneKind::kCarnet) {
     if (!window.sensors.defined() || window.sensors.dim() != 3 || window.sensors.size(2) != data::kNumModelSensors) {
       return absl::InvalidArgumentError("carnet backbone: sensors must be (B, T, 4)");
@@ -125,7 +126,7 @@ absl::StatusOr<at::Tensor> DrivingBackbone::Features(const BackboneWindow& windo
 }
 
 at::Tensor DrivingBackbone::Encode(const at::Tensor& frames) {
-  torch::NoGradGuard no_grad;
+  c10::InferenceMode inference;  // frozen: no autograd bookkeeping at all
   if (impl_->kind == BackboneKind::kCarnet) return impl_->carnet->backbone()->autoencoder()->Encode(frames);
   return impl_->world_model->vae()->Encode(frames).mu;
 }
