@@ -26,17 +26,34 @@ struct FinishedRun {
   uint64_t seed;
   int repeat;           // index among the variant's planned runs (s0, s1, ...)
   std::string rel_dir;  // relative to the output directory
-  RunRecord record;
+  RunRecord record;     // the run the tables read
+  // The run that trained its representation stages: the same run, or for a
+  // DQN run the backbone's training run (outcome.json "train_run_dir").
+  RunRecord training;
 };
+
+// The rows of `stage` live in the run's own metrics, or else in its training
+// run's (a DQN run's backbone stages).
+const std::vector<EpochRow>& MetricsWithStage(const FinishedRun& run, const std::string& stage) {
+  return StageRows(run.record.metrics, stage).empty() ? run.training.metrics : run.record.metrics;
+}
 
 using RunsByVariant = std::map<std::string, std::vector<FinishedRun>>;
 
-// The training run directory of a planned run, once its outcome is recorded.
-std::string FinishedRunDir(const std::string& out_dir, const PlannedRunRecord& planned) {
+// Where a planned run's outcome points, relative to the output directory:
+// the run the tables read ("" until it has finished) and the run that trained
+// its representation stages (the same, except for a DQN run).
+struct OutcomeDirs {
+  std::string run;
+  std::string training;
+};
+OutcomeDirs FinishedRunDirs(const std::string& out_dir, const PlannedRunRecord& planned) {
   auto outcome = ReadJsonFile(absl::StrCat(out_dir, "/", planned.dir, "/", kOutcomeFile));
-  if (!outcome.ok() || !outcome->is_object() || !(*outcome)["run_dir"].is_string()) return "";
+  if (!outcome.ok() || !outcome->is_object() || !(*outcome)["run_dir"].is_string()) return {};
   const std::string rel = (*outcome)["run_dir"].get<std::string>();
-  return RunFinished(absl::StrCat(out_dir, "/", rel)) ? rel : "";
+  if (!RunFinished(absl::StrCat(out_dir, "/", rel))) return {};
+  const auto training = outcome->find("train_run_dir");
+  return {rel, training != outcome->end() && training->is_string() ? training->get<std::string>() : rel};
 }
 
 // The first variant with planned runs of which none has finished ("" when
@@ -44,7 +61,7 @@ std::string FinishedRunDir(const std::string& out_dir, const PlannedRunRecord& p
 std::string VariantWithoutFinishedRun(const std::string& out_dir, const ExperimentRecord& record) {
   std::map<std::string, int> finished;
   for (const PlannedRunRecord& planned : record.runs) {
-    finished[planned.variant] += FinishedRunDir(out_dir, planned).empty() ? 0 : 1;
+    finished[planned.variant] += FinishedRunDirs(out_dir, planned).run.empty() ? 0 : 1;
   }
   for (const auto& [variant, n] : finished) {
     if (n == 0) return variant;
@@ -115,7 +132,7 @@ absl::StatusOr<std::string> MakeFigure(const std::string& out_dir, const Experim
       auto it = runs.find(v->id);
       if (it == runs.end()) continue;
       std::vector<std::vector<EpochRow>> metrics;
-      for (const FinishedRun& run : it->second) metrics.push_back(run.record.metrics);
+      for (const FinishedRun& run : it->second) metrics.push_back(MetricsWithStage(run, spec.stage));
       auto series = AggregateCurve(absl::StrCat(v->model, " (n=", metrics.size(), ")"), metrics, spec.stage,
                                    spec.column);
       if (series.ok()) {
@@ -168,7 +185,9 @@ absl::StatusOr<std::string> MakeFigure(const std::string& out_dir, const Experim
   for (const VariantInfo* v : Selected(record, spec.variants)) {
     auto it = runs.find(v->id);
     if (it == runs.end() || it->second.empty()) continue;
-    std::vector<std::string> pngs = SortedPngs(absl::StrCat(it->second.front().record.dir, "/", spec.samples));
+    const FinishedRun& first = it->second.front();
+    std::vector<std::string> pngs = SortedPngs(absl::StrCat(first.record.dir, "/", spec.samples));
+    if (pngs.empty()) pngs = SortedPngs(absl::StrCat(first.training.dir, "/", spec.samples));
     if (pngs.empty()) continue;
     if (static_cast<int>(pngs.size()) > spec.max_images) pngs.resize(spec.max_images);
     ASSIGN_OR_RETURN(StripRow row, LoadStripRow(v->model, pngs));
@@ -214,7 +233,7 @@ absl::StatusOr<std::string> StageSection(const std::string& out_dir, const Exper
     auto it = runs.find(v.id);
     if (it == runs.end()) continue;
     for (const FinishedRun& run : it->second) {
-      ASSIGN_OR_RETURN(std::vector<StageEnd> ends, RepresentationStageEnds(run.record));
+      ASSIGN_OR_RETURN(std::vector<StageEnd> ends, RepresentationStageEnds(run.training));
       for (const StageEnd& e : ends) {
         if (std::find(stages.begin(), stages.end(), std::make_pair(e.stage, e.kind)) == stages.end()) {
           stages.emplace_back(e.stage, e.kind);
@@ -254,10 +273,14 @@ absl::StatusOr<RenderSummary> RenderExperiment(const std::string& out_dir, const
   std::map<std::string, int> planned_per_variant;
   for (const PlannedRunRecord& planned : record.runs) {
     const int repeat = planned_per_variant[planned.variant]++;
-    const std::string rel = FinishedRunDir(out_dir, planned);
-    if (rel.empty()) continue;
-    ASSIGN_OR_RETURN(RunRecord run, LoadRun(absl::StrCat(out_dir, "/", rel)));
-    runs[planned.variant].push_back({planned.seed, repeat, rel, std::move(run)});
+    const OutcomeDirs dirs = FinishedRunDirs(out_dir, planned);
+    if (dirs.run.empty()) continue;
+    ASSIGN_OR_RETURN(RunRecord run, LoadRun(absl::StrCat(out_dir, "/", dirs.run)));
+    RunRecord training = run;
+    if (dirs.training != dirs.run) {
+      ASSIGN_OR_RETURN(training, LoadRun(absl::StrCat(out_dir, "/", dirs.training)));
+    }
+    runs[planned.variant].push_back({planned.seed, repeat, dirs.run, std::move(run), std::move(training)});
     ++summary.runs_finished;
   }
 

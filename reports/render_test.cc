@@ -250,31 +250,42 @@ TEST(RenderTest, ATableBesideNoPublishedTableListsNoPaperValueAndCurvesTakeAnXLa
   EXPECT_NE(ReadFile(out + "/figures/val_accuracy.gp")->find("set xlabel \"agent steps\""), std::string::npos);
 }
 
-// An autoencoder stage under each run: the README gets the plateau-or-cap
-// table and the stage's 1 - MS-SSIM curve, and links a READING.md beside it.
-TEST(RenderTest, RepresentationStagesGetTheirTableAndCurveAndAReadingIsLinked) {
-  const std::string out = MakeExperiment("stages");
-  json record = Record();
+// Gives a finished training run an autoencoder stage of 3 epochs (1 - MS-SSIM
+// 0.5, 0.4, 0.3) that stopped on its patience, or reached its cap.
+void AddAeStage(const std::string& run, bool capped) {
+  json result = json::parse(*ReadFile(run + "/result.json"));
+  result["stages"] = json::array({{{"name", "ae"}, {"kind", "ae_pretrain"}, {"epochs_run", 3}, {"best_epoch", 3},
+                                   {"stopped_early", !capped}}});
+  Write(run + "/result.json", result.dump());
+  Write(run + "/spec.json", json{{"stages", {{{"name", "ae"}, {"epochs", 3}}}}}.dump());
+  std::string csv = *ReadFile(run + "/metrics.csv");
+  csv.replace(csv.find('\n'), 1, ",val_ms_ssim\n");
+  std::string rows;
+  for (absl::string_view line : absl::StrSplit(csv, '\n', absl::SkipEmpty())) {
+    absl::StrAppend(&rows, line, absl::StartsWith(line, "imitation") ? ",\n" : "\n");
+  }
+  absl::StrAppend(&rows, "ae,1,0.5,0.5,0.5,0.001,1,0.5\nae,2,0.4,0.4,0.4,0.001,1,0.6\nae,3,0.3,0.3,0.3,0.001,1,0.7\n");
+  Write(run + "/metrics.csv", rows);
+}
+
+// The finished runs of MakeExperiment's record: (planned dir, run dir).
+std::vector<std::pair<std::string, std::string>> FinishedRuns(const std::string& out) {
+  std::vector<std::pair<std::string, std::string>> finished;
+  const json record = Record();
   for (const json& planned : record["runs"]) {
     const std::string dir = planned["dir"].get<std::string>();
     auto outcome = ReadFile(absl::StrCat(out, "/", dir, "/outcome.json"));
     if (!outcome.ok()) continue;  // the unfinished run
-    const std::string run = absl::StrCat(out, "/", json::parse(*outcome)["run_dir"].get<std::string>());
-    json result = json::parse(*ReadFile(run + "/result.json"));
-    const bool capped = dir == "runs/carnet128/s2";
-    result["stages"] = json::array({{{"name", "ae"}, {"kind", "ae_pretrain"}, {"epochs_run", 3}, {"best_epoch", 3},
-                                     {"stopped_early", !capped}}});
-    Write(run + "/result.json", result.dump());
-    Write(run + "/spec.json", json{{"stages", {{{"name", "ae"}, {"epochs", 3}}}}}.dump());
-    std::string csv = *ReadFile(run + "/metrics.csv");
-    csv.replace(csv.find('\n'), 1, ",val_ms_ssim\n");
-    std::string rows;
-    for (absl::string_view line : absl::StrSplit(csv, '\n', absl::SkipEmpty())) {
-      absl::StrAppend(&rows, line, absl::StartsWith(line, "imitation") ? ",\n" : "\n");
-    }
-    absl::StrAppend(&rows, "ae,1,0.5,0.5,0.5,0.001,1,0.5\nae,2,0.4,0.4,0.4,0.001,1,0.6\nae,3,0.3,0.3,0.3,0.001,1,0.7\n");
-    Write(run + "/metrics.csv", rows);
+    finished.emplace_back(dir, absl::StrCat(out, "/", json::parse(*outcome)["run_dir"].get<std::string>()));
   }
+  return finished;
+}
+
+// An autoencoder stage under each run: the README gets the plateau-or-cap
+// table and the stage's 1 - MS-SSIM curve, and links a READING.md beside it.
+TEST(RenderTest, RepresentationStagesGetTheirTableAndCurveAndAReadingIsLinked) {
+  const std::string out = MakeExperiment("stages");
+  for (const auto& [planned, run] : FinishedRuns(out)) AddAeStage(run, planned == "runs/carnet128/s2");
   Write(out + "/READING.md", "# Reading\n");
   auto published = LoadPublished(kDefaultPublishedPath);
   auto summary = RenderExperiment(out, *published);
@@ -293,6 +304,37 @@ TEST(RenderTest, RepresentationStagesGetTheirTableAndCurveAndAReadingIsLinked) {
   EXPECT_NE(ReadFile(out + "/figures/stage_ae.dat")->find("# World Models (n=2): epoch mean low high n\n1 0.5 0.5 0.5 2\n"),
             std::string::npos);
   EXPECT_EQ(ReadFile(out + "/READING.md").value(), "# Reading\n");  // never rewritten
+}
+
+// A DQN run trains no representation stage of its own: the table, curves and
+// strips take its backbone's, from the training run its outcome names.
+TEST(RenderTest, ADqnRunShowsTheStagesAndSamplesOfItsBackbonesTrainingRun) {
+  const std::string out = MakeExperiment("dqn");
+  for (const auto& [planned, run] : FinishedRuns(out)) {
+    AddAeStage(run, false);
+    const std::string dqn = absl::StrCat(planned, "/dqn");
+    json result = json::parse(*ReadFile(run + "/result.json"));
+    result.erase("stages");
+    Write(absl::StrCat(out, "/", dqn, "/result.json"), result.dump());
+    Write(absl::StrCat(out, "/", dqn, "/metrics.csv"),
+          "stage,epoch,train_loss,val_loss,val_metric,lr,epoch_seconds\ndqn,2500,1,1,10,0.005,1\n");
+    Write(absl::StrCat(out, "/", planned, "/outcome.json"),
+          json{{"run_dir", dqn}, {"train_run_dir", run.substr(out.size() + 1)}}.dump());
+  }
+  auto published = LoadPublished(kDefaultPublishedPath);
+  auto summary = RenderExperiment(out, *published);
+  ASSERT_TRUE(summary.ok()) << summary.status();
+  const std::string readme = *ReadFile(out + "/README.md");
+  EXPECT_NE(readme.find("All 5 representation stages stopped on their patience."), std::string::npos) << readme;
+  EXPECT_NE(readme.find("![Stage ae (ae_pretrain): validation 1 - MS-SSIM](figures/stage_ae.png)"), std::string::npos)
+      << readme;
+  EXPECT_NE(ReadFile(out + "/figures/stage_ae.dat")->find("# World Models (n=2): epoch mean low high n\n1 0.5 0.5 0.5 2\n"),
+            std::string::npos);
+  // The tables read the DQN runs; the strip the training runs' samples.
+  EXPECT_NE(ReadFile(out + "/tables/imitation_sim.csv")->find("runs/wm/s0/dqn;runs/wm/s1/dqn"), std::string::npos);
+  cv::Mat strip = cv::imread(out + "/figures/reconstructions.png", cv::IMREAD_COLOR);
+  ASSERT_FALSE(strip.empty());
+  EXPECT_EQ(strip.rows, 2 * (96 + 4) + 4);
 }
 
 TEST(RenderTest, ATableWithoutFinishedRunsIsAnError) {
