@@ -10,16 +10,21 @@
 #include <cerrno>
 #include <csignal>
 #include <cstdlib>
+#include <chrono>
 #include <deque>
 #include <filesystem>
+#include <fstream>
+#include <functional>
 #include <map>
 #include <set>
+#include <thread>
 
 #include "absl/strings/match.h"
 #include "experiments/slurm_scripts.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "absl/strings/strip.h"
 #include "core/atomic_file.h"
 #include "core/progress.h"
 #include "core/status_macros.h"
@@ -321,6 +326,37 @@ absl::StatusOr<ExecutionSummary> ExecuteRuns(const Plan& plan, const RunnerOptio
   return ExecuteWork(std::move(items), options, absl::StrCat(plan.experiment, "/", plan.profile, " runs"));
 }
 
+namespace {
+
+// The head of the last line of a run's log ("joint epoch 54/120 30/30 2.1
+// batch/s"), "" while it has none.
+std::string LastLogLine(const std::string& log) {
+  std::ifstream in(log, std::ios::binary | std::ios::ate);
+  if (!in) return "";
+  const std::streamoff size = in.tellg();
+  const std::streamoff from = std::max<std::streamoff>(0, size - 4096);
+  std::string text(static_cast<size_t>(size - from), '\0');
+  in.seekg(from);
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  absl::string_view line = absl::StripTrailingAsciiWhitespace(text);
+  if (const size_t nl = line.rfind('\n'); nl != absl::string_view::npos) line.remove_prefix(nl + 1);
+  line = line.substr(0, std::min(line.find(" | "), line.find(", ")));
+  return std::string(line.substr(0, 60));
+}
+
+// waitpid() for any child, calling `meanwhile` about twice a second until one
+// ends (-1: no child left).
+pid_t WaitCallingMeanwhile(int* status, const std::function<void()>& meanwhile) {
+  for (;;) {
+    const pid_t pid = waitpid(-1, status, WNOHANG);
+    if (pid != 0) return pid;
+    meanwhile();
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  }
+}
+
+}  // namespace
+
 absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const RunnerOptions& common,
                                              const std::string& label) {
   ExecutionSummary summary;
@@ -344,7 +380,7 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
   }
   std::deque<WorkItem> pending;
   for (WorkItem& w : SharedStagesFirst(std::move(unfinished))) pending.push_back(std::move(w));
-  Progress progress(label, static_cast<int64_t>(pending.size()), "runs", 30.0);
+  Progress progress(label, static_cast<int64_t>(pending.size()), "runs", common.progress_interval_s);
   // A run's process: its training, or then its DQN step on `train_dir`.
   struct Job {
     WorkItem item;
@@ -383,8 +419,23 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
       running[*pid] = std::move(job);
     }
     if (running.empty()) break;  // stopped before anything started
+    // Meanwhile the progress line names each running run and its log's last
+    // line: a run can train for an hour between two finished runs.
+    auto running_tail = [&] {
+      std::string tail = absl::StrCat(summary.failures.size(), " failed | running:");
+      for (const auto& [pid, job] : running) {
+        absl::string_view where = job.options.out_dir;
+        where = absl::ConsumePrefix(&where, common.out_dir + "/") ? where : absl::string_view();
+        absl::string_view dir = job.item.run->dir;
+        absl::ConsumePrefix(&dir, "runs/");
+        absl::StrAppend(&tail, " ", where, where.empty() ? "" : "/", dir, " ",
+                        LastLogLine(LogOf(job.options, *job.item.run)), ";");
+      }
+      tail.pop_back();
+      return tail;
+    };
     int status = 0;
-    const pid_t pid = wait(&status);
+    const pid_t pid = WaitCallingMeanwhile(&status, [&] { progress.Update(done, running_tail()); });
     if (pid < 0) return absl::InternalError("wait() failed with runs outstanding");
     ForgetLocalChild(pid);
     auto it = running.find(pid);

@@ -39,6 +39,9 @@ struct RunnerOptions {
   // (train/stage_store.h), <data_root>/stages; empty (--no_reuse): each run
   // trains all its stages.
   std::string stage_store;
+  // Seconds between the progress lines written to a log (stderr not a
+  // terminal); while runs train, each line ends with their latest log line.
+  double progress_interval_s = 30;
 };
 
 // The command line a data tool gets: --out=<dir> then --<key>=<value> for

@@ -109,5 +109,38 @@ mkdir -p $o && echo "$@" > $o/args.txt && echo '{"status": "finished"}' > $o/res
   EXPECT_EQ(again->trained, 0);
 }
 
+// A run can train for an hour between two finished runs: meanwhile the
+// progress line names each running run with the head of its log's last line.
+TEST(RunnerTest, TheProgressLineShowsWhatTheRunningRunsAreDoing) {
+  const std::string out = TestTempDir("progress");
+  ASSERT_TRUE(MakeDirs(out).ok());
+  Script(out + "/train", R"(for a; do case $a in --out=*) o=${a#--out=};; esac; done
+echo "ae epoch 1/3 30/30 2.0 batch/s, took 0:00:01 | train 0.5, val 0.6"
+sleep 2
+mkdir -p $o/r && echo '{"status": "finished"}' > $o/r/result.json && echo "finished: $o/r"
+)");
+  Plan plan;
+  PlannedRun run;
+  run.variant = "a";
+  run.dir = "runs/a/s0-00000000";
+  plan.experiment = "e";
+  plan.profile = "smoke";
+  plan.runs = {run};
+  RunnerOptions options;
+  options.out_dir = out;
+  options.train_binary = out + "/train";
+  options.progress_interval_s = 0.3;
+  testing::internal::CaptureStderr();
+  auto summary = ExecuteRuns(plan, options);
+  const std::string log = testing::internal::GetCapturedStderr();
+  ASSERT_TRUE(summary.ok()) << summary.status();
+  EXPECT_EQ(summary->trained, 1);
+  EXPECT_NE(log.find("e/smoke runs 0/1 0.0 runs/s, ETA ? | 0 failed | running: a/s0-00000000 ae epoch 1/3 "
+                     "30/30 2.0 batch/s\n"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("e/smoke runs 1/1"), std::string::npos) << log;
+}
+
 }  // namespace
 }  // namespace carnet::experiments
