@@ -300,7 +300,7 @@ absl::StatusOr<RenderSummary> RenderExperiment(const std::string& out_dir, const
     for (const char* ext : {".md", ".tex", ".csv", "_claims.csv"}) {
       summary.tables.push_back(absl::StrCat("tables/", spec.layout.name, ext));
     }
-    absl::StrAppend(&readme, table.markdown, "\nFiles: [Markdown](tables/", spec.layout.name,
+    absl::StrAppend(&readme, table.section, "\nFiles: [Markdown](tables/", spec.layout.name,
                     ".md), [LaTeX](tables/", spec.layout.name, ".tex), [CSV](tables/", spec.layout.name,
                     ".csv), [claims CSV](tables/", spec.layout.name, "_claims.csv).\n\n");
     for (const ClaimResult& c : table.claims) summary.claims.push_back({record.experiment, record.profile, spec.metric, c});

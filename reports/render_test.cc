@@ -121,6 +121,9 @@ TEST(RenderTest, RebuildsTablesFiguresAndIndexFromRunDirectories) {
       << md;
   const std::string readme = *ReadFile(out + "/README.md");
   EXPECT_NE(readme.find("## Claims summary\n\n1 claim test in this experiment."), std::string::npos) << readme;
+  // The context heads the README once; each table file keeps its own copy.
+  EXPECT_EQ(readme.find("Data: simulator, 64x64."), readme.rfind("Data: simulator, 64x64.")) << readme;
+  EXPECT_NE(readme.find("## Imitation (Table VI)\n\nMetric: "), std::string::npos) << readme;
   EXPECT_EQ(readme.rfind("# Imitation learning, simulated\n\nData: simulator, 64x64.\n\nExperiment `imitation_sim`, "
                          "profile `cpu`: 5 of 6 planned runs finished.",
                          0),

@@ -279,6 +279,9 @@ absl::StatusOr<RenderedTable> RenderTable(const TableInput& in, const Published&
   }
   RenderedTable out;
   out.markdown = Markdown(in, rows, claims, paper);
+  TableInput bare = in;
+  bare.context.clear();
+  out.section = Markdown(bare, rows, claims, paper);
   out.latex = Latex(in, rows, paper != nullptr);
   out.csv = Csv(rows);
   out.claims_csv = ClaimsCsv(claims);

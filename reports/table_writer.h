@@ -88,6 +88,7 @@ struct TableInput {
 
 struct RenderedTable {
   std::string markdown;
+  std::string section;  // the markdown without the context line, for a page that states it once above its tables
   std::string latex;
   std::string csv;         // one row per variant, with seeds, values and run dirs
   std::string claims_csv;  // one row per claim
