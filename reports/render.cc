@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <map>
+#include <optional>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -27,15 +28,20 @@ struct FinishedRun {
   int repeat;           // index among the variant's planned runs (s0, s1, ...)
   std::string rel_dir;  // relative to the output directory
   RunRecord record;     // the run the tables read
-  // The run that trained its representation stages: the same run, or for a
-  // DQN run the backbone's training run (outcome.json "train_run_dir").
-  RunRecord training;
+  // A DQN run's backbone training run (outcome.json "train_run_dir"), which
+  // trained the representation stages; a training run trained its own.
+  std::optional<RunRecord> backbone;
 };
 
-// The rows of `stage` live in the run's own metrics, or else in its training
-// run's (a DQN run's backbone stages).
+// The run that trained `run`'s representation stages.
+const RunRecord& TrainingRun(const FinishedRun& run) { return run.backbone ? *run.backbone : run.record; }
+
+// The rows of `stage` live in the run's own metrics, or else in its
+// backbone's (a DQN run's representation stages).
 const std::vector<EpochRow>& MetricsWithStage(const FinishedRun& run, const std::string& stage) {
-  return StageRows(run.record.metrics, stage).empty() ? run.training.metrics : run.record.metrics;
+  const auto& own = run.record.metrics;
+  const bool has = std::any_of(own.begin(), own.end(), [&](const EpochRow& r) { return r.stage == stage; });
+  return has ? own : TrainingRun(run).metrics;
 }
 
 using RunsByVariant = std::map<std::string, std::vector<FinishedRun>>;
@@ -187,7 +193,7 @@ absl::StatusOr<std::string> MakeFigure(const std::string& out_dir, const Experim
     if (it == runs.end() || it->second.empty()) continue;
     const FinishedRun& first = it->second.front();
     std::vector<std::string> pngs = SortedPngs(absl::StrCat(first.record.dir, "/", spec.samples));
-    if (pngs.empty()) pngs = SortedPngs(absl::StrCat(first.training.dir, "/", spec.samples));
+    if (pngs.empty() && first.backbone) pngs = SortedPngs(absl::StrCat(first.backbone->dir, "/", spec.samples));
     if (pngs.empty()) continue;
     if (static_cast<int>(pngs.size()) > spec.max_images) pngs.resize(spec.max_images);
     ASSIGN_OR_RETURN(StripRow row, LoadStripRow(v->model, pngs));
@@ -233,7 +239,7 @@ absl::StatusOr<std::string> StageSection(const std::string& out_dir, const Exper
     auto it = runs.find(v.id);
     if (it == runs.end()) continue;
     for (const FinishedRun& run : it->second) {
-      ASSIGN_OR_RETURN(std::vector<StageEnd> ends, RepresentationStageEnds(run.training));
+      ASSIGN_OR_RETURN(std::vector<StageEnd> ends, RepresentationStageEnds(TrainingRun(run)));
       for (const StageEnd& e : ends) {
         if (std::find(stages.begin(), stages.end(), std::make_pair(e.stage, e.kind)) == stages.end()) {
           stages.emplace_back(e.stage, e.kind);
@@ -276,11 +282,11 @@ absl::StatusOr<RenderSummary> RenderExperiment(const std::string& out_dir, const
     const OutcomeDirs dirs = FinishedRunDirs(out_dir, planned);
     if (dirs.run.empty()) continue;
     ASSIGN_OR_RETURN(RunRecord run, LoadRun(absl::StrCat(out_dir, "/", dirs.run)));
-    RunRecord training = run;
+    std::optional<RunRecord> backbone;
     if (dirs.training != dirs.run) {
-      ASSIGN_OR_RETURN(training, LoadRun(absl::StrCat(out_dir, "/", dirs.training)));
+      ASSIGN_OR_RETURN(backbone, LoadRun(absl::StrCat(out_dir, "/", dirs.training)));
     }
-    runs[planned.variant].push_back({planned.seed, repeat, dirs.run, std::move(run), std::move(training)});
+    runs[planned.variant].push_back({planned.seed, repeat, dirs.run, std::move(run), std::move(backbone)});
     ++summary.runs_finished;
   }
 
