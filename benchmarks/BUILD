@@ -64,6 +64,7 @@ carnet_cc_binary(
     name = "train_step",
     srcs = ["train_step_main.cc"],
     deps = [
+        "//core:cpu_isa",
         "//core:process_memory",
         "//core:flag_checks",
         "//core:torch_runtime",

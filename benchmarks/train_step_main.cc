@@ -29,6 +29,7 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/strings/str_cat.h"
+#include "core/cpu_isa.h"
 #include "core/flag_checks.h"
 #include "core/process_memory.h"
 #include "core/torch_runtime.h"
@@ -212,6 +213,7 @@ int Run() {
         {"batch_norm", models::FastLayerEnabled(models::FastLayer::kBatchNorm)}}},
       {"keep_freed_memory", absl::GetFlag(FLAGS_keep_freed_memory)},
       {"omp_wait_policy", wait_policy != nullptr ? wait_policy : "(unset)"},
+      {"kernel_variant", KernelVariantName(BestKernelVariant())},  // the MS-SSIM and batch-norm loops'
       {"step_s", step_s},
       {"step_cpu_s", whole.cpu_s / steps},
       {"frames_per_s", batch * kFrames / step_s},

@@ -89,11 +89,13 @@ carnet_cc_library(
     name = "cpu_isa",
     visibility = ["//visibility:public"],
     srcs = ["cpu_isa.cc"],
-    # The begin/end pair brackets a kernel's AVX2 variant (no include guards).
+    # A begin header and the end header bracket a kernel's AVX2 or AVX-512
+    # variant (no include guards).
     hdrs = [
         "avx2_functions_begin.h",
-        "avx2_functions_end.h",
+        "avx512_functions_begin.h",
         "cpu_isa.h",
+        "target_functions_end.h",
     ],
     deps = ["@absl"],
 )
@@ -101,6 +103,7 @@ carnet_cc_library(
 carnet_cc_test(
     name = "cpu_isa_test",
     srcs = ["cpu_isa_test.cc"],
+    tags = ["isa"],
     deps = [":cpu_isa"],
 )
 

@@ -1,5 +1,5 @@
 // Included after every other include of a kernel variant file, before the
-// variant's body: the functions defined from here to avx2_functions_end.h
+// variant's body: the functions defined from here to target_functions_end.h
 // are compiled for AVX2 (no FMA). Not a normal header (no include guard):
 // it opens a region, and only function definitions belong inside it, so no
 // inline function shared with other translation units gets AVX2 code.

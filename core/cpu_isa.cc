@@ -50,7 +50,26 @@ CpuIsa MaxCpuIsa() {
 }
 
 KernelVariant BestKernelVariant() {
-  return MaxCpuIsa() >= CpuIsa::kAvx2 ? KernelVariant::kAvx2 : KernelVariant::kGeneric;
+  const CpuIsa isa = MaxCpuIsa();
+  if (isa >= CpuIsa::kAvx512Core) return KernelVariant::kAvx512;
+  return isa >= CpuIsa::kAvx2 ? KernelVariant::kAvx2 : KernelVariant::kGeneric;
+}
+
+std::vector<KernelVariant> RunnableKernelVariants() {
+  std::vector<KernelVariant> variants;
+  for (KernelVariant v : {KernelVariant::kGeneric, KernelVariant::kAvx2, KernelVariant::kAvx512}) {
+    if (v <= BestKernelVariant()) variants.push_back(v);
+  }
+  return variants;
+}
+
+const char* KernelVariantName(KernelVariant variant) {
+  switch (variant) {
+    case KernelVariant::kGeneric: return "generic";
+    case KernelVariant::kAvx2: return "avx2";
+    case KernelVariant::kAvx512: return "avx512";
+  }
+  return "?";
 }
 
 const char* CpuIsaName(CpuIsa isa) {

@@ -9,6 +9,7 @@
 #define CARNET_CORE_CPU_ISA_H_
 
 #include <string>
+#include <vector>
 
 #include "absl/status/statusor.h"
 
@@ -35,10 +36,15 @@ CpuIsa MaxCpuIsa();
 const char* CpuIsaName(CpuIsa isa);
 
 // The variants the project's own kernels are compiled in (the MS-SSIM and
-// batch-norm loops: the build's baseline, and AVX2 by a target pragma), and
-// the best one MaxCpuIsa() allows.
-enum class KernelVariant { kGeneric, kAvx2 };
+// batch-norm loops: the build's baseline, and AVX2 and AVX-512 by target
+// pragmas), and the best one MaxCpuIsa() allows. Ordered as CpuIsa.
+enum class KernelVariant { kGeneric, kAvx2, kAvx512 };
 KernelVariant BestKernelVariant();
+
+// Every variant this process may run (MaxCpuIsa()), the baseline first.
+std::vector<KernelVariant> RunnableKernelVariants();
+
+const char* KernelVariantName(KernelVariant variant);  // "generic", "avx2", "avx512"
 
 }  // namespace carnet
 

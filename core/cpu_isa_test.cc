@@ -34,5 +34,19 @@ TEST(CpuIsa, NamesRoundTrip) {
   }
 }
 
+TEST(CpuIsa, TheKernelVariantFollowsTheCappedLevel) {
+  const CpuIsa isa = MaxCpuIsa();
+  const KernelVariant best = BestKernelVariant();
+  EXPECT_EQ(best, isa >= CpuIsa::kAvx512Core ? KernelVariant::kAvx512
+                  : isa >= CpuIsa::kAvx2     ? KernelVariant::kAvx2
+                                             : KernelVariant::kGeneric)
+      << CpuIsaName(isa);
+  const std::vector<KernelVariant> runnable = RunnableKernelVariants();
+  ASSERT_FALSE(runnable.empty());
+  EXPECT_EQ(runnable.front(), KernelVariant::kGeneric);
+  EXPECT_EQ(runnable.back(), best);
+  EXPECT_STREQ(KernelVariantName(KernelVariant::kAvx512), "avx512");
+}
+
 }  // namespace
 }  // namespace carnet

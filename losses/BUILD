@@ -68,6 +68,7 @@ carnet_cc_library(
     srcs = [
         "ms_ssim_kernel.cc",
         "ms_ssim_kernel_avx2.cc",
+        "ms_ssim_kernel_avx512.cc",
         "ms_ssim_kernel_body.inc",
         "ms_ssim_kernel_generic.cc",
         "ms_ssim_kernel_variants.h",

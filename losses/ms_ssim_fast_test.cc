@@ -92,7 +92,8 @@ TEST(FastMsSsim, GradientOfOneInputAlone) {
 }
 
 TEST(FastMsSsim, InstructionSetsAgree) {
-  if (BestKernelVariant() != KernelVariant::kAvx2) GTEST_SKIP() << "no AVX2 on this CPU, or capped below it by CARNET_MAX_CPU_ISA";
+  const std::vector<kernel::Isa> isas = RunnableKernelVariants();
+  if (isas.size() < 2) GTEST_SKIP() << "only the baseline runs on this CPU, or CARNET_MAX_CPU_ISA caps it";
   const auto [x, y] = RandomPair({1, 1, 161, 173, 5}, 30);
   const at::Tensor t = torch::exp(-(torch::arange(11, torch::kFloat) - 5).pow(2) / 4.5);
   const at::Tensor g = (t / t.sum()).contiguous();
@@ -101,20 +102,21 @@ TEST(FastMsSsim, InstructionSetsAgree) {
   params.taps = g.data_ptr<float>();
   params.weights = weights;
   std::vector<float> scratch(kernel::ScratchFloats(params, 161, 173));
-  at::Tensor gx[2], gy[2];
-  double score[2];
-  const kernel::Isa isas[2] = {kernel::Isa::kGeneric, kernel::Isa::kAvx2};
-  for (int i = 0; i < 2; ++i) {
-    gx[i] = torch::empty({161, 173});
-    gy[i] = torch::empty({161, 173});
-    score[i] = kernel::PlaneScore(params, x.data_ptr<float>(), y.data_ptr<float>(), 161, 173,
-                                  gx[i].data_ptr<float>(), gy[i].data_ptr<float>(),
-                                  scratch.data(), isas[i]);
+  std::vector<at::Tensor> gx, gy;
+  std::vector<double> score;
+  for (kernel::Isa isa : isas) {
+    gx.push_back(torch::empty({161, 173}));
+    gy.push_back(torch::empty({161, 173}));
+    score.push_back(kernel::PlaneScore(params, x.data_ptr<float>(), y.data_ptr<float>(), 161, 173,
+                                       gx.back().data_ptr<float>(), gy.back().data_ptr<float>(),
+                                       scratch.data(), isa));
   }
-  // Same IEEE operations per element (no contraction): bitwise equal.
-  EXPECT_EQ(score[0], score[1]);
-  EXPECT_TRUE(torch::equal(gx[0], gx[1]));
-  EXPECT_TRUE(torch::equal(gy[0], gy[1]));
+  // Same IEEE operations per element (no contraction): bitwise equal to the baseline.
+  for (size_t i = 1; i < isas.size(); ++i) {
+    EXPECT_EQ(score[0], score[i]) << KernelVariantName(isas[i]);
+    EXPECT_TRUE(torch::equal(gx[0], gx[i])) << KernelVariantName(isas[i]);
+    EXPECT_TRUE(torch::equal(gy[0], gy[i])) << KernelVariantName(isas[i]);
+  }
 }
 
 TEST(FastMsSsim, BitwiseEqualAcrossCallsAndThreadCounts) {

@@ -18,8 +18,12 @@ size_t ScratchFloats(const KernelParams& params, int64_t h, int64_t w) {
 
 double PlaneScore(const KernelParams& params, const float* x, const float* y, int64_t h,
                   int64_t w, float* grad_x, float* grad_y, float* scratch, Isa isa) {
-  return isa == Isa::kAvx2 ? avx2::PlaneScore(params, x, y, h, w, grad_x, grad_y, scratch)
-                           : generic::PlaneScore(params, x, y, h, w, grad_x, grad_y, scratch);
+  switch (isa) {
+    case Isa::kAvx512: return avx512::PlaneScore(params, x, y, h, w, grad_x, grad_y, scratch);
+    case Isa::kAvx2: return avx2::PlaneScore(params, x, y, h, w, grad_x, grad_y, scratch);
+    case Isa::kGeneric: break;
+  }
+  return generic::PlaneScore(params, x, y, h, w, grad_x, grad_y, scratch);
 }
 
 }  // namespace carnet::losses::kernel

@@ -13,4 +13,4 @@
 #include "core/avx2_functions_begin.h"  // after every other include
 #define CARNET_KERNEL_NS avx2
 #include "losses/ms_ssim_kernel_body.inc"
-#include "core/avx2_functions_end.h"
+#include "core/target_functions_end.h"

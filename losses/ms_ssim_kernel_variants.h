@@ -21,6 +21,7 @@ inline size_t SweepScratchFloats(int window, int64_t w) {
   }
 CARNET_DECLARE_KERNEL_VARIANT(generic)
 CARNET_DECLARE_KERNEL_VARIANT(avx2)
+CARNET_DECLARE_KERNEL_VARIANT(avx512)
 #undef CARNET_DECLARE_KERNEL_VARIANT
 
 }  // namespace carnet::losses::kernel

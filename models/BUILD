@@ -72,6 +72,7 @@ carnet_cc_library(
     srcs = [
         "batch_norm_kernel.cc",
         "batch_norm_kernel_avx2.cc",
+        "batch_norm_kernel_avx512.cc",
         "batch_norm_kernel_body.inc",
         "batch_norm_kernel_generic.cc",
         "batch_norm_kernel_variants.h",

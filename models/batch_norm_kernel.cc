@@ -5,7 +5,12 @@
 namespace carnet::models::bn_kernel {
 
 const Loops& LoopsFor(KernelVariant variant) {
-  return variant == KernelVariant::kAvx2 ? avx2::kLoops : generic::kLoops;
+  switch (variant) {
+    case KernelVariant::kAvx512: return avx512::kLoops;
+    case KernelVariant::kAvx2: return avx2::kLoops;
+    case KernelVariant::kGeneric: break;
+  }
+  return generic::kLoops;
 }
 
 }  // namespace carnet::models::bn_kernel

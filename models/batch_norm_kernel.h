@@ -1,9 +1,9 @@
 // The loops of models/fast_layers' batch norm (+ ReLU) over one run of its
-// flat array, compiled once for the build's baseline instruction set and once
-// for AVX2 (picked at run time, capped by CARNET_MAX_CPU_ISA: core/cpu_isa.h).
-// Every loop is elementwise, or sums into one accumulator per position in
-// the same order, and FMA contraction is off: both variants give the same
-// bits. Plain C++ on raw pointers (no torch).
+// flat array, compiled once for the build's baseline instruction set, once
+// for AVX2 and once for AVX-512 (picked at run time, capped by
+// CARNET_MAX_CPU_ISA: core/cpu_isa.h). Every loop is elementwise, or sums
+// into one accumulator per position in the same order, and FMA contraction
+// is off: every variant gives the same bits. Plain C++ on raw pointers (no torch).
 #ifndef CARNET_MODELS_BATCH_NORM_KERNEL_H_
 #define CARNET_MODELS_BATCH_NORM_KERNEL_H_
 

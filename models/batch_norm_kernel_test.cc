@@ -49,13 +49,16 @@ std::vector<uint8_t> RunAll(const Loops& loops, const Inputs& in, bool relu) {
   return bytes;
 }
 
-TEST(BatchNormKernelTest, TheAvx2VariantGivesTheBaselinesBits) {
-  if (BestKernelVariant() != KernelVariant::kAvx2) GTEST_SKIP() << "no AVX2 here (or capped by CARNET_MAX_CPU_ISA)";
-  for (int64_t n : {1, 7, 16, 255, 256, 257, 1021}) {
-    const Inputs in(n);
-    for (bool relu : {false, true}) {
-      EXPECT_EQ(RunAll(LoopsFor(KernelVariant::kAvx2), in, relu), RunAll(LoopsFor(KernelVariant::kGeneric), in, relu))
-          << "n = " << n << ", relu = " << relu;
+TEST(BatchNormKernelTest, EveryVariantGivesTheBaselinesBits) {
+  const std::vector<KernelVariant> variants = RunnableKernelVariants();
+  if (variants.size() < 2) GTEST_SKIP() << "only the baseline runs here (or CARNET_MAX_CPU_ISA caps it)";
+  for (KernelVariant variant : variants) {
+    for (int64_t n : {1, 7, 16, 255, 256, 257, 1021}) {
+      const Inputs in(n);
+      for (bool relu : {false, true}) {
+        EXPECT_EQ(RunAll(LoopsFor(variant), in, relu), RunAll(LoopsFor(KernelVariant::kGeneric), in, relu))
+            << KernelVariantName(variant) << ", n = " << n << ", relu = " << relu;
+      }
     }
   }
 }

@@ -12,6 +12,9 @@ extern const Loops kLoops;
 namespace avx2 {
 extern const Loops kLoops;
 }  // namespace avx2
+namespace avx512 {
+extern const Loops kLoops;
+}  // namespace avx512
 }  // namespace carnet::models::bn_kernel
 
 #endif  // CARNET_MODELS_BATCH_NORM_KERNEL_VARIANTS_H_
