@@ -86,6 +86,7 @@ carnet_cc_binary(
     srcs = ["dqn_driving_main.cc"],
     data = ["//envs:specs"],
     deps = [
+        "//core:cpu_isa",
         "//core:process_memory",
         "//core:flag_checks",
         "//baselines/world_models:world_model",
@@ -97,6 +98,7 @@ carnet_cc_binary(
         "//envs:vehicle",
         "//models:architecture",
         "//models:carnet",
+        "//models:fast_layers",
         "//models:state_dict",
         "//rl:dqn_agent",
         "//rl:driving_backbone",

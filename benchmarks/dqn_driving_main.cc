@@ -2,7 +2,9 @@
 // rendering), observation pipeline (window + frozen backbone forward) and
 // agent (epsilon-greedy act, replay insert, one learner update per step
 // after --learning_starts), on a randomly initialised backbone (the cost
-// does not depend on the weights).
+// does not depend on the weights). The backbone runs with models/fast_layers.h
+// on, as //train:run runs a DQN stage (before 2026-12-17's session 11 this
+// benchmark left them off, LibTorch's own layers).
 //   bazel run -c opt //benchmarks:dqn_driving -- --backbone=carnet --steps=300
 // Prints one JSON line: agent steps/s overall and seconds per step of each
 // part, measured in process CPU time (wall time on this shared machine
@@ -12,10 +14,12 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "baselines/world_models/world_model.h"
+#include "core/cpu_isa.h"
 #include "core/flag_checks.h"
 #include "core/process_memory.h"
 #include "core/pt_file.h"
@@ -26,6 +30,7 @@
 #include "envs/vehicle.h"
 #include "models/architecture.h"
 #include "models/carnet.h"
+#include "models/fast_layers.h"
 #include "models/state_dict.h"
 #include "nlohmann/json.hpp"
 #include "rl/dqn_agent.h"
@@ -37,6 +42,9 @@ ABSL_FLAG(std::string, architecture, "ae_64_128", "autoencoder architecture (its
 ABSL_FLAG(int, steps, 300, "agent steps");
 ABSL_FLAG(int, learning_starts, 100, "steps before learner updates begin");
 ABSL_FLAG(int, threads, 1, "torch intra-op threads");
+ABSL_FLAG(bool, fast_layers, true,
+          "models/fast_layers.h: true = all on (as //train:run runs a DQN stage's backbone), or the subset "
+          "CARNET_FAST_LAYERS names if set; false = none");
 ABSL_FLAG(std::string, save_weights, "",
           "also write the random backbone's state dict here (to try //rl:train_dqn --weights=... by hand)");
 
@@ -64,6 +72,11 @@ int main(int argc, char** argv) {
                             carnet::FlagAtLeast("learning_starts", absl::GetFlag(FLAGS_learning_starts), 0),
                             carnet::FlagInRange("threads", absl::GetFlag(FLAGS_threads), 1, 256)});
   namespace rl = carnet::rl;
+  if (!absl::GetFlag(FLAGS_fast_layers)) {
+    carnet::models::SetFastLayers(false);
+  } else if (std::getenv("CARNET_FAST_LAYERS") == nullptr) {
+    carnet::models::SetFastLayers(true);
+  }
   carnet::SetTorchThreads(absl::GetFlag(FLAGS_threads));
   carnet::SeedTorch(1);
   auto arch = carnet::models::LoadArchitecture(absl::GetFlag(FLAGS_architecture));
@@ -98,7 +111,7 @@ int main(int argc, char** argv) {
   auto agent = rl::DqnAgent::Create(config, rl::MakeIdentityExtractor(dim), {dim}, 1);
   if (!agent.ok()) return Fail(agent.status());
 
-  double env_cpu = 0, pipeline_cpu = 0, agent_cpu = 0;
+  double env_cpu = 0, pipeline_cpu = 0, agent_cpu = 0, reset_cpu = 0;  // reset_cpu: part of env_cpu
   const int steps = absl::GetFlag(FLAGS_steps);
   int episodes = 0;
   const auto wall_start = std::chrono::steady_clock::now();
@@ -138,6 +151,7 @@ int main(int argc, char** argv) {
       features = (*pipeline)->Features();
       if (!features.ok()) return Fail(features.status());
       env_cpu += r1 - r0;
+      reset_cpu += r1 - r0;
       pipeline_cpu += CpuSeconds() - r1;
     }
   }
@@ -155,11 +169,14 @@ int main(int argc, char** argv) {
   out["learning_starts"] = config.learning_starts;
   out["updates"] = (*agent)->updates();
   out["episodes"] = episodes;
+  out["fast_layers"] = carnet::models::FastLayersEnabled();
+  out["kernel_variant"] = carnet::KernelVariantName(carnet::BestKernelVariant());
   out["seconds"] = wall;
   out["cpu_seconds"] = cpu;
   out["agent_steps_per_s"] = steps / wall;
   out["agent_steps_per_cpu_s"] = steps / cpu;
   out["env_cpu_ms_per_step"] = 1e3 * env_cpu / steps;
+  out["env_reset_cpu_ms_per_episode"] = episodes > 0 ? 1e3 * reset_cpu / episodes : 0.0;
   out["pipeline_cpu_ms_per_step"] = 1e3 * pipeline_cpu / steps;
   out["agent_cpu_ms_per_step"] = 1e3 * agent_cpu / steps;
   out["replay_mib"] = (*agent)->replay().MemoryBytes() / (1024.0 * 1024.0);

@@ -138,7 +138,9 @@ struct FlatLayout {
   }
   template <typename T>
   std::vector<T> Tile(const std::vector<float>& per_channel) const {
-    return Tile<T>(std::vector<double>(per_channel.begin(), per_channel.end()));
+    std::vector<T> tiled(positions);
+    for (int64_t q = 0; q < positions; ++q) tiled[q] = static_cast<T>(per_channel[ChannelOf(q)]);
+    return tiled;
   }
 
   // body(piece, offset, count, first_position) for every run.
@@ -194,6 +196,34 @@ FlatLayout LayoutOf(const at::Tensor& x) {
   return FlatLayout(cl, x.size(1), x.numel(), x.size(2) * x.size(3));
 }
 
+// y = relu?(x * alpha + beta) with alpha = invstd * weight, beta = bias -
+// mean * alpha per channel, in float as LibTorch rounds them; the forward
+// of both modes and the whole of an inference call.
+at::Tensor Normalize(const at::Tensor& x, const FlatLayout& layout, const std::vector<float>& alpha,
+                     const std::vector<float>& beta, bool relu) {
+  const bn_kernel::Loops& loops = Loops();
+  const std::vector<float> scale = layout.Tile<float>(alpha), shift = layout.Tile<float>(beta);
+  at::Tensor y = at::empty_like(x);
+  const float* xp = x.data_ptr<float>();
+  float* yp = y.data_ptr<float>();
+  layout.ForEachRun([&](int64_t, int64_t offset, int64_t n, int64_t first) {
+    loops.normalize(relu, xp + offset, n, scale.data() + first, shift.data() + first, yp + offset);
+  });
+  return y;
+}
+
+// Eval-mode mean and invstd per channel from the running statistics, as
+// LibTorch's kernel computes them in float.
+void EvalStatistics(const at::Tensor& running_mean, const at::Tensor& running_var, double eps,
+                    std::vector<float>& mean_f, std::vector<float>& invstd_f) {
+  const at::Tensor rm = running_mean.to(torch::kFloat).contiguous();
+  const at::Tensor rv = running_var.to(torch::kFloat).contiguous();
+  for (size_t k = 0; k < mean_f.size(); ++k) {
+    mean_f[k] = rm.data_ptr<float>()[k];
+    invstd_f[k] = 1.0f / std::sqrt(rv.data_ptr<float>()[k] + static_cast<float>(eps));
+  }
+}
+
 class BatchNormReLUFunction : public torch::autograd::Function<BatchNormReLUFunction> {
  public:
   // x channels-last contiguous float; running statistics updated in place
@@ -241,11 +271,8 @@ class BatchNormReLUFunction : public torch::autograd::Function<BatchNormReLUFunc
       running_mean.mul_(1 - factor).add_(batch_mean, factor);
       running_var.mul_(1 - factor).add_(batch_var, factor);
     } else {
-      const at::Tensor rm = running_mean.to(torch::kFloat).contiguous();
-      const at::Tensor rv = running_var.to(torch::kFloat).contiguous();
+      EvalStatistics(running_mean, running_var, eps, mean_f, invstd_f);
       for (int64_t k = 0; k < c; ++k) {
-        mean_f[k] = rm.data_ptr<float>()[k];
-        invstd_f[k] = 1.0f / std::sqrt(rv.data_ptr<float>()[k] + static_cast<float>(eps));
         mean[k] = mean_f[k];
         invstd[k] = invstd_f[k];
       }
@@ -262,12 +289,7 @@ class BatchNormReLUFunction : public torch::autograd::Function<BatchNormReLUFunc
       k[2 * c + i] = alpha[i];
       k[3 * c + i] = beta[i];
     }
-    const std::vector<float> scale = layout.Tile<float>(alpha), shift = layout.Tile<float>(beta);
-    at::Tensor y = at::empty_like(x);
-    float* yp = y.data_ptr<float>();
-    layout.ForEachRun([&](int64_t, int64_t offset, int64_t n, int64_t first) {
-      loops.normalize(relu, xp + offset, n, scale.data() + first, shift.data() + first, yp + offset);
-    });
+    at::Tensor y = Normalize(x, layout, alpha, beta, relu);
     ctx->save_for_backward({x, weight});
     ctx->saved_data["constants"] = constants;
     ctx->saved_data["training"] = training;
@@ -369,6 +391,19 @@ at::Tensor BatchNorm2dReLU(torch::nn::BatchNorm2dImpl& bn, const at::Tensor& x, 
   }
   // As BatchNormImplBase::forward.
   const bool training = bn.is_training();
+  if (!training && !at::GradMode::is_enabled()) {
+    // Inference (a frozen backbone, evaluation): the same loops without the
+    // autograd node, whose bookkeeping cost as much as the loops at batch 1.
+    const int64_t c = x.size(1);
+    std::vector<float> mean_f(c), invstd_f(c), alpha(c), beta(c);
+    EvalStatistics(bn.running_mean, bn.running_var, o.eps(), mean_f, invstd_f);
+    const at::Tensor w = bn.weight.contiguous(), b = bn.bias.contiguous();
+    for (int64_t i = 0; i < c; ++i) {
+      alpha[i] = invstd_f[i] * w.data_ptr<float>()[i];
+      beta[i] = b.data_ptr<float>()[i] - mean_f[i] * alpha[i];
+    }
+    return Normalize(x, LayoutOf(x), alpha, beta, relu);
+  }
   double factor = o.momentum().value_or(0.0);
   if (training && bn.num_batches_tracked.defined()) {
     torch::NoGradGuard no_grad;

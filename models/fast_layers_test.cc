@@ -1,5 +1,6 @@
 #include "models/fast_layers.h"
 
+#include <c10/core/InferenceMode.h>
 #include <torch/nn.h>
 #include <torch/utils.h>
 
@@ -160,6 +161,14 @@ void CheckBatchNorm(int channels, int batch, int side, bool training, bool relu,
   EXPECT_TRUE(torch::equal(dx2, dx1));
   EXPECT_TRUE(torch::equal(dw2, dw1_value));
   EXPECT_TRUE(torch::equal(db2, db1_value));
+
+  // Eval mode without autograd (a frozen backbone under InferenceMode)
+  // takes a path without the autograd node: the same bits.
+  if (!training) {
+    c10::InferenceMode inference;
+    const at::Tensor input = channels_last ? ToChannelsLast(x) : x.clone();
+    EXPECT_TRUE(torch::equal(BatchNorm2dReLU(*fast, input, relu), y1));
+  }
 }
 
 TEST_P(BatchNormShapes, MatchesTorchModulesValuesGradientsAndRunningStatistics) {
