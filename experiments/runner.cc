@@ -20,7 +20,6 @@
 #include <thread>
 
 #include "absl/strings/match.h"
-#include "experiments/slurm_scripts.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
@@ -28,6 +27,7 @@
 #include "core/atomic_file.h"
 #include "core/progress.h"
 #include "core/status_macros.h"
+#include "experiments/slurm_scripts.h"
 #include "reports/experiment_record.h"
 #include "reports/run_dir.h"
 
@@ -381,6 +381,11 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
   std::deque<WorkItem> pending;
   for (WorkItem& w : SharedStagesFirst(std::move(unfinished))) pending.push_back(std::move(w));
   Progress progress(label, static_cast<int64_t>(pending.size()), "runs", common.progress_interval_s);
+  // A pool of several experiments (the suite) names a running run by its
+  // experiment's directory too: both may have a "carnet128/s0-...".
+  const bool several_experiments = std::any_of(pending.begin(), pending.end(), [&](const WorkItem& w) {
+    return w.out_dir != pending.front().out_dir;
+  });
   // A run's process: its training, or then its DQN step on `train_dir`.
   struct Job {
     WorkItem item;
@@ -424,12 +429,12 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
     auto running_tail = [&] {
       std::string tail = absl::StrCat(summary.failures.size(), " failed | running:");
       for (const auto& [pid, job] : running) {
-        absl::string_view where = job.options.out_dir;
-        where = absl::ConsumePrefix(&where, common.out_dir + "/") ? where : absl::string_view();
+        std::filesystem::path experiment_dir(job.item.out_dir);
+        if (!experiment_dir.has_filename()) experiment_dir = experiment_dir.parent_path();  // a trailing "/"
+        const std::string where = several_experiments ? experiment_dir.filename().string() + "/" : "";
         absl::string_view dir = job.item.run->dir;
         absl::ConsumePrefix(&dir, "runs/");
-        absl::StrAppend(&tail, " ", where, where.empty() ? "" : "/", dir, " ",
-                        LastLogLine(LogOf(job.options, *job.item.run)), ";");
+        absl::StrAppend(&tail, " ", where, dir, " ", LastLogLine(LogOf(job.options, *job.item.run)), ";");
       }
       tail.pop_back();
       return tail;

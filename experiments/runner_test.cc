@@ -140,6 +140,23 @@ mkdir -p $o/r && echo '{"status": "finished"}' > $o/r/result.json && echo "finis
             std::string::npos)
       << log;
   EXPECT_NE(log.find("e/smoke runs 1/1"), std::string::npos) << log;
+
+  // A pool of two experiments (the suite) names each running run by its
+  // experiment's directory too, whatever options.out_dir is (ignored there).
+  Plan other = plan;
+  other.experiment = "f";
+  const PlannedRun& run_e = plan.runs[0];
+  const PlannedRun& run_f = other.runs[0];
+  RunnerOptions pool = options;
+  pool.out_dir = "";
+  pool.jobs = 2;
+  testing::internal::CaptureStderr();
+  auto both = ExecuteWork({{&run_e, out + "/exp_e"}, {&run_f, out + "/exp_f/"}}, pool, "suite/smoke");
+  const std::string pool_log = testing::internal::GetCapturedStderr();
+  ASSERT_TRUE(both.ok()) << both.status();
+  EXPECT_EQ(both->trained, 2);
+  EXPECT_NE(pool_log.find(" exp_e/a/s0-00000000 ae epoch 1/3"), std::string::npos) << pool_log;
+  EXPECT_NE(pool_log.find(" exp_f/a/s0-00000000 ae epoch 1/3"), std::string::npos) << pool_log;
 }
 
 }  // namespace
