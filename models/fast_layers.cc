@@ -196,13 +196,26 @@ FlatLayout LayoutOf(const at::Tensor& x) {
   return FlatLayout(cl, x.size(1), x.numel(), x.size(2) * x.size(3));
 }
 
-// y = relu?(x * alpha + beta) with alpha = invstd * weight, beta = bias -
-// mean * alpha per channel, in float as LibTorch rounds them; the forward
-// of both modes and the whole of an inference call.
-at::Tensor Normalize(const at::Tensor& x, const FlatLayout& layout, const std::vector<float>& alpha,
-                     const std::vector<float>& beta, bool relu) {
+// The per-channel affine map LibTorch's kernel applies, in float: alpha =
+// invstd * weight, beta = bias - mean * alpha.
+struct Affine {
+  std::vector<float> alpha, beta;
+  Affine(const std::vector<float>& mean_f, const std::vector<float>& invstd_f, const at::Tensor& weight,
+         const at::Tensor& bias)
+      : alpha(mean_f.size()), beta(mean_f.size()) {
+    const at::Tensor w = weight.contiguous(), b = bias.contiguous();
+    for (size_t i = 0; i < alpha.size(); ++i) {
+      alpha[i] = invstd_f[i] * w.data_ptr<float>()[i];
+      beta[i] = b.data_ptr<float>()[i] - mean_f[i] * alpha[i];
+    }
+  }
+};
+
+// y = relu?(x * alpha + beta): the forward of both modes and the whole of
+// an inference call.
+at::Tensor Normalize(const at::Tensor& x, const FlatLayout& layout, const Affine& affine, bool relu) {
   const bn_kernel::Loops& loops = Loops();
-  const std::vector<float> scale = layout.Tile<float>(alpha), shift = layout.Tile<float>(beta);
+  const std::vector<float> scale = layout.Tile<float>(affine.alpha), shift = layout.Tile<float>(affine.beta);
   at::Tensor y = at::empty_like(x);
   const float* xp = x.data_ptr<float>();
   float* yp = y.data_ptr<float>();
@@ -241,7 +254,6 @@ class BatchNormReLUFunction : public torch::autograd::Function<BatchNormReLUFunc
     // alpha = invstd * weight, beta = bias - mean * alpha, in float).
     std::vector<double> mean(c), invstd(c);
     std::vector<float> mean_f(c), invstd_f(c);
-    const at::Tensor w = weight.contiguous(), b = bias.contiguous();
     if (training) {
       // LibTorch's two passes: the mean (summed in double, rounded to
       // float), then the float squares of x - mean summed in double.
@@ -280,16 +292,14 @@ class BatchNormReLUFunction : public torch::autograd::Function<BatchNormReLUFunc
     // Per channel: mean, invstd, alpha, beta.
     at::Tensor constants = torch::empty({4, c}, torch::kDouble);
     double* k = constants.data_ptr<double>();
-    std::vector<float> alpha(c), beta(c);
+    const Affine affine(mean_f, invstd_f, weight, bias);
     for (int64_t i = 0; i < c; ++i) {
-      alpha[i] = invstd_f[i] * w.data_ptr<float>()[i];
-      beta[i] = b.data_ptr<float>()[i] - mean_f[i] * alpha[i];
       k[i] = mean[i];
       k[c + i] = invstd[i];
-      k[2 * c + i] = alpha[i];
-      k[3 * c + i] = beta[i];
+      k[2 * c + i] = affine.alpha[i];
+      k[3 * c + i] = affine.beta[i];
     }
-    at::Tensor y = Normalize(x, layout, alpha, beta, relu);
+    at::Tensor y = Normalize(x, layout, affine, relu);
     ctx->save_for_backward({x, weight});
     ctx->saved_data["constants"] = constants;
     ctx->saved_data["training"] = training;
@@ -394,15 +404,9 @@ at::Tensor BatchNorm2dReLU(torch::nn::BatchNorm2dImpl& bn, const at::Tensor& x, 
   if (!training && !at::GradMode::is_enabled()) {
     // Inference (a frozen backbone, evaluation): the same loops without the
     // autograd node, whose bookkeeping cost as much as the loops at batch 1.
-    const int64_t c = x.size(1);
-    std::vector<float> mean_f(c), invstd_f(c), alpha(c), beta(c);
+    std::vector<float> mean_f(x.size(1)), invstd_f(x.size(1));
     EvalStatistics(bn.running_mean, bn.running_var, o.eps(), mean_f, invstd_f);
-    const at::Tensor w = bn.weight.contiguous(), b = bn.bias.contiguous();
-    for (int64_t i = 0; i < c; ++i) {
-      alpha[i] = invstd_f[i] * w.data_ptr<float>()[i];
-      beta[i] = b.data_ptr<float>()[i] - mean_f[i] * alpha[i];
-    }
-    return Normalize(x, LayoutOf(x), alpha, beta, relu);
+    return Normalize(x, LayoutOf(x), Affine(mean_f, invstd_f, bn.weight, bn.bias), relu);
   }
   double factor = o.momentum().value_or(0.0);
   if (training && bn.num_batches_tracked.defined()) {
