@@ -130,16 +130,23 @@ struct FlatLayout {
   int64_t pieces() const { return (total + piece - 1) / piece; }
   int64_t ChannelOf(int64_t q) const { return channels_last ? q % channels : q / run; }
 
-  template <typename T>
-  std::vector<T> Tile(const std::vector<double>& per_channel) const {
-    std::vector<T> tiled(positions);
-    for (int64_t q = 0; q < positions; ++q) tiled[q] = static_cast<T>(per_channel[ChannelOf(q)]);
-    return tiled;
-  }
-  template <typename T>
-  std::vector<T> Tile(const std::vector<float>& per_channel) const {
-    std::vector<T> tiled(positions);
-    for (int64_t q = 0; q < positions; ++q) tiled[q] = static_cast<T>(per_channel[ChannelOf(q)]);
+  // Per-channel values at every position a run reads: all of them for
+  // contiguous data, the first min(positions, total) for channels-last (a
+  // tensor smaller than one period reads no further). Filled without a
+  // division per position: at batch 1 the tiling cost more than the loops.
+  template <typename T, typename V>
+  std::vector<T> Tile(const std::vector<V>& per_channel) const {
+    std::vector<T> tiled(channels_last ? std::min(positions, total) : positions);
+    const int64_t n = static_cast<int64_t>(tiled.size());
+    if (channels_last) {
+      for (int64_t q = 0; q < n;) {
+        for (int64_t k = 0; k < channels && q < n; ++k, ++q) tiled[q] = static_cast<T>(per_channel[k]);
+      }
+    } else {
+      for (int64_t k = 0; k < channels; ++k) {
+        std::fill_n(tiled.begin() + k * run, run, static_cast<T>(per_channel[k]));
+      }
+    }
     return tiled;
   }
 
