@@ -14,7 +14,6 @@
 
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
@@ -72,11 +71,7 @@ int main(int argc, char** argv) {
                             carnet::FlagAtLeast("learning_starts", absl::GetFlag(FLAGS_learning_starts), 0),
                             carnet::FlagInRange("threads", absl::GetFlag(FLAGS_threads), 1, 256)});
   namespace rl = carnet::rl;
-  if (!absl::GetFlag(FLAGS_fast_layers)) {
-    carnet::models::SetFastLayers(false);
-  } else if (std::getenv("CARNET_FAST_LAYERS") == nullptr) {
-    carnet::models::SetFastLayers(true);
-  }
+  carnet::models::ApplyFastLayersFlag(absl::GetFlag(FLAGS_fast_layers));
   carnet::SetTorchThreads(absl::GetFlag(FLAGS_threads));
   carnet::SeedTorch(1);
   auto arch = carnet::models::LoadArchitecture(absl::GetFlag(FLAGS_architecture));

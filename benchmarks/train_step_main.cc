@@ -127,11 +127,7 @@ int Run() {
     return 1;
   }
   if (absl::GetFlag(FLAGS_keep_freed_memory)) KeepFreedTensorMemory();
-  if (!absl::GetFlag(FLAGS_fast_layers)) {
-    models::SetFastLayers(false);
-  } else if (std::getenv("CARNET_FAST_LAYERS") == nullptr) {
-    models::SetFastLayers(true);
-  }
+  models::ApplyFastLayersFlag(absl::GetFlag(FLAGS_fast_layers));
   SetTorchThreads(absl::GetFlag(FLAGS_threads));
   SeedTorch(absl::GetFlag(FLAGS_seed));
   models::CarnetOptions options;

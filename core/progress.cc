@@ -46,12 +46,16 @@ std::string Progress::FormatLine(std::string_view label, int64_t done, int64_t t
 }
 
 void Progress::Update(int64_t done, std::string_view tail) {
+  Update(done, [tail] { return std::string(tail); });
+}
+
+void Progress::Update(int64_t done, const std::function<std::string()>& tail) {
   done_ = done;
   const auto now = std::chrono::steady_clock::now();
   const double since = std::chrono::duration<double>(now - last_print_).count();
   if (since < (tty_ ? 0.2 : log_interval_s_)) return;
   last_print_ = now;
-  Print(false, tail);
+  Print(false, tail());
 }
 
 void Progress::Finish(std::string_view tail) {

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 
@@ -19,6 +20,9 @@ class Progress {
 
   // `done` items are complete (absolute, not an increment).
   void Update(int64_t done, std::string_view tail = "");
+  // As above, with a tail that costs something to build (it reads files,
+  // say): `tail()` is called only when a line is printed.
+  void Update(int64_t done, const std::function<std::string()>& tail);
   void Finish(std::string_view tail = "");
 
   // "12.3 it/s, ETA 0:04:10" for the current state (exposed for tests).

@@ -52,5 +52,25 @@ TEST(Progress, LongIntervalPrintsOnlyTheClosingLine) {
   EXPECT_EQ(::testing::internal::GetCapturedStderr().substr(0, 12), "quiet 100/10");
 }
 
+// A tail that costs something to build is built only for the lines printed.
+TEST(Progress, ALazyTailIsBuiltOnlyForPrintedLines) {
+  ::testing::internal::CaptureStderr();
+  int built = 0;
+  {
+    Progress p("lazy", 100, "it", 3600.0);
+    for (int i = 1; i <= 100; ++i) p.Update(i, [&] { return absl::StrCat("tail ", ++built); });
+    p.Finish();
+  }
+  ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(built, 0);
+  ::testing::internal::CaptureStderr();
+  {
+    Progress p("eager", 3, "it", 0.0);
+    for (int i = 1; i <= 3; ++i) p.Update(i, [&] { return absl::StrCat("tail ", ++built); });
+  }
+  EXPECT_TRUE(absl::StrContains(::testing::internal::GetCapturedStderr(), "eager 3/3 "));
+  EXPECT_EQ(built, 3);
+}
+
 }  // namespace
 }  // namespace carnet

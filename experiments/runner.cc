@@ -440,7 +440,8 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
       return tail;
     };
     int status = 0;
-    const pid_t pid = WaitCallingMeanwhile(&status, [&] { progress.Update(done, running_tail()); });
+    // The tail reads every running run's log: built only for the lines printed.
+    const pid_t pid = WaitCallingMeanwhile(&status, [&] { progress.Update(done, running_tail); });
     if (pid < 0) return absl::InternalError("wait() failed with runs outstanding");
     ForgetLocalChild(pid);
     auto it = running.find(pid);

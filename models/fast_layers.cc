@@ -386,6 +386,13 @@ void SetFastLayer(FastLayer layer, bool enabled) {
 }
 bool FastLayerEnabled(FastLayer layer) { return (Mask().load() >> static_cast<int>(layer)) & 1; }
 bool FastLayersEnabled() { return Mask().load() == kAllLayers; }
+void ApplyFastLayersFlag(bool on) {
+  if (!on) {
+    SetFastLayers(false);
+  } else if (std::getenv("CARNET_FAST_LAYERS") == nullptr) {
+    SetFastLayers(true);
+  }
+}
 
 at::Tensor ConvTranspose2dViaConv(const at::Tensor& input, const at::Tensor& weight, const at::Tensor& bias,
                                   at::IntArrayRef stride, at::IntArrayRef padding, at::IntArrayRef output_padding) {

@@ -39,6 +39,9 @@ void SetFastLayers(bool enabled);  // all of them
 void SetFastLayer(FastLayer layer, bool enabled);
 bool FastLayerEnabled(FastLayer layer);
 bool FastLayersEnabled();  // all of them
+// A benchmark's --fast_layers: false = none; true = all on (as //train:run),
+// unless CARNET_FAST_LAYERS names a subset, which then stays.
+void ApplyFastLayersFlag(bool on);
 
 // torch::nn::ConvTranspose2d (same options, parameters and initialisation)
 // whose forward takes the fast path while kConvTranspose is on (and no
