@@ -9,14 +9,6 @@ local_repository(name = "rules_java", path = "third_party/rules_java")
 
 local_repository(name = "remote_coverage_tools", path = "third_party/remote_coverage_tools")
 
-# Parity fixtures, the spec and the paper live beside the checkout; tests read
-# them from their runfiles as external/shared/...
-new_local_repository(
-    name = "shared",
-    build_file = "//third_party:shared.BUILD",
-    path = "../shared",
-)
-
 load("//third_party:system_libs.bzl", "libtorch_repository", "system_library")
 
 # LibTorch: Debian's 1.13.1 CPU build by default. An official (e.g. CUDA)

@@ -57,7 +57,7 @@ def carnet_cc_test(name, deps = [], copts = [], size = "small", data = [], tags 
     float32 formulations add it by hand) are tagged "isa": ci/isa_caps runs
     them again as machines with lower instruction sets would.
     """
-    if "@shared//:golden" in data and "isa" not in tags:
+    if "//testdata/golden" in data and "isa" not in tags:
         tags = tags + ["isa"]
     deps, copts = _with_pch(deps + _TEST_DEPS, CARNET_COPTS + copts, torch_pch)
     native.cc_test(

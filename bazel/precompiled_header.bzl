@@ -1,8 +1,7 @@
 """Precompiled headers built with the exact flags of the C++ compile actions.
 
 A translation unit that includes LibTorch spends most of its 20-30 s in the
-front end, parsing and instantiating torch's templates (measured in
-reports/results/benchmarks/cold_ci.md). Clang can precompile a header with
+front end, parsing and instantiating torch's templates. Clang can precompile a header with
 its template instantiations (-fpch-instantiate-templates), which gcc's .gch
 cannot: such a TU then compiles in 5-8 s. After LibTorch, abseil's status
 and string headers and nlohmann/json are what most of the project's TUs

@@ -67,12 +67,15 @@ carnet_cc_binary(
         "//core:cpu_isa",
         "//core:process_memory",
         "//core:flag_checks",
+        "//core:pt_file",
         "//core:torch_runtime",
+        "//core:user_path",
         "//losses:ms_ssim",
         "//models:architecture",
         "//models:carnet",
         "//models:carnet_loss",
         "//models:fast_layers",
+        "//models:state_dict",
         "@absl",
         "@libtorch",
         "@nlohmann_json",
@@ -115,8 +118,22 @@ sh_binary(
     srcs = ["train_step_vs_reference.sh"],
     data = [
         ":train_step",
-        "@shared//:bench",
+        "//benchmarks/reference:train_step.py",
     ],
+)
+
+# Our first training step's loss against the reference's on the same weights
+# and frames (benchmarks/reference/train_step.py --check); skips with a
+# message when /usr/bin/python3 has no torch.
+sh_test(
+    name = "train_step_reference_check_test",
+    size = "medium",
+    srcs = ["train_step_reference_check_test.sh"],
+    data = [
+        ":train_step",
+        "//benchmarks/reference:train_step.py",
+    ],
+    tags = ["isa"],
 )
 
 sh_test(

@@ -31,13 +31,16 @@
 #include "absl/strings/str_cat.h"
 #include "core/cpu_isa.h"
 #include "core/flag_checks.h"
+#include "core/pt_file.h"
 #include "core/process_memory.h"
 #include "core/torch_runtime.h"
+#include "core/user_path.h"
 #include "losses/ms_ssim.h"
 #include "models/architecture.h"
 #include "models/carnet.h"
 #include "models/carnet_loss.h"
 #include "models/fast_layers.h"
+#include "models/state_dict.h"
 #include "nlohmann/json.hpp"
 
 ABSL_FLAG(int, batch, 8, "windows per step");
@@ -57,6 +60,9 @@ ABSL_FLAG(bool, fast_layers, true,
 ABSL_FLAG(bool, keep_freed_memory, true, "KeepFreedTensorMemory (core/torch_runtime.h) at startup");
 ABSL_FLAG(int, inference_frames, 200, "timed single-frame encoder + GRU calls (0: skip)");
 ABSL_FLAG(std::string, trace, "", "write a chrome://tracing profile of one more (untimed) step here");
+ABSL_FLAG(std::string, dump_first_step, "",
+          "write the initial weights (param.<name>), the frames and the first step's loss (loss_total) to this "
+          ".pt file, for benchmarks/reference/train_step.py --check");
 
 namespace {
 
@@ -134,7 +140,14 @@ int Run() {
   options.recurrent = recurrent == "gru" ? models::RecurrentKind::kGru : models::RecurrentKind::kLstm;
   models::Carnet model(*arch, options);
   model->train();
-  torch::optim::Adam adam(model->parameters(), torch::optim::AdamOptions(1e-3));
+  // The cpu profile's joint stage (experiments/specs/_common.json, train/model_spec.cc).
+  torch::optim::Adam adam(model->parameters(), torch::optim::AdamOptions(1e-3).weight_decay(1e-4));
+  const std::string dump_path =
+      absl::GetFlag(FLAGS_dump_first_step).empty() ? "" : FromCallerDirectory(absl::GetFlag(FLAGS_dump_first_step));
+  TensorDict first_step;
+  if (!dump_path.empty()) {
+    for (const auto& [name, tensor] : models::ModuleStateDict(*model)) first_step["param." + name] = tensor.clone();
+  }
   models::CarnetLossOptions loss_options;
   loss_options.ms_ssim.levels = std::min(5, losses::MaxLevelsFor(size, size));
   const at::Tensor frames = torch::rand({batch, kFrames, 1, size, size});
@@ -189,6 +202,14 @@ int Run() {
     lap("optimizer", backed, stepped);
     if (timed) whole.Add(step_start, stepped);
     last_loss = losses.total.item<double>();
+    if (step == 0 && !dump_path.empty()) {
+      first_step["frames"] = frames;
+      first_step["loss_total"] = losses.total.detach().clone();
+      if (const absl::Status saved = SaveTensorDict(dump_path, first_step); !saved.ok()) {
+        std::fprintf(stderr, "train_step: %s\n", std::string(saved.message()).c_str());
+        return 1;
+      }
+    }
   }
   const double step_s = whole.wall_s / steps;
   const int inference_frames = absl::GetFlag(FLAGS_inference_frames);
@@ -215,6 +236,7 @@ int Run() {
       {"frames_per_s", batch * kFrames / step_s},
       {"ms_ssim_levels", loss_options.ms_ssim.levels},
       {"last_loss", last_loss},
+      {"optimizer", "Adam lr 1e-3, weight decay 1e-4"},
       {"torch", TorchVersion()},
       {"blas", BlasLibrary()},
   };

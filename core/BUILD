@@ -185,7 +185,7 @@ carnet_cc_library(
 carnet_cc_test(
     name = "pt_file_test",
     srcs = ["pt_file_test.cc"],
-    data = ["@shared//:golden"],
+    data = ["//testdata/golden"],
     deps = [
         ":testing",
         ":pt_file",

@@ -1,5 +1,5 @@
 // The tolerances float32 allows against the reference fixtures
-// (../shared/golden/README.md) on any x86-64 machine. oneDNN and ATen pick
+// (testdata/golden/README.md) on any x86-64 machine. oneDNN and ATen pick
 // their kernels by the CPU's instruction set, so float32 summation order, and
 // with it rounding, differs from machine to machine: these bounds were
 // measured across machines and instruction sets (the README's figures, and

@@ -13,7 +13,7 @@
 namespace carnet {
 namespace {
 
-const char kFixture[] = "external/shared/golden/ae_256_64.pt";
+const char kFixture[] = "testdata/golden/ae_256_64.pt";
 
 TEST(PtFile, LoadsGoldenFixture) {
   auto dict = LoadTensorDict(kFixture);

@@ -34,7 +34,7 @@ carnet_cc_test(
     srcs = ["planner_test.cc"],
     data = [
         ":specs",
-        "@shared//:spec",
+        "//reports/published",
     ],
     deps = [
         ":planner",
@@ -118,7 +118,7 @@ carnet_cc_binary(
         "//envs:record",
         "//rl:train_dqn",
         "//train:run",
-        "@shared//:spec",
+        "//reports/published",
     ],
     deps = [
         "//core:flag_checks",
@@ -208,27 +208,23 @@ sh_test(
 )
 
 # `bazel run //experiments:<name> -- --profile=smoke|cpu|paper [--out=DIR]
-#  [--seeds=N] [--jobs=N] [--dataset=DIR]`
-EXPERIMENTS = [
-    "imitation_sim",
-    "ablation_latent",
-    "ablation_rnn",
-    "ablation_loss",
-    "imitation_real",
-    "sim_to_real",
-    "rl_reward",
-]
-
+#  [--seeds=N] [--jobs=N] [--dataset=DIR]`: one target per experiment spec
+# (specs/<name>.json; those starting with '_' are includes), so that adding
+# an experiment is adding its spec file (ci/check_experiment_list shows it).
 [sh_binary(
-    name = name,
+    name = spec[len("specs/"):-len(".json")],
     srcs = ["run_experiment.sh"],
-    args = ["--experiment=" + name],
+    args = ["--experiment=" + spec[len("specs/"):-len(".json")]],
     data = [":runner"],
-) for name in EXPERIMENTS]
+) for spec in glob(
+    ["specs/*.json"],
+    exclude = ["specs/_*"],
+)]
 
 # `bazel run //experiments:suite -- --profile=smoke|cpu|paper [--out=DIR]
 #  [--jobs=N] [--no_reuse] [--plan_only]`: every experiment above and params
 # as one graph (shared stages trained once), one progress line, CLAIMS.md.
+# The runner reads the experiments from its specs directory (ExperimentNamesIn).
 sh_binary(
     name = "suite",
     srcs = ["run_experiment.sh"],

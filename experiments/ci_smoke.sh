@@ -20,7 +20,13 @@ if ! bazel ${CARNET_BAZEL_STARTUP:-} run --jobs=2 //experiments:suite -- --profi
 fi
 grep -q "^shared stages: .*none trained twice" "$log" || { echo "FAILED: suite: a stage was trained twice" >&2; status=1; }
 shopt -s nullglob
-for experiment in imitation_sim ablation_latent ablation_rnn ablation_loss imitation_real sim_to_real rl_reward; do
+# Every experiment spec (those starting with '_' are includes).
+experiments=()
+for spec in experiments/specs/*.json; do
+  name=$(basename "$spec" .json)
+  [[ "$name" == _* ]] || experiments+=("$name")
+done
+for experiment in "${experiments[@]}"; do
   tables=("$out/$experiment"/tables/*.md)
   [[ ${#tables[@]} -gt 0 ]] || { echo "FAILED: $experiment: no tables in $out/$experiment/tables" >&2; status=1; }
   for md in "${tables[@]}"; do

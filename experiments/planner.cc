@@ -1,5 +1,7 @@
 #include "experiments/planner.h"
 
+#include <algorithm>
+#include <filesystem>
 #include <map>
 #include <set>
 
@@ -371,6 +373,25 @@ absl::StatusOr<Plan> MakePlan(const Json& spec, const std::string& origin, const
                                      profile.seeds, " seeds derived from seed ", seed, ".");
   ASSIGN_OR_RETURN(plan.record, reports::ParseExperimentRecord(plan.RecordJson(), origin));
   return plan;
+}
+
+absl::StatusOr<std::vector<std::string>> ExperimentNamesIn(const std::string& specs_dir) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  std::vector<std::string> names;
+  for (fs::directory_iterator it(specs_dir, error), end; !error && it != end; it.increment(error)) {
+    const fs::path& path = it->path();
+    const std::string stem = path.stem().string();
+    if (it->is_regular_file() && path.extension() == ".json" && !stem.empty() && stem[0] != '_') {
+      names.push_back(stem);
+    }
+  }
+  if (error) {
+    return absl::NotFoundError(absl::StrCat(specs_dir, ": cannot list the experiment specs: ", error.message()));
+  }
+  if (names.empty()) return absl::NotFoundError(absl::StrCat(specs_dir, ": no experiment spec (<name>.json)"));
+  std::sort(names.begin(), names.end());
+  return names;
 }
 
 absl::StatusOr<Json> LoadSpec(const std::string& path) {

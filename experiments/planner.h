@@ -98,6 +98,12 @@ std::string JsonHash(const Json& j);
 // specs share datasets, pipelines and profiles instead of copying them.
 absl::StatusOr<Json> LoadSpec(const std::string& path);
 
+// The experiments of a specs directory: every `<name>.json` whose name does
+// not start with '_' (those are includes, like _common.json), sorted, so
+// that adding an experiment is adding its spec file. An error names the
+// directory when it cannot be read or holds no experiment.
+absl::StatusOr<std::vector<std::string>> ExperimentNamesIn(const std::string& specs_dir);
+
 // Validates `spec` (unknown keys, unknown pipelines/profiles/variants/claims
 // are errors naming `origin` and the key path) and expands it.
 absl::StatusOr<Plan> MakePlan(const Json& spec, const std::string& origin, const PlanOptions& options);

@@ -1,6 +1,7 @@
 #include "experiments/planner.h"
 
 #include <filesystem>
+#include <fstream>
 
 #include "core/seeding.h"
 #include "gtest/gtest.h"
@@ -13,12 +14,12 @@ namespace {
 namespace fs = std::filesystem;
 
 std::vector<std::string> ShippedSpecs() {
+  auto names = ExperimentNamesIn("experiments/specs");
+  EXPECT_TRUE(names.ok()) << names.status();
   std::vector<std::string> specs;
-  for (const auto& entry : fs::directory_iterator("experiments/specs")) {
-    const std::string name = entry.path().filename().string();
-    if (name[0] != '_' && entry.path().extension() == ".json") specs.push_back(entry.path().string());
+  for (const std::string& name : names.value_or(std::vector<std::string>{})) {
+    specs.push_back("experiments/specs/" + name + ".json");
   }
-  std::sort(specs.begin(), specs.end());
   return specs;
 }
 
@@ -74,6 +75,26 @@ TEST(PlannerTest, EveryShippedSpecPlansInEveryProfileAgainstThePaper) {
       }
     }
   }
+}
+
+TEST(PlannerTest, TheExperimentsAreTheSpecFilesOfTheDirectory) {
+  const fs::path dir = fs::path(testing::TempDir()) / "specs_listing";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "nested.json");  // a directory, not a spec
+  for (const char* file : {"_common.json", "rl_b.json", "a_first.json", "notes.txt", "z.json.bak"}) {
+    std::ofstream(dir / file) << "{}";
+  }
+  auto names = ExperimentNamesIn(dir.string());
+  ASSERT_TRUE(names.ok()) << names.status();
+  EXPECT_EQ(*names, (std::vector<std::string>{"a_first", "rl_b"}));
+
+  auto missing = ExperimentNamesIn((dir / "absent").string());
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find("absent"), std::string::npos) << missing.status();
+  const fs::path only_includes = dir / "only_includes";
+  fs::create_directories(only_includes);
+  std::ofstream(only_includes / "_common.json") << "{}";
+  EXPECT_FALSE(ExperimentNamesIn(only_includes.string()).ok());
 }
 
 TEST(PlannerTest, ExpandsVariantsTimesSeedsWithProfilePatches) {

@@ -55,7 +55,7 @@ ABSL_FLAG(bool, suite, false,
           "<out>/<experiment>/ and <out>/CLAIMS.md (default out: reports/runs/suite/<profile>)");
 ABSL_FLAG(std::string, suite_specs, "", "--suite: the directory of experiment specs (default: the shipped ones)");
 ABSL_FLAG(std::vector<std::string>, suite_experiments, {},
-          "--suite: the experiments (default: every paper experiment)");
+          "--suite: the experiments (default: every <name>.json of the specs directory)");
 ABSL_FLAG(bool, no_reuse, false,
           "train every stage of every run in its run directory instead of sharing stages through <data_root>/stages");
 ABSL_FLAG(bool, render, true, "render tables and figures at the end");
@@ -314,13 +314,6 @@ int Submit(const std::string& spec_path, const ex::Plan& plan, const ex::PlanOpt
   return unfinished == 0 && absl::StartsWith(render_state, "COMPLETED") ? 0 : 1;
 }
 
-// The experiments of the suite, in the order their outputs are listed.
-const std::vector<std::string>& SuiteExperiments() {
-  static const auto* names = new std::vector<std::string>{
-      "imitation_sim", "ablation_latent", "ablation_rnn", "ablation_loss", "imitation_real", "sim_to_real", "rl_reward"};
-  return *names;
-}
-
 // "<stages of all runs> stages in <runs> runs, <distinct> distinct".
 std::string StageCount(const std::vector<const ex::Plan*>& plans) {
   size_t runs = 0, stages = 0;
@@ -339,8 +332,13 @@ int RunSuite(const std::string& runfiles, const ex::PlanOptions& plan_options, e
                                             : absl::GetFlag(FLAGS_out));
   const std::string specs = absl::GetFlag(FLAGS_suite_specs).empty() ? runfiles + "/experiments/specs"
                                                                       : FromWorkspace(absl::GetFlag(FLAGS_suite_specs));
+  // By default every experiment of the specs directory (ExperimentNamesIn).
   std::vector<std::string> names = absl::GetFlag(FLAGS_suite_experiments);
-  if (names.empty()) names = SuiteExperiments();
+  if (names.empty()) {
+    auto all = ex::ExperimentNamesIn(specs);
+    if (!all.ok()) return Fail(all.status());
+    names = std::move(*all);
+  }
   std::vector<ex::Plan> plans;
   for (const std::string& name : names) {
     const std::string path = absl::StrCat(specs, "/", name, ".json");

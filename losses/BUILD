@@ -25,7 +25,7 @@ carnet_cc_library(
 carnet_cc_test(
     name = "ms_ssim_test",
     srcs = ["ms_ssim_test.cc"],
-    data = ["@shared//:golden"],
+    data = ["//testdata/golden"],
     deps = [
         ":ms_ssim",
         "//core:golden_tolerance",
@@ -37,7 +37,7 @@ carnet_cc_test(
 carnet_cc_test(
     name = "ms_ssim_reference_test",
     srcs = ["ms_ssim_reference_test.cc"],
-    data = ["@shared//:golden"],
+    data = ["//testdata/golden"],
     deps = [
         ":ms_ssim",
         "//core:golden_tolerance",

@@ -18,7 +18,7 @@ namespace {
 double MaxAbs(const at::Tensor& t) { return t.abs().max().item<double>(); }
 
 TEST(ReferenceMsSsim, MatchesGoldenFixture) {
-  auto dict = LoadTensorDict("external/shared/golden/ms_ssim.pt");
+  auto dict = LoadTensorDict("testdata/golden/ms_ssim.pt");
   ASSERT_TRUE(dict.ok()) << dict.status();
   MsSsimOptions options;
   options.implementation = MsSsimImplementation::kReference;

@@ -14,7 +14,7 @@
 namespace carnet::losses {
 namespace {
 
-const char kFixture[] = "external/shared/golden/ms_ssim.pt";
+const char kFixture[] = "testdata/golden/ms_ssim.pt";
 
 const std::vector<MsSsimImplementation> kImplementations = {MsSsimImplementation::kReference,
                                                             MsSsimImplementation::kAuto};

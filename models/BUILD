@@ -53,7 +53,7 @@ carnet_cc_library(
 carnet_cc_test(
     name = "attention_test",
     srcs = ["attention_test.cc"],
-    data = ["@shared//:golden"],
+    data = ["//testdata/golden"],
     deps = [
         ":attention",
         ":autoencoder",
@@ -143,7 +143,7 @@ carnet_cc_library(
 carnet_cc_test(
     name = "autoencoder_test",
     srcs = ["autoencoder_test.cc"],
-    data = ["@shared//:golden"],
+    data = ["//testdata/golden"],
     deps = [
         ":autoencoder",
         ":testing",
@@ -170,7 +170,7 @@ carnet_cc_library(
 carnet_cc_test(
     name = "state_dict_test",
     srcs = ["state_dict_test.cc"],
-    data = ["@shared//:golden"],
+    data = ["//testdata/golden"],
     deps = [
         "//core:testing",
         ":autoencoder",
@@ -196,7 +196,7 @@ carnet_cc_library(
 carnet_cc_test(
     name = "carnet_test",
     srcs = ["carnet_test.cc"],
-    data = ["@shared//:golden"],
+    data = ["//testdata/golden"],
     deps = [
         ":carnet",
         ":testing",
@@ -221,7 +221,7 @@ carnet_cc_library(
 carnet_cc_test(
     name = "controller_test",
     srcs = ["controller_test.cc"],
-    data = ["@shared//:golden"],
+    data = ["//testdata/golden"],
     deps = [
         ":controller",
         ":testing",
@@ -246,7 +246,7 @@ carnet_cc_library(
 carnet_cc_test(
     name = "carnet_loss_test",
     srcs = ["carnet_loss_test.cc"],
-    data = ["@shared//:golden"],
+    data = ["//testdata/golden"],
     deps = [
         ":carnet_loss",
         ":testing",
@@ -259,7 +259,7 @@ carnet_cc_test(
 carnet_cc_test(
     name = "fast_layers_golden_test",
     srcs = ["fast_layers_golden_test.cc"],
-    data = ["@shared//:golden"],
+    data = ["//testdata/golden"],
     deps = [
         ":autoencoder",
         ":fast_layers",

@@ -42,13 +42,13 @@ TEST(LoadStateDict, NamesMissingUnexpectedAndMismatched) {
 
 TEST(LoadReferenceFile, FixtureAndSubtree) {
   Autoencoder ae = MakeAe("ae_256_128");
-  ASSERT_TRUE(LoadReferenceFile(*ae, "external/shared/golden/ae_256_128.pt").ok());
+  ASSERT_TRUE(LoadReferenceFile(*ae, "testdata/golden/ae_256_128.pt").ok());
   TensorDict golden = LoadGolden("ae_256_128");
   EXPECT_TRUE(torch::equal(ModuleStateDict(*ae).at("decoder.37.running_var"),
                            golden.at("param.decoder.37.running_var")));
   // The autoencoder inside a CARNet fixture.
   Autoencoder inner = MakeAe("ae_256_128");
-  const absl::Status status = LoadReferenceFile(*inner, "external/shared/golden/carnet_gru_128.pt", "autoencoder.");
+  const absl::Status status = LoadReferenceFile(*inner, "testdata/golden/carnet_gru_128.pt", "autoencoder.");
   ASSERT_TRUE(status.ok()) << status;
   EXPECT_TRUE(torch::equal(ModuleStateDict(*inner).at("encoder.0.weight"),
                            LoadGolden("carnet_gru_128").at("param.autoencoder.encoder.0.weight")));

@@ -1,5 +1,5 @@
 // The models package's test helpers (core/testing.h has the shared ones):
-// the golden fixtures (external/shared/golden, data dep @shared//:golden).
+// the golden fixtures (testdata/golden, data dep //testdata/golden).
 #ifndef CARNET_MODELS_TESTING_H_
 #define CARNET_MODELS_TESTING_H_
 
@@ -14,7 +14,7 @@
 namespace carnet::models {
 
 inline TensorDict LoadGolden(const std::string& name) {
-  auto dict = LoadTensorDict("external/shared/golden/" + name + ".pt");
+  auto dict = LoadTensorDict("testdata/golden/" + name + ".pt");
   EXPECT_TRUE(dict.ok()) << dict.status();
   return dict.ok() ? *dict : TensorDict{};
 }

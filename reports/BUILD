@@ -36,7 +36,7 @@ carnet_cc_library(
 carnet_cc_test(
     name = "published_test",
     srcs = ["published_test.cc"],
-    data = ["@shared//:spec"],
+    data = ["//reports/published"],
     deps = [":published"],
 )
 
@@ -84,7 +84,7 @@ carnet_cc_library(
 carnet_cc_test(
     name = "table_writer_test",
     srcs = ["table_writer_test.cc"],
-    data = ["@shared//:spec"],
+    data = ["//reports/published"],
     deps = [
         "//core:testing",
         ":table_writer",
@@ -227,7 +227,7 @@ carnet_cc_library(
 carnet_cc_test(
     name = "render_test",
     srcs = ["render_test.cc"],
-    data = ["@shared//:spec"],
+    data = ["//reports/published"],
     deps = [
         "//core:testing",
         ":render_lib",
@@ -240,7 +240,7 @@ carnet_cc_test(
 carnet_cc_binary(
     name = "render",
     srcs = ["render_main.cc"],
-    data = ["@shared//:spec"],
+    data = ["//reports/published"],
     deps = [
         "//core:user_path",
         ":published",

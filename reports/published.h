@@ -1,4 +1,4 @@
-// The paper's published numbers (shared/spec/published.json): the tables the
+// The paper's published numbers (reports/published/published.json): the tables the
 // replication sits beside, the claims it checks, the reference parameter counts.
 #ifndef CARNET_REPORTS_PUBLISHED_H_
 #define CARNET_REPORTS_PUBLISHED_H_
@@ -12,8 +12,8 @@
 
 namespace carnet::reports {
 
-// Where binaries find published.json in their runfiles (data dep @shared//:spec).
-inline constexpr char kDefaultPublishedPath[] = "external/shared/spec/published.json";
+// Where binaries find published.json in their runfiles (data dep //reports/published).
+inline constexpr char kDefaultPublishedPath[] = "reports/published/published.json";
 
 struct PublishedRow {
   std::string model;

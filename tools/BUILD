@@ -26,7 +26,7 @@ carnet_cc_library(
 carnet_cc_test(
     name = "parity_test",
     srcs = ["parity_test.cc"],
-    data = ["@shared//:golden"],
+    data = ["//testdata/golden"],
     deps = [
         "//core:testing",
         ":parity",
@@ -40,7 +40,7 @@ carnet_cc_test(
 carnet_cc_binary(
     name = "check_parity",
     srcs = ["check_parity_main.cc"],
-    data = ["@shared//:golden"],
+    data = ["//testdata/golden"],
     deps = [
         "//core:flag_checks",
         "//core:user_path",

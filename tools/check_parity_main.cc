@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
   absl::ParseCommandLine(argc, argv);
   carnet::ExitOnFlagErrors("check_parity", {carnet::FlagAtLeast("threads", absl::GetFlag(FLAGS_threads), 1)});
   std::string dir = carnet::FromCallerDirectory(absl::GetFlag(FLAGS_golden_dir));
-  if (dir.empty()) dir = "external/shared/golden";
+  if (dir.empty()) dir = "testdata/golden";
   carnet::SetTorchThreads(absl::GetFlag(FLAGS_threads));
   auto checks = carnet::tools::CheckFixtureDir(dir);
   if (!checks.ok()) {

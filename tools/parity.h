@@ -1,4 +1,4 @@
-// Checking a directory of reference fixtures (the format of shared/golden,
+// Checking a directory of reference fixtures (the format of testdata/golden,
 // see its README) against our models and losses. Everything needed is read
 // from the files: weights (`param.*`), inputs, expected outputs and counts;
 // the architecture is found from the input size and the state dict's shapes.

@@ -14,7 +14,7 @@
 namespace carnet::tools {
 namespace {
 
-const char kGolden[] = "external/shared/golden";
+const char kGolden[] = "testdata/golden";
 
 TEST(FixtureKind, FromFileName) {
   EXPECT_EQ(FixtureKind("ae_256_64.pt"), "ae");
