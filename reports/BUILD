@@ -27,6 +27,7 @@ carnet_cc_library(
     hdrs = ["published.h"],
     deps = [
         "//core:atomic_file",
+        "//core:json_fields",
         "//core:status_macros",
         "@absl",
         "@nlohmann_json",

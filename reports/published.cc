@@ -5,6 +5,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "core/atomic_file.h"
+#include "core/json_fields.h"
 #include "core/status_macros.h"
 #include "nlohmann/json.hpp"
 
@@ -12,10 +13,6 @@ namespace carnet::reports {
 namespace {
 
 using nlohmann::json;
-
-absl::Status FieldError(const std::string& what, const std::string& field, const std::string& problem) {
-  return absl::InvalidArgumentError(absl::StrCat(what, ": field '", field, "' ", problem));
-}
 
 }  // namespace
 
@@ -42,47 +39,48 @@ bool Published::HasClaim(const std::string& claim) const {
 }
 
 absl::StatusOr<Published> ParsePublished(const std::string& json_text, const std::string& what) {
-  json root = json::parse(json_text, nullptr, /*allow_exceptions=*/false);
+  const json root = json::parse(json_text, nullptr, /*allow_exceptions=*/false);
   if (root.is_discarded() || !root.is_object()) {
     return absl::InvalidArgumentError(absl::StrCat(what, ": not a JSON object"));
   }
+  // Strict at every level (core/json_fields.h): a misspelt key is an error
+  // naming its path, not a field silently left at its default.
+  const JsonFields top(root, what);
+  RETURN_IF_ERROR(top.Check(
+      {"source", "tables", "claims", "parameter_counts_source", "parameter_counts_reference_code"}));
   Published out;
-  if (root.contains("source") && root["source"].is_string()) out.source = root["source"];
-  if (!root.contains("tables") || !root["tables"].is_object()) return FieldError(what, "tables", "missing or not an object");
-  for (const auto& [key, table] : root["tables"].items()) {
-    const std::string field = absl::StrCat("tables.", key);
-    if (!table.is_object() || !table.contains("rows") || !table["rows"].is_array()) {
-      return FieldError(what, field + ".rows", "missing or not an array");
+  ASSIGN_OR_RETURN(out.source, top.String("source", ""));
+  if (!root.contains("tables")) return absl::InvalidArgumentError(absl::StrCat(what, ".tables: missing"));
+  ASSIGN_OR_RETURN(const json tables, top.Object("tables"));
+  for (const auto& [key, table] : tables.items()) {
+    const JsonFields t(table, absl::StrCat(what, ".tables.", key));
+    RETURN_IF_ERROR(t.Check({"caption", "paper_table", "metric", "rows"}));
+    PublishedTable parsed;
+    ASSIGN_OR_RETURN(parsed.caption, t.String("caption", ""));
+    ASSIGN_OR_RETURN(parsed.paper_table, t.String("paper_table", ""));
+    ASSIGN_OR_RETURN(parsed.metric, t.String("metric", ""));
+    if (!table.contains("rows")) return absl::InvalidArgumentError(absl::StrCat(what, ".tables.", key, ".rows: missing"));
+    ASSIGN_OR_RETURN(auto rows, t.Array("rows"));
+    for (const auto& [row, where] : rows) {
+      const JsonFields r(*row, where);
+      RETURN_IF_ERROR(r.Check({"model", "mean", "std"}));
+      PublishedRow parsed_row;
+      ASSIGN_OR_RETURN(parsed_row.model, r.String("model"));
+      ASSIGN_OR_RETURN(parsed_row.mean, r.Double("mean"));
+      ASSIGN_OR_RETURN(parsed_row.std, r.Double("std"));
+      parsed.rows.push_back(std::move(parsed_row));
     }
-    PublishedTable t;
-    t.caption = table.value("caption", "");
-    t.paper_table = table.value("paper_table", "");
-    t.metric = table.value("metric", "");
-    for (size_t i = 0; i < table["rows"].size(); ++i) {
-      const json& row = table["rows"][i];
-      const std::string row_field = absl::StrCat(field, ".rows[", i, "]");
-      if (!row.is_object() || !row.contains("model") || !row["model"].is_string() || !row.contains("mean") ||
-          !row["mean"].is_number() || !row.contains("std") || !row["std"].is_number()) {
-        return FieldError(what, row_field, "needs string 'model' and numbers 'mean', 'std'");
-      }
-      t.rows.push_back({row["model"].get<std::string>(), row["mean"].get<double>(), row["std"].get<double>()});
-    }
-    out.tables[key] = std::move(t);
+    out.tables[key] = std::move(parsed);
   }
-  if (root.contains("claims")) {
-    if (!root["claims"].is_array()) return FieldError(what, "claims", "is not an array");
-    for (const json& c : root["claims"]) {
-      if (!c.is_string()) return FieldError(what, "claims", "holds a non-string");
-      out.claims.push_back(c.get<std::string>());
+  ASSIGN_OR_RETURN(out.claims, top.Strings("claims"));
+  ASSIGN_OR_RETURN(out.parameter_counts_source, top.String("parameter_counts_source", ""));
+  ASSIGN_OR_RETURN(const json counts, top.Object("parameter_counts_reference_code"));
+  for (const auto& [name, count] : counts.items()) {
+    if (!count.is_number_integer()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(what, ".parameter_counts_reference_code.", name, ": ", count.dump(), " is not an integer"));
     }
-  }
-  if (root.contains("parameter_counts_reference_code")) {
-    for (const auto& [name, count] : root["parameter_counts_reference_code"].items()) {
-      if (!count.is_number_integer()) {
-        return FieldError(what, "parameter_counts_reference_code." + name, "is not an integer");
-      }
-      out.parameter_counts[name] = count.get<int64_t>();
-    }
+    out.parameter_counts[name] = count.get<int64_t>();
   }
   return out;
 }

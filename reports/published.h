@@ -35,11 +35,14 @@ struct Published {
   std::map<std::string, PublishedTable> tables;  // by key, e.g. "imitation_carla"
   std::vector<std::string> claims;
   std::map<std::string, int64_t> parameter_counts;  // parameter_counts_reference_code
+  std::string parameter_counts_source;              // where those counts come from
   // Table `key` or NotFound listing the keys there are.
   absl::StatusOr<const PublishedTable*> Table(const std::string& key) const;
   bool HasClaim(const std::string& claim) const;
 };
 
+// Strict: unknown keys at any level and values of the wrong type are errors
+// naming `what` and the key path (core/json_fields.h).
 absl::StatusOr<Published> ParsePublished(const std::string& json_text, const std::string& what);
 absl::StatusOr<Published> LoadPublished(const std::string& path);
 

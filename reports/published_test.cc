@@ -36,7 +36,7 @@ TEST(PublishedTest, ErrorsNameTheFileAndField) {
 
   auto bad_row = ParsePublished(R"({"tables": {"t": {"rows": [{"model": "A", "mean": "x", "std": 1}]}}})", "p.json");
   ASSERT_FALSE(bad_row.ok());
-  EXPECT_NE(bad_row.status().message().find("p.json: field 'tables.t.rows[0]'"), std::string::npos)
+  EXPECT_NE(bad_row.status().message().find("p.json.tables.t.rows[0].mean"), std::string::npos)
       << bad_row.status();
 
   auto not_json = ParsePublished("{", "q.json");
@@ -48,6 +48,24 @@ TEST(PublishedTest, ErrorsNameTheFileAndField) {
   auto absent = ok->Table("u");
   ASSERT_FALSE(absent.ok());
   EXPECT_NE(absent.status().message().find("there are: t"), std::string::npos);
+}
+
+TEST(PublishedTest, UnknownKeysAreRefusedWithTheirPath) {
+  // One misspelt key at each level: the top, a table, a row.
+  const std::pair<const char*, const char*> cases[] = {
+      {R"({"tables": {}, "claim": []})", "p.json.claim: unknown key"},
+      {R"({"tables": {"t": {"rows": [], "captoin": "x"}}})", "p.json.tables.t.captoin: unknown key"},
+      {R"({"tables": {"t": {"rows": [{"model": "A", "mean": 1, "std": 0, "n": 5}]}}})",
+       "p.json.tables.t.rows[0].n: unknown key"},
+  };
+  for (const auto& [text, expected] : cases) {
+    auto parsed = ParsePublished(text, "p.json");
+    ASSERT_FALSE(parsed.ok()) << text;
+    EXPECT_NE(parsed.status().message().find(expected), std::string::npos) << parsed.status();
+  }
+  auto no_tables = ParsePublished(R"({"claims": []})", "p.json");
+  ASSERT_FALSE(no_tables.ok());
+  EXPECT_NE(no_tables.status().message().find("p.json.tables: missing"), std::string::npos) << no_tables.status();
 }
 
 }  // namespace

@@ -261,6 +261,7 @@ carnet_cc_library(
         ":evaluation",
         ":observation_pipeline",
         "//core:atomic_file",
+        "//core:json_fields",
         "//core:progress",
         "//core:seeding",
         "//core:status_macros",

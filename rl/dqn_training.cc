@@ -13,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/atomic_file.h"
+#include "core/json_fields.h"
 #include "core/progress.h"
 #include "core/seeding.h"
 #include "core/status_macros.h"
@@ -48,14 +49,23 @@ struct LoopState {
                 {"train_episodes", train_episodes},
                 {"agent_file", agent_file}};
   }
-  static LoopState FromJson(const Json& j) {
+  // state.json's text; a damaged file (cut, emptied, a value of another
+  // type) is DATA_LOSS naming `path`, never an exception.
+  static absl::StatusOr<LoopState> Parse(const std::string& text, const std::string& path, std::string* agent_file) {
+    const Json j = Json::parse(text, nullptr, /*allow_exceptions=*/false);
+    if (j.is_discarded() || !j.is_object()) return absl::DataLossError(absl::StrCat(path, ": damaged: not a JSON object"));
+    const JsonFields f(j, path);
     LoopState s;
-    s.step = j.at("step").get<int64_t>();
-    s.episode = j.at("episode").get<int64_t>();
-    s.episode_actions = j.at("episode_actions").get<std::vector<int>>();
-    s.episode_reward = j.at("episode_reward").get<double>();
-    s.curve = j.at("curve").get<std::vector<Json>>();
-    s.train_episodes = j.at("train_episodes").get<std::vector<Json>>();
+    absl::Status read = f.Check({"step", "episode", "episode_actions", "episode_reward", "curve", "train_episodes",
+                                 "agent_file"});
+    for (absl::Status field : {f.Read("step", &s.step, true), f.Read("episode", &s.episode, true),
+                               f.Read("episode_actions", &s.episode_actions, true),
+                               f.Read("episode_reward", &s.episode_reward, true), f.Read("curve", &s.curve, true),
+                               f.Read("train_episodes", &s.train_episodes, true), f.Read("agent_file", agent_file, true)}) {
+      read.Update(field);
+    }
+    if (!read.ok()) return absl::DataLossError(absl::StrCat("damaged DQN state: ", read.message()));
+    if (s.step < 0 || s.episode < 0) return absl::DataLossError(absl::StrCat(path, ": damaged: negative step or episode"));
     return s;
   }
 };
@@ -134,10 +144,11 @@ absl::Status DqnRun::Setup() {
 
 absl::StatusOr<int64_t> DqnRun::Restore() {
   int64_t resumed_at = -1;
-  if (auto saved = ReadFile(dir_.CheckpointFile("state.json")); saved.ok()) {
-    const Json j = Json::parse(*saved);
-    state_ = LoopState::FromJson(j);
-    RETURN_IF_ERROR(agent_->Load(dir_.CheckpointFile(j.at("agent_file").get<std::string>())));
+  const std::string state_path = dir_.CheckpointFile("state.json");
+  if (auto saved = ReadFile(state_path); saved.ok()) {
+    std::string agent_file;
+    ASSIGN_OR_RETURN(state_, LoopState::Parse(*saved, state_path, &agent_file));
+    RETURN_IF_ERROR(agent_->Load(dir_.CheckpointFile(agent_file)));
     resumed_at = state_.step;
     std::fprintf(stderr, "dqn: resuming at step %lld (replaying %zu actions of episode %lld)\n",
                  static_cast<long long>(state_.step), state_.episode_actions.size(),

@@ -153,6 +153,39 @@ TEST(DqnTrainingTest, ResumeEqualsUninterruptedAndTheBackboneStaysBitwiseTheSame
   EXPECT_EQ(TrainDqn(other, *backbone, options).status().code(), absl::StatusCode::kFailedPrecondition);
 }
 
+TEST(DqnTrainingTest, ADamagedStateJsonIsDataLossNamingTheFile) {
+  SetTorchThreads(1);
+  const DqnTrainingConfig config = TinyConfig();
+  auto backbone = RandomCarnet();
+  DqnTrainingOptions options;
+  options.backbone_source = {{"test", "random carnet"}};
+  options.show_progress = false;
+  options.out_dir = TestTempDir("damaged_state");
+  options.stop_after_step = 15;  // a checkpoint at step 10
+  ASSERT_EQ(TrainDqn(config, *backbone, options).status().code(), absl::StatusCode::kAborted);
+  options.stop_after_step = 0;
+  const std::string state = options.out_dir + "/checkpoints/state.json";
+  const std::string saved = Read(state);
+  ASSERT_FALSE(saved.empty());
+  // Cut in half, emptied, a field of the wrong type, a field missing.
+  Json wrong_type = Json::parse(saved);
+  wrong_type["step"] = "ten";
+  Json missing = Json::parse(saved);
+  missing.erase("episode_actions");
+  for (const std::string& damaged : {saved.substr(0, saved.size() / 2), std::string(), wrong_type.dump(),
+                                     missing.dump()}) {
+    ASSERT_TRUE(WriteFileAtomically(state, damaged).ok());
+    const auto resumed = TrainDqn(config, *backbone, options);
+    ASSERT_EQ(resumed.status().code(), absl::StatusCode::kDataLoss) << damaged.substr(0, 80) << ": " << resumed.status();
+    EXPECT_NE(resumed.status().message().find(state), std::string::npos) << resumed.status();
+  }
+  // Put back, the run resumes and finishes.
+  ASSERT_TRUE(WriteFileAtomically(state, saved).ok());
+  const auto resumed = TrainDqn(config, *backbone, options);
+  ASSERT_TRUE(resumed.ok()) << resumed.status();
+  EXPECT_EQ(resumed->resumed_at_step, 10);
+}
+
 TEST(DqnTrainingTest, WarmStartedHeadIsTheImitationHead) {
   SetTorchThreads(1);
   TensorDict weights;

@@ -548,11 +548,20 @@ Json Headline(const Json& stage_result) {
 }  // namespace
 
 absl::StatusOr<TensorDict> LoadFinishedStageWeights(const std::string& run_dir, const std::string& stage_name) {
-  ASSIGN_OR_RETURN(std::string spec_text, ReadFile(run_dir + "/spec.json"));
-  const Json spec = Json::parse(spec_text);
-  const Json& stages = spec.at("stages");
+  const std::string spec_path = run_dir + "/spec.json";
+  ASSIGN_OR_RETURN(std::string spec_text, ReadFile(spec_path));
+  // A damaged spec.json (cut, emptied, edited) is a value, not an exception.
+  const Json spec = Json::parse(spec_text, nullptr, /*allow_exceptions=*/false);
+  if (spec.is_discarded() || !spec.is_object() || !spec.contains("stages") || !spec["stages"].is_array()) {
+    return absl::DataLossError(
+        absl::StrCat(spec_path, ": damaged: not a JSON object with a \"stages\" list (train the run again)"));
+  }
+  const Json& stages = spec["stages"];
   for (size_t i = 0; i < stages.size(); ++i) {
-    if (stages[i].at("name") != stage_name) continue;
+    if (!stages[i].is_object() || !stages[i].contains("name") || !stages[i]["name"].is_string()) {
+      return absl::DataLossError(absl::StrCat(spec_path, ": damaged: stages[", i, "] has no string \"name\""));
+    }
+    if (stages[i]["name"] != stage_name) continue;
     const std::string path = absl::StrCat(run_dir, "/checkpoints/", i, "_", stage_name, ".final.pt");
     ASSIGN_OR_RETURN(auto archive, OpenArchive(path, c10::Device(c10::DeviceType::CPU)));
     return ReadDict(archive, "best");

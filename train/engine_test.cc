@@ -198,6 +198,23 @@ TEST(EngineTest, FrozenPartsStayBitwiseUnchangedAndTheRestTrains) {
   EXPECT_EQ(frozen, 7);  // l1.{weight,bias}, bn.{weight,bias,running_mean,running_var,num_batches_tracked}
 }
 
+TEST(EngineTest, ADamagedSpecJsonIsDataLossNamingTheFile) {
+  const RunSpec spec = Spec(R"({"seed": 4, "stages": [{"name": "fit", "kind": "toy_regression", "epochs": 1}]})");
+  const auto outcome = RunToy(spec, FreshTestDir("damaged_spec"));
+  ASSERT_TRUE(outcome.ok()) << outcome.status();
+  ASSERT_TRUE(LoadFinishedStageWeights(outcome->run_dir, "fit").ok());
+  const std::string path = outcome->run_dir + "/spec.json";
+  const std::string saved = *ReadFile(path);
+  for (const std::string& damaged : {saved.substr(0, saved.size() / 2), std::string(), std::string("[1, 2]"),
+                                     std::string(R"({"stages": [{"kind": "toy_regression"}]})"),
+                                     std::string(R"({"stages": {"name": "fit"}})")}) {
+    ASSERT_TRUE(WriteFileAtomically(path, damaged).ok());
+    const auto weights = LoadFinishedStageWeights(outcome->run_dir, "fit");
+    ASSERT_EQ(weights.status().code(), absl::StatusCode::kDataLoss) << damaged << ": " << weights.status();
+    EXPECT_NE(weights.status().message().find(path), std::string::npos) << weights.status();
+  }
+}
+
 TEST(EngineTest, FinishedRunIsNotRunAgain) {
   const RunSpec spec = Spec(R"({"seed": 5, "stages": [{"kind": "toy_regression", "epochs": 2}]})");
   const std::string out = FreshTestDir("finished");
