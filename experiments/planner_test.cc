@@ -103,8 +103,8 @@ TEST(PlannerTest, ExpandsVariantsTimesSeedsWithProfilePatches) {
   ASSERT_EQ(plan->runs.size(), 10u);  // 5 variants x 2 smoke seeds
   EXPECT_EQ(plan->runs[0].variant, "wm");
   EXPECT_EQ(plan->runs[1].variant, "wm");
-  EXPECT_EQ(plan->runs[2].variant, "wm_kl_per_dim");
-  EXPECT_EQ(plan->runs[2].document["model"]["wm_kl_weight"], 1.0 / 128);
+  EXPECT_EQ(plan->runs[2].variant, "wm_ms_ssim");
+  EXPECT_EQ(plan->runs[2].document["model"]["wm_reconstruction"], "ms_ssim");
   EXPECT_EQ(plan->runs[4].variant, "carnet128");
   const PlannedRun& run = Find(*plan, "carnet256", 1);
   EXPECT_EQ(run.seed, DeriveSeed(6001, "repeat1"));

@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "core/atomic_file.h"
 #include "core/status_macros.h"
@@ -114,7 +115,7 @@ absl::StatusOr<RenderedTable> MakeTable(const ExperimentRecord& record, const Ta
     if (it != runs.end()) {
       for (const FinishedRun& run : it->second) {
         ASSIGN_OR_RETURN(double value, ExtractMetric(run.record, spec.metric));
-        row.runs.push_back({run.seed, value, run.rel_dir});
+        row.runs.push_back({run.seed, value, run.rel_dir, FailedHealthChecks(TrainingRun(run).result)});
       }
     }
     in.rows.push_back(std::move(row));
@@ -226,6 +227,45 @@ void AppendFigure(const std::string& out_dir, const ExperimentRecord& record, co
   }
 }
 
+// Every health check (train/health.h) each finished run recorded, one row per
+// check, and what each check measures; "" when no run recorded any.
+std::string HealthSection(const ExperimentRecord& record, const RunsByVariant& runs) {
+  std::string rows;
+  std::map<std::string, std::string> what;  // check -> its description
+  int failed = 0;
+  for (const VariantInfo& v : record.variants) {
+    auto it = runs.find(v.id);
+    if (it == runs.end()) continue;
+    for (const FinishedRun& run : it->second) {
+      const nlohmann::json& result = TrainingRun(run).result;
+      if (!result.contains("stages") || !result["stages"].is_array()) continue;
+      for (const nlohmann::json& stage : result["stages"]) {
+        if (!stage.is_object() || !stage.contains("health") || !stage["health"].is_object()) continue;
+        for (const auto& [name, check] : stage["health"].items()) {
+          const bool ok = check.value("ok", true);
+          failed += ok ? 0 : 1;
+          what.emplace(name, check.value("what", ""));
+          absl::StrAppend(&rows, "| ", v.model, " | s", run.repeat, " | ", stage.value("name", "?"), " | `", name,
+                          "` | ", absl::StrFormat("%.4g", check.value("value", 0.0)), " | ",
+                          check.value("at_least", true) ? ">= " : "<= ",
+                          absl::StrFormat("%.4g", check.value("bound", 0.0)), " | ", ok ? "ok" : "**fails** †",
+                          " |\n");
+        }
+      }
+    }
+  }
+  if (rows.empty()) return "";
+  std::string md = absl::StrCat(
+      "## Health checks\n\nEach stage checks its finished model for a degenerate solution; a run that fails one is "
+      "marked † in the tables above and counted in each claim's line. ",
+      failed == 0 ? "Every check passed." : absl::StrCat(failed, failed == 1 ? " check fails." : " checks fail."),
+      "\n\n");
+  for (const auto& [name, description] : what) absl::StrAppend(&md, "- `", name, "`: ", description, ".\n");
+  absl::StrAppend(&md, "\n| Model | Seed | Stage | Check | Value | Healthy | |\n|:--|:--|:--|:--|--:|:--|:--|\n", rows,
+                  "\n");
+  return md;
+}
+
 // The representation stages of every finished run: the plateau-or-cap table
 // (reports/stage_ends.h) and one validation curve per stage, over the
 // variants. An autoencoder stage plots 1 - MS-SSIM, which compares across
@@ -313,6 +353,7 @@ absl::StatusOr<RenderSummary> RenderExperiment(const std::string& out_dir, const
   }
   ASSIGN_OR_RETURN(std::string claims, ClaimsSummaryMarkdown(summary.claims, "this experiment"));
   if (!claims.empty()) absl::StrAppend(&readme, claims, "\n");
+  absl::StrAppend(&readme, HealthSection(record, runs));
   if (!record.figures.empty()) absl::StrAppend(&readme, "## Figures\n\n");
   for (const FigureSpec& spec : record.figures) {
     AppendFigure(out_dir, record, spec, runs, gnuplot, &summary, &readme);

@@ -107,10 +107,10 @@ TEST(RenderTest, RebuildsTablesFiguresAndIndexFromRunDirectories) {
   EXPECT_TRUE(summary->figure_errors.empty());
 
   EXPECT_EQ(*ReadFile(out + "/tables/imitation_sim.csv"),
-            "variant,model,n,mean,std,ci95_low,ci95_high,paper_mean,paper_std,seeds,values,run_dirs\n"
-            "wm,World Models,2,71,0.707107,70.5,71.5,71.37,0.52,11;12,70.5;71.5,runs/wm/s0/run-11;runs/wm/s1/run-12\n"
+            "variant,model,n,mean,std,ci95_low,ci95_high,paper_mean,paper_std,seeds,values,run_dirs,flags\n"
+            "wm,World Models,2,71,0.707107,70.5,71.5,71.37,0.52,11;12,70.5;71.5,runs/wm/s0/run-11;runs/wm/s1/run-12,\n"
             "carnet128,CARNet (latent size = 128),3,77,1,76,78,77.08,0.51,11;12;13,76;77;78,"
-            "runs/carnet128/s0/run-11;runs/carnet128/s1/run-12;runs/carnet128/s2/run-13\n");
+            "runs/carnet128/s0/run-11;runs/carnet128/s1/run-12;runs/carnet128/s2/run-13,\n");
   const std::string md = *ReadFile(out + "/tables/imitation_sim.md");
   EXPECT_NE(md.find("Data: simulator, 64x64. Profile `cpu`."), std::string::npos) << md;
   // wm has seeds 11, 12 and carnet128 11, 12, 13: not the same seeds, so Welch.

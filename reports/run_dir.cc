@@ -8,6 +8,8 @@
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "core/atomic_file.h"
@@ -103,6 +105,21 @@ absl::StatusOr<RunRecord> LoadRun(const std::string& dir) {
     return metrics.status();
   }
   return run;
+}
+
+std::string FailedHealthChecks(const nlohmann::json& result) {
+  std::vector<std::string> failed;
+  if (!result.contains("stages") || !result["stages"].is_array()) return "";
+  for (const nlohmann::json& stage : result["stages"]) {
+    if (!stage.is_object() || !stage.contains("health") || !stage["health"].is_object()) continue;
+    for (const auto& [name, check] : stage["health"].items()) {
+      if (!check.is_object() || check.value("ok", true)) continue;
+      const bool at_least = check.value("at_least", true);
+      failed.push_back(absl::StrFormat("%s %s %.4g %s %.4g", stage.value("name", "?"), name,
+                                       check.value("value", 0.0), at_least ? "<" : ">", check.value("bound", 0.0)));
+    }
+  }
+  return absl::StrJoin(failed, "; ");
 }
 
 std::vector<EpochRow> StageRows(const std::vector<EpochRow>& rows, const std::string& stage) {

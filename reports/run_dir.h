@@ -50,6 +50,12 @@ absl::StatusOr<RunRecord> LoadRun(const std::string& dir);
 // Errors name the run directory and the missing key.
 absl::StatusOr<double> ExtractMetric(const RunRecord& run, const std::string& metric);
 
+// The health checks (train/health.h) a run's stages failed, from result.json
+// "stages"[i]["health"], as one line ("" when all passed or none were
+// recorded), e.g. "vae kl_per_dim 0.0001 < 0.05; imitation
+// accuracy_over_majority 0.00 < 1".
+std::string FailedHealthChecks(const nlohmann::json& result);
+
 // The rows of `stage`, in epoch order.
 std::vector<EpochRow> StageRows(const std::vector<EpochRow>& rows, const std::string& stage);
 

@@ -124,6 +124,18 @@ TEST(RunDirTest, ExtractsMetricsByName) {
   EXPECT_FALSE(ExtractMetric(*run, "stages.joint.best").ok());  // an object, not a number
 }
 
+TEST(RunDirTest, NamesTheFailedHealthChecksOfAllStages) {
+  const nlohmann::json result = nlohmann::json::parse(R"({"stages": [
+      {"name": "vae", "health": {"kl_per_dim": {"value": 0.0001, "bound": 0.05, "at_least": true, "ok": false},
+                                 "reconstruction_spread": {"value": 0.8, "bound": 0.1, "at_least": true, "ok": true}}},
+      {"name": "mdnrnn", "health": {"nll_over_prior_entropy": {"value": 1.001, "bound": 0.95, "at_least": false,
+                                                               "ok": false}}},
+      {"name": "imitation"}]})");
+  EXPECT_EQ(FailedHealthChecks(result), "vae kl_per_dim 0.0001 < 0.05; mdnrnn nll_over_prior_entropy 1.001 > 0.95");
+  EXPECT_EQ(FailedHealthChecks(nlohmann::json::parse(R"({"stages": [{"name": "ae"}]})")), "");
+  EXPECT_EQ(FailedHealthChecks(nlohmann::json::object()), "");
+}
+
 TEST(RunDirTest, UnfinishedAndMalformedRunsAreErrors) {
   const std::string running = MakeRunDir("running", "", "stage,epoch,train_loss,val_loss,val_metric,lr,epoch_seconds\n");
   EXPECT_FALSE(RunFinished(running));

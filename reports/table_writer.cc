@@ -1,5 +1,6 @@
 #include "reports/table_writer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -77,8 +78,14 @@ absl::StatusOr<ClaimResult> EvaluateClaim(const ClaimTest& test, const std::map<
   r.unit = in.unit;
   r.decimals = in.decimals;
   std::vector<SeededValue> a, b;
-  for (const RunValue& run : sides[0]->variant->runs) a.push_back({run.seed, run.value});
-  for (const RunValue& run : sides[1]->variant->runs) b.push_back({run.seed, run.value});
+  for (const RunValue& run : sides[0]->variant->runs) {
+    a.push_back({run.seed, run.value});
+    r.a_flagged += run.flag.empty() ? 0 : 1;
+  }
+  for (const RunValue& run : sides[1]->variant->runs) {
+    b.push_back({run.seed, run.value});
+    r.b_flagged += run.flag.empty() ? 0 : 1;
+  }
   ASSIGN_OR_RETURN(r.comparison, CompareBySeed(a, b, in.bootstrap_seed, in.alpha));
   AssessClaim(r, in.not_assessed);
   if (sides[0]->paper != nullptr && sides[1]->paper != nullptr) {
@@ -105,10 +112,23 @@ std::string Markdown(const TableInput& in, const std::vector<RowStats>& rows, co
                     paper->caption, "\" (published.json `", in.published_table, "`).");
   }
   absl::StrAppend(&md, "\n\n| Model | Ours | n | 95% CI | Paper |\n|:--|--:|--:|:--|--:|\n");
+  std::vector<std::string> flagged;  // footnote lines
   for (const RowStats& r : rows) {
-    absl::StrAppend(&md, "| ", r.variant->model, " | ", MeanStd(r.summary, d, " ± "), " | ", r.summary.n, " | [",
+    int k = 0;
+    for (const RunValue& run : r.variant->runs) {
+      if (run.flag.empty()) continue;
+      ++k;
+      flagged.push_back(absl::StrCat(r.variant->model, ", seed ", run.seed, ": ", run.flag));
+    }
+    const std::string n = k == 0 ? absl::StrCat(r.summary.n) : absl::StrCat(r.summary.n, " (", k, " †)");
+    absl::StrAppend(&md, "| ", r.variant->model, " | ", MeanStd(r.summary, d, " ± "), " | ", n, " | [",
                     Fixed(r.summary.ci.low, d), ", ", Fixed(r.summary.ci.high, d), "] | ",
                     r.paper ? absl::StrCat(Fixed(r.paper->mean, d), " ± ", Fixed(r.paper->std, d)) : "-", " |\n");
+  }
+  if (!flagged.empty()) {
+    absl::StrAppend(&md, "\n† ", flagged.size(), flagged.size() == 1 ? " run fails" : " runs fail",
+                    " a health check (a degenerate model; counted in the statistics, and named here): ",
+                    absl::StrJoin(flagged, "; "), ".\n");
   }
   if (!claims.empty()) {
     absl::StrAppend(&md, "\n### Paper claims\n\n");
@@ -126,8 +146,8 @@ std::string Markdown(const TableInput& in, const std::vector<RowStats>& rows, co
   absl::StrAppend(&md, "\n### Sources\n\n| Model | Seed | Value | Run directory |\n|:--|--:|--:|:--|\n");
   for (const RowStats& r : rows) {
     for (const RunValue& run : r.variant->runs) {
-      absl::StrAppend(&md, "| ", r.variant->model, " | ", run.seed, " | ", Fixed(run.value, d + 2), " | `", run.run_dir,
-                      "` |\n");
+      absl::StrAppend(&md, "| ", r.variant->model, " | ", run.seed, " | ", Fixed(run.value, d + 2),
+                      run.flag.empty() ? "" : " †", " | `", run.run_dir, "` |\n");
     }
   }
   return md;
@@ -154,19 +174,25 @@ std::string Latex(const TableInput& in, const std::vector<RowStats>& rows, bool 
 }
 
 std::string Csv(const std::vector<RowStats>& rows) {
-  std::string csv = "variant,model,n,mean,std,ci95_low,ci95_high,paper_mean,paper_std,seeds,values,run_dirs\n";
+  std::string csv = "variant,model,n,mean,std,ci95_low,ci95_high,paper_mean,paper_std,seeds,values,run_dirs,flags\n";
   for (const RowStats& r : rows) {
-    std::vector<std::string> seeds, values, dirs;
+    std::vector<std::string> seeds, values, dirs, flags;
     for (const RunValue& run : r.variant->runs) {
       seeds.push_back(absl::StrCat(run.seed));
       values.push_back(Short(run.value));
       dirs.push_back(run.run_dir);
+      flags.push_back(run.flag);
     }
     absl::StrAppend(&csv, CsvField(r.variant->variant), ",", CsvField(r.variant->model), ",", r.summary.n, ",",
                     Short(r.summary.mean), ",", Short(r.summary.std), ",", Short(r.summary.ci.low), ",",
                     Short(r.summary.ci.high), ",", r.paper ? Short(r.paper->mean) : "", ",",
                     r.paper ? Short(r.paper->std) : "", ",", absl::StrJoin(seeds, ";"), ",",
-                    absl::StrJoin(values, ";"), ",", CsvField(absl::StrJoin(dirs, ";")), "\n");
+                    absl::StrJoin(values, ";"), ",", CsvField(absl::StrJoin(dirs, ";")), ",",
+                    // One entry per run where any run is flagged, else empty.
+                    std::all_of(flags.begin(), flags.end(), [](const std::string& f) { return f.empty(); })
+                        ? ""
+                        : CsvField(absl::StrJoin(flags, ";")),
+                    "\n");
   }
   return csv;
 }
@@ -234,6 +260,10 @@ std::string ClaimEvidence(const ClaimResult& r) {
     }
   }
   if (r.has_paper_diff) absl::StrAppend(&s, "; paper: ", num(r.paper_diff));
+  if (r.a_flagged + r.b_flagged > 0) {
+    absl::StrAppend(&s, "; runs failing a health check (†): ", r.a_model, " ", r.a_flagged, " of ", c.a.size(), ", ",
+                    r.b_model, " ", r.b_flagged, " of ", c.b.size());
+  }
   return s;
 }
 

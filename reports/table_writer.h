@@ -24,6 +24,10 @@ struct RunValue {
   uint64_t seed = 0;
   double value = 0;
   std::string run_dir;  // as it should be printed (relative to the experiment output)
+  // The health checks the run failed (train/health.h; "" = none), e.g.
+  // "vae kl_per_dim 0.0001 < 0.05": the tables mark such a run and the claim
+  // lines count them, so a degenerate run is never averaged in silently.
+  std::string flag;
 };
 
 struct VariantResult {
@@ -57,6 +61,7 @@ struct ClaimResult {
   double p = 0;                  // ClaimP: the p-value the verdict rests on (NaN untested)
   bool has_paper_diff = false;
   double paper_diff = 0;
+  int a_flagged = 0, b_flagged = 0;  // runs of each side that failed a health check
 };
 
 // Sets r.verdict, r.label and r.p from r.test and r.comparison; with a

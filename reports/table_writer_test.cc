@@ -19,7 +19,7 @@ VariantResult Variant(const std::string& id, const std::string& model, const std
                       const std::vector<double>& values) {
   VariantResult v{id, model, paper, {}};
   for (size_t i = 0; i < values.size(); ++i) {
-    v.runs.push_back({100 + i, values[i], "runs/" + id + "/s" + std::to_string(i)});
+    v.runs.push_back({100 + i, values[i], "runs/" + id + "/s" + std::to_string(i), ""});
   }
   return v;
 }
@@ -106,16 +106,42 @@ TEST(TableWriterTest, LatexIsLaidOutLikeThePaper) {
 TEST(TableWriterTest, CsvListsEveryRunDirectory) {
   auto table = RenderTable(ImitationInput(), LoadSharedPublished());
   ASSERT_TRUE(table.ok()) << table.status();
-  EXPECT_EQ(table->csv, R"txt(variant,model,n,mean,std,ci95_low,ci95_high,paper_mean,paper_std,seeds,values,run_dirs
-wm,World Models,3,71,1,70,72,71.37,0.52,100;101;102,70;71;72,runs/wm/s0;runs/wm/s1;runs/wm/s2
-carnet128,CARNet (latent size = 128),4,77,0.816497,76.25,77.75,77.08,0.51,100;101;102;103,76;77;78;77,runs/carnet128/s0;runs/carnet128/s1;runs/carnet128/s2;runs/carnet128/s3
-carnet256,CARNet (latent size = 256),1,77.5,,77.5,77.5,77.3,0.41,100,77.5,runs/carnet256/s0
+  EXPECT_EQ(table->csv, R"txt(variant,model,n,mean,std,ci95_low,ci95_high,paper_mean,paper_std,seeds,values,run_dirs,flags
+wm,World Models,3,71,1,70,72,71.37,0.52,100;101;102,70;71;72,runs/wm/s0;runs/wm/s1;runs/wm/s2,
+carnet128,CARNet (latent size = 128),4,77,0.816497,76.25,77.75,77.08,0.51,100;101;102;103,76;77;78;77,runs/carnet128/s0;runs/carnet128/s1;runs/carnet128/s2;runs/carnet128/s3,
+carnet256,CARNet (latent size = 256),1,77.5,,77.5,77.5,77.3,0.41,100,77.5,runs/carnet256/s0,
 )txt");
   EXPECT_EQ(table->claims_csv, R"txt(claim,part,test,a,b,paired,n_a,n_b,diff,se,df,t,p,ci95_low,ci95_high,ci90_low,ci90_high,bootstrap95_low,bootstrap95_high,mde80,margin,tost_p,beyond_margin_p,paper_diff,verdict
 CARNet-128 beats World Models on simulated imitation accuracy (about +6 points),,greater,carnet128,wm,no,4,3,6,0.707107,3.85714,8.48528,0.00123971,4.00775,7.99225,4.47637,7.52363,4.83333,7.16667,2.66048,,,,5.71,reproduced
 latent 256 gives no noticeable gain over 128 on simulated data,,no_gain,carnet256,carnet128,no,1,4,0.5,,,,,,,,,-0.25,1.25,,2,,,0.22,cannot be tested here
 convolutional self-attention gives no noticeable gain,,no_gain,carnet128,wm,no,4,3,6,0.707107,3.85714,8.48528,0.00123971,4.00775,7.99225,4.47637,7.52363,4.83333,7.16667,2.66048,2,0.997317,0.00268253,5.71,contradicted (a difference larger than 2.00 points)
 )txt");
+}
+
+// A run that failed a health check is marked wherever it is counted: the n
+// column, a footnote naming it, its source line, the CSV and the claim line.
+TEST(TableWriterTest, FlaggedRunsAreMarkedAndCountedNotHidden) {
+  TableInput in = ImitationInput();
+  in.rows[0].runs[2].flag = "vae kl_per_dim 0.0001 < 0.05";
+  auto table = RenderTable(in, LoadSharedPublished());
+  ASSERT_TRUE(table.ok()) << table.status();
+  const std::string& md = table->markdown;
+  EXPECT_NE(md.find("| World Models | 71.00 ± 1.00 | 3 (1 †) |"), std::string::npos) << md;
+  EXPECT_NE(md.find("† 1 run fails a health check (a degenerate model; counted in the statistics, and named here): "
+                    "World Models, seed 102: vae kl_per_dim 0.0001 < 0.05."),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| World Models | 102 | 72.0000 † | `runs/wm/s2` |"), std::string::npos) << md;
+  EXPECT_NE(md.find("runs failing a health check (†): CARNet (latent size = 128) 0 of 4, World Models 1 of 3"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(table->csv.find("runs/wm/s0;runs/wm/s1;runs/wm/s2,;;vae kl_per_dim 0.0001 < 0.05\n"), std::string::npos)
+      << table->csv;
+  EXPECT_EQ(table->claims[0].a_flagged, 0);
+  EXPECT_EQ(table->claims[0].b_flagged, 1);
+  // The numbers themselves do not change: the run is counted, not dropped.
+  auto clean = RenderTable(ImitationInput(), LoadSharedPublished());
+  EXPECT_EQ(clean->claims[0].comparison.test.diff, table->claims[0].comparison.test.diff);
 }
 
 TEST(TableWriterTest, LessClaimUsesTheLowerMean) {

@@ -48,6 +48,27 @@ carnet_cc_library(
     ],
 )
 
+# Checks for degenerate solutions the stages share (a constant decoder, a
+# classifier no better than the majority class).
+carnet_cc_library(
+    name = "health",
+    srcs = ["health.cc"],
+    hdrs = ["health.h"],
+    deps = [
+        ":stage",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_test(
+    name = "health_test",
+    srcs = ["health_test.cc"],
+    deps = [
+        ":health",
+        "@libtorch",
+    ],
+)
+
 # The fixed columns of metrics.csv, for its writer and its reader (reports/).
 carnet_cc_library(
     name = "metrics_columns",
@@ -269,6 +290,7 @@ carnet_cc_library(
     deps = [
         "//data:model_input",
         ":frozen_feature_classifier",
+        ":health",
         ":model_spec",
         ":stage",
         ":stage_data",
@@ -292,6 +314,7 @@ carnet_cc_library(
     deps = [
         "//data:model_input",
         ":frozen_feature_classifier",
+        ":health",
         ":model_spec",
         ":stage",
         ":stage_data",

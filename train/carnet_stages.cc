@@ -16,6 +16,7 @@
 #include "models/controller.h"
 #include "models/dream.h"
 #include "train/frozen_feature_classifier.h"
+#include "train/health.h"
 #include "train/model_spec.h"
 #include "train/stage_data.h"
 
@@ -204,6 +205,7 @@ class ImitationStage : public Stage {
   absl::Status WriteArtifacts(const std::string& run_dir) override {
     return classifier_.data().WriteSplitSummary(run_dir + "/splits.json");
   }
+  absl::StatusOr<std::vector<HealthCheck>> Health(const Json& best) override { return ClassifierHealth(best); }
 
  private:
   ModelSpec spec_;

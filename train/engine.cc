@@ -438,10 +438,12 @@ absl::Status StageTrainer::Run() {
   RETURN_IF_ERROR(CheckFrozenUnchanged());
   RETURN_IF_ERROR(LoadModuleState(*model_, best_state_, "", "best epoch"));
   ASSIGN_OR_RETURN(PassMetrics test, Evaluate(Split::kTest, schedule_.best_epoch));
+  std::vector<HealthCheck> health;
   {
     model_->eval();
     torch::NoGradGuard no_grad;
     RETURN_IF_ERROR(stage_.WriteArtifacts(artifacts_dir_));
+    ASSIGN_OR_RETURN(health, stage_.Health(schedule_.rows.at(schedule_.best_epoch - 1)));
   }
   Json result{{"name", spec_.name},
               {"kind", spec_.kind},
@@ -450,6 +452,10 @@ absl::Status StageTrainer::Run() {
               {"stopped_early", schedule_.stopped},
               {"best", schedule_.best_val},
               {"test", MetricsJson(test)}};
+  for (const HealthCheck& c : health) {
+    result["health"][c.name] = Json{{"value", c.value}, {"bound", c.bound}, {"at_least", c.at_least},
+                                    {"ok", c.ok()}, {"what", c.what}};
+  }
   torch::serialize::OutputArchive archive;
   WriteDict(archive, "best", best_state_);
   archive.write("result", c10::IValue(result.dump()));

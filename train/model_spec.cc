@@ -62,8 +62,23 @@ absl::StatusOr<ModelSpec> ParseModelSpec(const Json& model) {
   spec.world_model.gaussians = model.at("wm_gaussians").get<int>();
   if (spec.world_model.rnn_hidden < 1) return Invalid("model.wm_rnn_hidden", "must be >= 1");
   if (spec.world_model.gaussians < 1) return Invalid("model.wm_gaussians", "must be >= 1");
-  spec.wm_kl_weight = model.at("wm_kl_weight").get<double>();
-  if (!(spec.wm_kl_weight >= 0)) return Invalid("model.wm_kl_weight", "must be >= 0");
+  // The World Models VAE's loss: its authors' by default (world_models::VaeLossOptions).
+  const std::string reconstruction = model.at("wm_reconstruction").get<std::string>();
+  if (reconstruction == "sse") {
+    spec.wm_vae.reconstruction = world_models::ReconstructionLoss::kSse;
+  } else if (reconstruction == "ms_ssim") {
+    spec.wm_vae.reconstruction = world_models::ReconstructionLoss::kMsSsim;
+  } else if (reconstruction == "mse") {
+    spec.wm_vae.reconstruction = world_models::ReconstructionLoss::kMse;
+  } else {
+    return Invalid("model.wm_reconstruction",
+                   absl::StrCat("\"", reconstruction, "\" is not \"sse\", \"ms_ssim\" or \"mse\""));
+  }
+  spec.wm_vae.ms_ssim = spec.loss.ms_ssim;
+  spec.wm_vae.kl_tolerance = model.at("wm_kl_tolerance").get<double>();
+  if (!(spec.wm_vae.kl_tolerance >= 0)) return Invalid("model.wm_kl_tolerance", "must be >= 0");
+  spec.wm_vae.kl_weight = model.at("wm_kl_weight").get<double>();
+  if (!(spec.wm_vae.kl_weight >= 0)) return Invalid("model.wm_kl_weight", "must be >= 0");
   return spec;
 }
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "baselines/world_models/vae.h"
 #include "baselines/world_models/world_model.h"
 #include "core/status_macros.h"
 #include "data/action_classes.h"
@@ -29,14 +30,17 @@ struct ModelSpec {
   models::CarnetLossOptions loss;           // form, image loss, MS-SSIM levels
   std::vector<float> class_weights;         // empty: none (the reference code)
   world_models::WorldModelOptions world_model;
-  double wm_kl_weight = 1.0;
+  world_models::VaeLossOptions wm_vae;      // the World Models VAE's loss
   int image_size() const { return architecture.input_size; }
 };
 
 // model.architecture (a built-in name), rnn ("gru"|"lstm"), sensors,
 // actions, loss_form ("code"|"paper"), image_loss ("ms_ssim"|"mse"),
 // ms_ssim_levels (at most what the image size allows), class_weights (empty
-// or 9), wm_rnn_hidden, wm_gaussians, wm_kl_weight. World Models is
+// or 9), wm_rnn_hidden, wm_gaussians (the MDN-RNN: 256 and 5 in the World
+// Models paper and code), wm_reconstruction ("sse"|"ms_ssim"|"mse"),
+// wm_kl_tolerance, wm_kl_weight (the VAE's loss; the defaults, "sse", 0.5
+// and 1, are the World Models authors': world_models::VaeLossOptions). World Models is
 // conditioned on the previous actions with `actions`, else on the sensors
 // with `sensors`, else on nothing.
 absl::StatusOr<ModelSpec> ParseModelSpec(const Json& model);

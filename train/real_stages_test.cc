@@ -165,8 +165,10 @@ TEST(RealStages, WorldModelsPipelineFreezesEachEarlierStage) {
   EXPECT_TRUE(ReadFile(outcome->run_dir + "/samples/dreams/mdnrnn.png").ok());
 }
 
-// A tiny simulator dataset: the front camera at 64x64, autopilot episodes.
+// A tiny simulator dataset: the front camera at 64x64, autopilot episodes
+// (recorded once per test binary).
 std::string SimulatorDataset() {
+  static const std::string* dir = new std::string([] {
   envs::RecordOptions o;
   o.env.width = o.env.height = 64;
   o.env.max_steps = 150;
@@ -177,6 +179,8 @@ std::string SimulatorDataset() {
   auto summary = envs::RecordDataset(o);
   EXPECT_TRUE(summary.ok()) << summary.status();
   return o.out;
+  }());
+  return *dir;
 }
 
 TEST(RealStages, ImitationOnSimulatorDataBeatsTheMajorityClass) {
@@ -197,6 +201,40 @@ TEST(RealStages, ImitationOnSimulatorDataBeatsTheMajorityClass) {
   const double accuracy = stage.at("test").at("accuracy").get<double>();
   std::printf("imitation on simulator data: test accuracy %.2f%%, majority class %.2f%%\n", accuracy, majority);
   EXPECT_GT(accuracy, majority + 5.0);
+}
+
+// World Models with its authors' loss on simulator frames: every stage
+// records its health checks, and none is degenerate: the VAE keeps
+// information in z (0.32 nats per dimension here, against ~1e-4 for the
+// collapsed runs of the mean-scaled loss) and reconstructions that follow
+// their inputs, the MDN-RNN predicts the next z better than the prior does.
+TEST(RealStages, WorldModelsWithTheReferenceLossPassItsHealthChecks) {
+  const std::string out = TestTempDir("wm_health");
+  auto outcome = Train(WithData(R"({
+    "name": "wm_health", "seed": 14,
+    "model": {"architecture": "ae_64_64", "ms_ssim_levels": 3, "actions": true, "wm_rnn_hidden": 64},
+    "data": {"dataset": "$DATA"},
+    "stages": [
+      {"name": "vae", "kind": "wm_vae", "batch_size": 16, "epochs": 150, "max_train_batches": 10, "max_eval_batches": 2,
+       "optimizer": {"lr": 1e-3}},
+      {"name": "mdnrnn", "kind": "wm_mdnrnn", "init_from": "vae", "batch_size": 8, "epochs": 20,
+       "max_train_batches": 10, "max_eval_batches": 2, "optimizer": {"lr": 1e-3}},
+      {"name": "imitation", "kind": "wm_controller", "init_from": "mdnrnn", "epochs": 20, "patience_es": 20}
+    ]})", SimulatorDataset()), out);
+  ASSERT_TRUE(outcome.ok()) << outcome.status();
+  const Json& stages = outcome->result.at("stages");
+  for (const Json& stage : stages) {
+    ASSERT_TRUE(stage.contains("health")) << stage.dump();
+    for (const auto& [name, check] : stage.at("health").items()) {
+      std::printf("%s %s: %.4f (bound %.3f)\n", stage.at("name").get<std::string>().c_str(), name.c_str(),
+                  check.at("value").get<double>(), check.at("bound").get<double>());
+      EXPECT_TRUE(check.at("ok").get<bool>()) << stage.at("name") << " " << name << ": " << check.dump();
+    }
+  }
+  EXPECT_GE(stages[0].at("health").at("kl_per_dim").at("value").get<double>(), 0.2);
+  EXPECT_GT(stages[0].at("health").at("reconstruction_spread").at("value").get<double>(), 0.1);
+  EXPECT_LT(stages[1].at("health").at("nll_over_prior_entropy").at("value").get<double>(), 0.95);
+  EXPECT_TRUE(stages[2].at("health").contains("accuracy_over_majority"));
 }
 
 TEST(RealStages, BadSpecsAndDataFailNamingTheCauseAndWriteNothing) {

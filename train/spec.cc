@@ -137,6 +137,8 @@ const Json& RunDefaults() {
       "class_weights": {"$array_of": "number", "default": []},
       "wm_rnn_hidden": 256,
       "wm_gaussians": 5,
+      "wm_reconstruction": "sse",
+      "wm_kl_tolerance": 0.5,
       "wm_kl_weight": 1.0
     },
     "data": {

@@ -36,6 +36,20 @@ struct BatchOutput {
   std::map<std::string, double> terms;  // parts of the loss for the log, e.g. {"ae": .., "pred": ..}
 };
 
+// One check of a finished stage for a degenerate solution: a posterior
+// collapsed onto the prior, a decoder or a sequence model that ignores its
+// input, a classifier no better than answering the majority class. Recorded
+// in the stage's result ("health"); the reports flag a run that fails one
+// instead of averaging it in silently.
+struct HealthCheck {
+  std::string name;  // e.g. "kl_per_dim"
+  double value = 0;
+  double bound = 0;
+  bool at_least = true;  // healthy when value >= bound (else value <= bound)
+  std::string what;      // what is measured and where the bound comes from, one line
+  bool ok() const { return at_least ? value >= bound : value <= bound; }
+};
+
 class Stage {
  public:
   virtual ~Stage() = default;
@@ -79,6 +93,14 @@ class Stage {
   virtual absl::Status WriteArtifacts(const std::string& run_dir) {
     (void)run_dir;
     return absl::OkStatus();
+  }
+
+  // Health checks of the finished stage (HealthCheck), called after
+  // WriteArtifacts in the same state. `best` is the metrics row of the
+  // chosen epoch (val_loss, val_accuracy, val_<term> of NextBatch's terms).
+  virtual absl::StatusOr<std::vector<HealthCheck>> Health(const Json& best) {
+    (void)best;
+    return std::vector<HealthCheck>{};
   }
 };
 

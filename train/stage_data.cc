@@ -152,6 +152,18 @@ absl::StatusOr<std::unique_ptr<data::Loader>> StageData::OrderedLoader(Split spl
   return data::Loader::Create(*dataset_, samples(split), o);
 }
 
+absl::StatusOr<std::unique_ptr<data::Loader>> StageData::SpacedLoader(Split split, int n) const {
+  const std::vector<data::Window>& all = samples(split);
+  std::vector<data::Window> spaced;
+  const size_t count = std::min(all.size(), static_cast<size_t>(std::max(n, 1)));
+  for (size_t i = 0; i < count; ++i) spaced.push_back(all[i * all.size() / count]);
+  data::LoaderOptions o = LoaderOptionsFor(split);
+  o.batch_size = static_cast<int>(std::max<size_t>(count, 1));
+  o.shuffle = false;
+  o.drop_last = false;
+  return data::Loader::Create(*dataset_, spaced, o);
+}
+
 absl::Status StageData::WriteSplitSummary(const std::string& path) const {
   std::vector<data::SplitSummary> summaries;
   for (Split split : {Split::kTrain, Split::kValidation, Split::kTest}) {

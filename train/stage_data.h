@@ -60,6 +60,9 @@ class StageData {
   // precomputing features).
   const std::vector<data::Window>& samples(Split split) const { return samples_[static_cast<int>(split)]; }
   absl::StatusOr<std::unique_ptr<data::Loader>> OrderedLoader(Split split, int batch_size) const;
+  // One batch of (at most) `n` samples spaced evenly over the split: a view
+  // of the whole split, not of its first episode (health checks).
+  absl::StatusOr<std::unique_ptr<data::Loader>> SpacedLoader(Split split, int n) const;
 
   // {"train": {"logs", "steps", "windows", "window_action_classes"}, "val":
   // ..., "test": ...} of the dataset's splits (data/splits.h) as JSON at

@@ -4,7 +4,10 @@
 
 #include <ATen/CPUGeneratorImpl.h>
 
+#include <cmath>
+
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "baselines/world_models/dream.h"
 #include "baselines/world_models/vae.h"
 #include "baselines/world_models/world_model.h"
@@ -13,6 +16,7 @@
 #include "core/status_macros.h"
 #include "data/model_input.h"
 #include "train/frozen_feature_classifier.h"
+#include "train/health.h"
 #include "train/model_spec.h"
 #include "train/stage_data.h"
 
@@ -67,10 +71,7 @@ class VaeStage : public WorldModelStageBase {
  public:
   VaeStage(ModelSpec spec, std::unique_ptr<StageData> data, c10::Device device)
       : WorldModelStageBase(WorldModelStage::kVae, std::move(spec), device), data_(std::move(data)) {
-    loss_.reconstruction = spec_.loss.image_loss == models::ImageLoss::kMse ? world_models::ReconstructionLoss::kMse
-                                                                           : world_models::ReconstructionLoss::kMsSsim;
-    loss_.ms_ssim = spec_.loss.ms_ssim;
-    loss_.kl_weight = spec_.wm_kl_weight;
+    loss_ = spec_.wm_vae;
   }
   absl::StatusOr<int64_t> BeginPass(Split split, int epoch) override { return data_->BeginPass(split, epoch); }
   absl::StatusOr<BatchOutput> NextBatch() override {
@@ -92,8 +93,31 @@ class VaeStage : public WorldModelStageBase {
     const world_models::VaeOutput out = model_->vae()->Forward(images, sample_generator);  // eval: z = mu
     return WriteFrameStrip(run_dir + "/samples/reconstructions/vae.png", {images, out.reconstruction});
   }
+  absl::StatusOr<std::vector<HealthCheck>> Health(const Json& best) override {
+    const int latent = model_->vae()->latent_dim();
+    // Collapsed posteriors carry ~1e-4 nats per dimension; a working VAE
+    // under the reference loss 0.2 or more (train/real_stages_test). The
+    // bound is a tenth of the reference's free-bits floor (0.5): below the
+    // floor the KL costs nothing, so a VAE may rest there or under it.
+    HealthCheck kl{"kl_per_dim", best.at("val_kl").get<double>() / latent, 0.05, true,
+                   "mean KL(q(z|x) || N(0, I)) per latent dimension on the validation split, nats; a collapsed "
+                   "posterior carries almost none (bound: a tenth of the reference's free-bits floor of 0.5)"};
+    // The decoder's spread across inputs against the inputs' own: a
+    // decoder that ignores z draws the same image for every input (ratio 0).
+    ASSIGN_OR_RETURN(std::unique_ptr<data::Loader> loader, data_->SpacedLoader(Split::kTest, kSpreadImages));
+    ASSIGN_OR_RETURN(data::Batch batch, loader->Next());
+    const at::Tensor images = batch.frames.flatten(0, 1).to(device_);
+    at::Generator eval_generator = at::detail::createCPUGenerator(1);
+    const at::Tensor recon = model_->vae()->Forward(images, eval_generator).reconstruction;  // eval: z = mu
+    const double spread = ReconstructionSpread(recon, images);
+    HealthCheck differ{"reconstruction_spread", spread, 0.1, true,
+                       "std over test images of the reconstructions / std over the same images of the inputs "
+                       "(mean over pixels); a decoder that ignores its input gives 0"};
+    return std::vector<HealthCheck>{kl, differ};
+  }
 
  private:
+  static constexpr int kSpreadImages = 64;
   std::unique_ptr<StageData> data_;
   world_models::VaeLossOptions loss_;
 };
@@ -126,6 +150,16 @@ class MdnRnnStage : public WorldModelStageBase {
     ASSIGN_OR_RETURN(models::Dream dream, world_models::DreamWorldModel(*model_, window, options, dream_generator));
     return WriteFrameStrip(run_dir + "/samples/dreams/mdnrnn.png", {window, dream.frames});
   }
+  absl::StatusOr<std::vector<HealthCheck>> Health(const Json& best) override {
+    // A model that predicts nothing assigns the next z the density of the
+    // prior N(0, I): its NLL is that distribution's entropy, 0.5 L (1 + ln 2 pi).
+    const double entropy = 0.5 * model_->vae()->latent_dim() * (1 + std::log(2 * M_PI));
+    return std::vector<HealthCheck>{
+        {"nll_over_prior_entropy", best.at("val_loss").get<double>() / entropy, 0.95, false,
+         absl::StrCat("validation NLL of the next z / the entropy of N(0, I) in its ", model_->vae()->latent_dim(),
+                      " dimensions (", absl::StrFormat("%.2f", entropy),
+                      " nats); a model that predicts nothing sits at 1")}};
+  }
 
  private:
   std::unique_ptr<StageData> data_;
@@ -153,6 +187,7 @@ class ControllerStage : public WorldModelStageBase {
   absl::Status WriteArtifacts(const std::string& run_dir) override {
     return classifier_.data().WriteSplitSummary(run_dir + "/splits.json");
   }
+  absl::StatusOr<std::vector<HealthCheck>> Health(const Json& best) override { return ClassifierHealth(best); }
 
  private:
   FrozenFeatureClassifier classifier_;

@@ -41,11 +41,22 @@ VaeLoss VaeBatchLoss(Vae& vae, const at::Tensor& images, const VaeLossOptions& o
                      at::Generator& generator) {
   const VaeOutput out = vae->Forward(images, generator);
   VaeLoss loss;
-  loss.reconstruction = options.reconstruction == ReconstructionLoss::kMse
-                            ? torch::mse_loss(out.reconstruction, images)
-                            : losses::MsSsimLoss(out.reconstruction, images, options.ms_ssim);
-  loss.kl = KlDivergence(out.posterior).mean();
-  loss.total = loss.reconstruction + options.kl_weight * loss.kl;
+  switch (options.reconstruction) {
+    case ReconstructionLoss::kSse:
+      loss.reconstruction = (out.reconstruction - images).square().flatten(1).sum(1).mean();
+      break;
+    case ReconstructionLoss::kMse:
+      loss.reconstruction = torch::mse_loss(out.reconstruction, images);
+      break;
+    case ReconstructionLoss::kMsSsim:
+      loss.reconstruction = losses::MsSsimLoss(out.reconstruction, images, options.ms_ssim);
+      break;
+  }
+  const at::Tensor kl = KlDivergence(out.posterior);  // [N]
+  loss.kl = kl.mean();
+  // Floored per image before the batch mean, as the reference does.
+  const at::Tensor floored = torch::clamp_min(kl, options.kl_tolerance * vae->latent_dim());
+  loss.total = loss.reconstruction + options.kl_weight * floored.mean();
   return loss;
 }
 

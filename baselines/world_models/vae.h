@@ -63,24 +63,33 @@ at::Tensor Reparameterise(const Posterior& posterior, at::Generator& generator);
 at::Tensor KlDivergence(const Posterior& posterior);
 
 enum class ReconstructionLoss {
-  kMsSsim,  // 1 - MS-SSIM (the CARNet default)
+  kSse,     // squared error summed over an image's pixels, mean over the batch (the World Models reference)
+  kMsSsim,  // 1 - MS-SSIM, a mean in [0, 1] (CARNet's loss; not in the paper for World Models)
   kMse,     // mean squared error over pixels
 };
 
+// The defaults are the loss of the World Models authors' ConvVAE (Ha and
+// Schmidhuber, "World Models", 2018, and its code; ctallec/world-models uses
+// the same sums): reconstruction = per-image sum of squared errors, KL summed
+// over the latent dimensions and floored per image at kl_tolerance * L
+// ("free bits": below kl_tolerance nats per dimension the KL costs nothing),
+// loss = reconstruction + KL. The paper says only that both models share the
+// convolutional layers, so the baseline keeps its authors' loss. A mean
+// reconstruction (in [0, 1]) against a summed KL weighs the KL about H * W
+// times more per pixel: the posterior collapses (reports/results/
+// investigations/world_models_posterior_collapse).
 struct VaeLossOptions {
-  ReconstructionLoss reconstruction = ReconstructionLoss::kMsSsim;
+  ReconstructionLoss reconstruction = ReconstructionLoss::kSse;
   // Levels etc. for kMsSsim; 64x64 inputs need levels <= 3 (losses::MaxLevelsFor).
   losses::MsSsimOptions ms_ssim;
-  // Multiplies the KL term (SPEC: 1). The KL is a sum over L dimensions
-  // while both reconstruction losses are means over pixels, so small weights
-  // are the usual remedy against posterior collapse; exposed, not changed.
-  double kl_weight = 1.0;
+  double kl_tolerance = 0.5;  // nats per latent dimension below which the KL is not penalised (0: off)
+  double kl_weight = 1.0;     // multiplies the (floored) KL term
 };
 
 struct VaeLoss {
-  at::Tensor total;           // reconstruction + kl_weight * kl, 0-d
+  at::Tensor total;           // reconstruction + kl_weight * mean(max(KL_i, kl_tolerance * L)), 0-d
   at::Tensor reconstruction;  // 0-d
-  at::Tensor kl;              // mean over the batch of KlDivergence, 0-d
+  at::Tensor kl;              // mean over the batch of KlDivergence, not floored (what z carries), 0-d
 };
 
 // The per-batch loss of the VAE stage: images (N, 1, H, W) in [0, 1].

@@ -3,7 +3,9 @@
 #include <ATen/CPUGeneratorImpl.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 #include <iostream>
 
 #include "baselines/world_models/testing.h"
@@ -83,22 +85,62 @@ TEST(Vae, EvalModeUsesTheMeanTrainModeSamples) {
   EXPECT_TRUE(torch::equal(one.reconstruction, two.reconstruction));
 }
 
-TEST(VaeBatchLoss, IsReconstructionPlusWeightedKl) {
+// The default loss is the World Models reference's, recomputed here by hand
+// in double precision: per image the sum of squared errors and the KL
+// floored at kl_tolerance * L, each averaged over the batch.
+TEST(VaeBatchLoss, IsTheReferenceLossByDefault) {
   torch::manual_seed(6);
   Vae vae(TinyArchitecture());
   vae->eval();  // z = mu, so the terms can be recomputed here
   const at::Tensor x = TinyImages(4);
   at::Generator gen = at::detail::createCPUGenerator(1);
-  VaeLossOptions options;
-  options.ms_ssim.levels = 2;  // 32x32 allows 2 (losses::MaxLevelsFor)
-  options.kl_weight = 0.25;
-  const VaeLoss loss = VaeBatchLoss(vae, x, options, gen);
   const VaeOutput out = vae->Forward(x, gen);
+  const int64_t n = x.size(0), latent = vae->latent_dim();
+  const at::Tensor r = out.reconstruction.to(torch::kDouble).contiguous(), xd = x.to(torch::kDouble).contiguous();
+  const at::Tensor mu = out.posterior.mu.to(torch::kDouble), ls = out.posterior.log_sigma.to(torch::kDouble);
+  std::vector<double> sse(n, 0.0), kl(n, 0.0);
+  for (int64_t i = 0; i < n; ++i) {
+    const double* ri = r[i].data_ptr<double>();
+    const double* xi = xd[i].data_ptr<double>();
+    for (int64_t p = 0; p < r[i].numel(); ++p) sse[i] += (ri[p] - xi[p]) * (ri[p] - xi[p]);
+    for (int64_t d = 0; d < latent; ++d) {
+      const double m = mu[i][d].item<double>(), l = ls[i][d].item<double>();
+      kl[i] += -0.5 * (1 + 2 * l - m * m - std::exp(2 * l));
+    }
+  }
+  // A tolerance between the images' KLs, so that the floor holds for some
+  // images and not for others.
+  std::vector<double> sorted = kl;
+  std::sort(sorted.begin(), sorted.end());
+  ASSERT_LT(sorted[1], sorted[2]);
+  VaeLossOptions options;
+  EXPECT_EQ(options.reconstruction, ReconstructionLoss::kSse);
+  EXPECT_EQ(options.kl_tolerance, 0.5);
+  EXPECT_EQ(options.kl_weight, 1.0);
+  for (double tolerance : {0.5, 0.5 * (sorted[1] + sorted[2]) / latent}) {
+    options.kl_tolerance = tolerance;
+    double mean_sse = 0, mean_kl = 0, mean_floored = 0;
+    for (int64_t i = 0; i < n; ++i) {
+      mean_sse += sse[i] / n;
+      mean_kl += kl[i] / n;
+      mean_floored += std::max(kl[i], tolerance * latent) / n;
+    }
+    const VaeLoss loss = VaeBatchLoss(vae, x, options, gen);
+    // float32 against double: a few ulps of each sum.
+    EXPECT_NEAR(loss.reconstruction.item<double>(), mean_sse, 1e-6 * mean_sse) << tolerance;
+    EXPECT_NEAR(loss.kl.item<double>(), mean_kl, 1e-5 * std::max(1.0, mean_kl)) << tolerance;
+    EXPECT_NEAR(loss.total.item<double>(), mean_sse + mean_floored, 1e-6 * (mean_sse + mean_floored)) << tolerance;
+  }
+  // The other reconstructions and a weight.
+  options.kl_tolerance = 0;
+  options.kl_weight = 0.25;
+  options.reconstruction = ReconstructionLoss::kMsSsim;
+  options.ms_ssim.levels = 2;  // 32x32 allows 2 (losses::MaxLevelsFor)
+  const VaeLoss ms = VaeBatchLoss(vae, x, options, gen);
   const at::Tensor recon = losses::MsSsimLoss(out.reconstruction, x, options.ms_ssim);
-  const at::Tensor kl = KlDivergence(out.posterior).mean();
-  EXPECT_NEAR(loss.reconstruction.item<float>(), recon.item<float>(), 1e-6);
-  EXPECT_NEAR(loss.kl.item<float>(), kl.item<float>(), 1e-5);
-  EXPECT_NEAR(loss.total.item<float>(), recon.item<float>() + 0.25f * kl.item<float>(), 1e-5);
+  EXPECT_NEAR(ms.reconstruction.item<float>(), recon.item<float>(), 1e-6);
+  EXPECT_NEAR(ms.total.item<float>(), recon.item<float>() + 0.25f * KlDivergence(out.posterior).mean().item<float>(),
+              1e-5);
   options.reconstruction = ReconstructionLoss::kMse;
   EXPECT_NEAR(VaeBatchLoss(vae, x, options, gen).reconstruction.item<float>(),
               (out.reconstruction - x).square().mean().item<float>(), 1e-7);
@@ -131,7 +173,9 @@ TEST(Vae, OverfitsATinyImageSet) {
   const at::Tensor x = Squares64();
   at::Generator gen = at::detail::createCPUGenerator(5);
   VaeLossOptions options;
+  options.reconstruction = ReconstructionLoss::kMsSsim;
   options.ms_ssim.levels = 3;
+  options.kl_tolerance = 0;
   options.kl_weight = 1e-4;
   torch::optim::Adam opt(vae->parameters(), torch::optim::AdamOptions(3e-3));
   VaeLoss first, last;
@@ -154,6 +198,59 @@ TEST(Vae, OverfitsATinyImageSet) {
   EXPECT_LT(last.reconstruction.item<double>(), 0.35);
   EXPECT_LT(eval_loss, 0.5);
   EXPECT_TRUE(std::isfinite(last.kl.item<double>()));
+}
+
+// The same six images under two loss scales, from the same start: the
+// reference loss (per-image SSE, KL floored at 0.5 nats per dimension) keeps
+// information in z and reconstructions that follow their inputs; 1 - MS-SSIM
+// (a mean in [0, 1]) against the KL summed over the dimensions, the scale
+// that collapsed the cpu runs, drives the posterior onto the prior.
+struct Trained {
+  double kl_per_dim, spread_ratio, first_reconstruction, last_reconstruction;
+};
+Trained TrainOnSquares(const VaeLossOptions& options) {
+  torch::manual_seed(3);
+  const models::Architecture arch = *models::BuiltinArchitecture("ae_64_64");
+  Vae vae(arch);
+  const at::Tensor x = Squares64();
+  at::Generator gen = at::detail::createCPUGenerator(5);
+  torch::optim::Adam opt(vae->parameters(), torch::optim::AdamOptions(1e-3));
+  Trained t{};
+  for (int i = 0; i < 150; ++i) {
+    opt.zero_grad();
+    const VaeLoss loss = VaeBatchLoss(vae, x, options, gen);
+    loss.total.backward();
+    opt.step();
+    if (i == 0) t.first_reconstruction = loss.reconstruction.item<double>();
+    t.last_reconstruction = loss.reconstruction.item<double>();
+  }
+  vae->eval();
+  torch::NoGradGuard no_grad;
+  const VaeOutput out = vae->Forward(x, gen);
+  t.kl_per_dim = KlDivergence(out.posterior).mean().item<double>() / vae->latent_dim();
+  auto spread = [](const at::Tensor& images) { return images.std(0, /*unbiased=*/false).mean().item<double>(); };
+  t.spread_ratio = spread(out.reconstruction) / spread(x);
+  return t;
+}
+
+TEST(Vae, TheReferenceLossKeepsInformationWhereTheMeanScaleCollapses) {
+  SetTorchThreads(1);
+  const Trained reference = TrainOnSquares(VaeLossOptions{});
+  VaeLossOptions mean_scale;
+  mean_scale.reconstruction = ReconstructionLoss::kMsSsim;
+  mean_scale.ms_ssim.levels = 3;
+  mean_scale.kl_tolerance = 0;
+  const Trained collapsed = TrainOnSquares(mean_scale);
+  std::cout << "reference loss: SSE " << reference.first_reconstruction << " -> " << reference.last_reconstruction
+            << ", KL per dim " << reference.kl_per_dim << ", spread ratio " << reference.spread_ratio
+            << "; mean scale: 1 - MS-SSIM " << collapsed.first_reconstruction << " -> "
+            << collapsed.last_reconstruction << ", KL per dim " << collapsed.kl_per_dim << ", spread ratio "
+            << collapsed.spread_ratio << "\n";
+  EXPECT_LT(reference.last_reconstruction, 0.5 * reference.first_reconstruction);
+  EXPECT_GT(reference.kl_per_dim, 0.2);
+  EXPECT_GT(reference.spread_ratio, 0.5);
+  EXPECT_LT(collapsed.kl_per_dim, 0.05);
+  EXPECT_LT(collapsed.kl_per_dim, 0.1 * reference.kl_per_dim);
 }
 
 }  // namespace
