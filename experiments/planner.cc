@@ -212,15 +212,20 @@ absl::StatusOr<Json> VariantDqn(const Json& dqn_base, const Profile& profile, co
 }
 
 // The pipeline's stages with the variant's per-kind patches, then the
-// profile's "*" and per-kind ones (so a profile's caps win).
+// profile's "*" and per-kind ones (so a profile's caps win), then the
+// profile's patches for this variant (profiles.<p>.variants.<id>.stages).
 absl::StatusOr<Json> VariantStages(const Json& pipeline_stages, const Json& variant_stages, const Profile& profile,
-                                   const std::string& pipeline, const std::string& vpath) {
-  for (const auto& item : variant_stages.items()) {
-    bool used = false;
-    for (const Json& stage : pipeline_stages) used = used || stage["kind"] == item.key();
-    if (!used) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(vpath, ".stages.", item.key(), ": pipeline '", pipeline, "' has no stage of this kind"));
+                                   const Json& profile_variant_stages, const std::string& pipeline,
+                                   const std::string& vpath) {
+  for (const Json* patches : {&variant_stages, &profile_variant_stages}) {
+    for (const auto& item : patches->items()) {
+      bool used = false;
+      for (const Json& stage : pipeline_stages) used = used || stage["kind"] == item.key();
+      if (!used) {
+        return absl::InvalidArgumentError(absl::StrCat(patches == &variant_stages ? vpath : profile.path + ".variants",
+                                                       ".stages.", item.key(), ": pipeline '", pipeline,
+                                                       "' has no stage of this kind"));
+      }
     }
   }
   Json stages = Json::array();
@@ -229,6 +234,7 @@ absl::StatusOr<Json> VariantStages(const Json& pipeline_stages, const Json& vari
     if (variant_stages.contains(kind)) stage.merge_patch(variant_stages[kind]);
     if (profile.stages.contains("*")) stage.merge_patch(profile.stages["*"]);
     if (profile.stages.contains(kind)) stage.merge_patch(profile.stages[kind]);
+    if (profile_variant_stages.contains(kind)) stage.merge_patch(profile_variant_stages[kind]);
     stages.push_back(stage);
   }
   return stages;
@@ -251,13 +257,15 @@ absl::StatusOr<Variant> ParseVariant(const Json& v, const std::string& vpath, co
   }
   const Json& pipeline_stages = pipelines[pipeline];
   ASSIGN_OR_RETURN(out.dqn, VariantDqn(dqn_base, profile, variant_dqn, pipeline_stages, pipeline, vpath));
-  ASSIGN_OR_RETURN(out.stages, VariantStages(pipeline_stages, variant_stages, profile, pipeline, vpath));
-  Json profile_variant_run = Json::object();
+  Json profile_variant_run = Json::object(), profile_variant_stages = Json::object();
   if (profile.variants.contains(out.info.id)) {
     JsonFields pv(profile.variants[out.info.id], profile.path + ".variants." + out.info.id);
-    RETURN_IF_ERROR(pv.Check({"run"}));
+    RETURN_IF_ERROR(pv.Check({"run", "stages"}));
     ASSIGN_OR_RETURN(profile_variant_run, pv.Object("run"));
+    ASSIGN_OR_RETURN(profile_variant_stages, pv.Object("stages"));
   }
+  ASSIGN_OR_RETURN(out.stages, VariantStages(pipeline_stages, variant_stages, profile, profile_variant_stages,
+                                             pipeline, vpath));
   out.run_patches = Json::array({variant_run, profile_variant_run});
   return out;
 }
@@ -287,7 +295,8 @@ std::vector<std::string> StageIds(const Json& document) {
 // patches; its seed, stages and datasets.
 absl::StatusOr<PlannedRun> PlanRun(const std::string& experiment, const Variant& variant, int repeat,
                                    uint64_t seed, const Json& base, const Profile& profile,
-                                   const std::map<std::string, std::string>& dataset_dirs, const std::string& vpath) {
+                                   const std::map<std::string, std::string>& dataset_dirs, const std::string& vpath,
+                                   bool resplit) {
   PlannedRun run;
   run.variant = variant.info.id;
   run.repeat = repeat;
@@ -297,6 +306,7 @@ absl::StatusOr<PlannedRun> PlanRun(const std::string& experiment, const Variant&
   for (const Json& patch : variant.run_patches) doc.merge_patch(patch);
   doc["name"] = absl::StrCat(experiment, "-", variant.info.id, "-s", repeat);
   doc["seed"] = run.seed;
+  if (!resplit) doc["data"]["split_seed"] = SplitSeed(seed);
   doc["stages"] = variant.stages;
   RETURN_IF_ERROR(SubstituteDatasets(doc, dataset_dirs, vpath));
   run.document = std::move(doc);
@@ -351,7 +361,8 @@ absl::StatusOr<Plan> MakePlan(const Json& spec, const std::string& origin, const
     }
     for (int repeat = 0; repeat < profile.seeds; ++repeat) {
       ASSIGN_OR_RETURN(PlannedRun run,
-                       PlanRun(plan.experiment, variant, repeat, seed, base, profile, dataset_dirs, vpath));
+                       PlanRun(plan.experiment, variant, repeat, seed, base, profile, dataset_dirs, vpath,
+                               options.resplit));
       plan.record.runs.push_back({run.variant, run.seed, run.dir});
       plan.runs.push_back(std::move(run));
     }
@@ -369,10 +380,20 @@ absl::StatusOr<Plan> MakePlan(const Json& spec, const std::string& origin, const
   plan.record.experiment = plan.experiment;
   plan.record.title = title;
   plan.record.profile = options.profile;
-  plan.record.context = absl::StrCat(profile.description, " Data: ", absl::StrJoin(data_lines, "; "), ". ",
+  const std::string splits =
+      options.resplit ? "Splits (--resplit): each run seed splits each recording by episode (70/15/15) its own way."
+                      : absl::StrCat("Splits: each recording split once by episode (70/15/15, data seed ",
+                                     SplitSeed(seed), "), the same for every run; the run seeds vary initialisation, "
+                                     "batch order and noise only.");
+  plan.record.context = absl::StrCat(profile.description, " Data: ", absl::StrJoin(data_lines, "; "), ". ", splits, " ",
                                      profile.seeds, " seeds derived from seed ", seed, ".");
   ASSIGN_OR_RETURN(plan.record, reports::ParseExperimentRecord(plan.RecordJson(), origin));
   return plan;
+}
+
+uint64_t SplitSeed(uint64_t seed) {
+  const uint64_t s = DeriveSeed(seed, "data/split");
+  return s == 0 ? 1 : s;  // 0 means "derive from the run seed" in a run spec
 }
 
 absl::StatusOr<std::vector<std::string>> ExperimentNamesIn(const std::string& specs_dir) {

@@ -11,7 +11,8 @@
 //    "profiles": {"smoke"|"cpu"|"paper": {"description", "seeds"?,
 //                  "datasets"?: {"sim": {"args": patch}}, "run"?: patch,
 //                  "stages"?: {"*": patch, "<stage kind>": patch},
-//                  "variants"?: {"<id>": {"run": patch}}, "dqn"?: patch}},
+//                  "variants"?: {"<id>": {"run"?: patch, "stages"?: {"<stage kind>": patch}}},
+//                  "dqn"?: patch}},
 //    "tables": [reports/experiment_record.h TableSpec], "figures": [FigureSpec],
 //    "dqn"?: {"stage": "<stage>", "config": {//rl:train_dqn config}}}
 //
@@ -23,8 +24,9 @@
 // A run document is `base`, then the profile's "run", the variant's "run" and
 // the profile's patch for that variant (JSON merge patches, RFC 7386); its
 // "stages" are the variant's pipeline with the variant's per-kind patches,
-// then the profile's "*" and per-kind patches (so a profile's caps win);
-// "seed" is repeat i's seed and every string "$<dataset>" is that dataset's
+// then the profile's "*" and per-kind patches (so a profile's caps win), then
+// the profile's stage patches for that variant; "data.split_seed" is the
+// suite's data seed (SplitSeed) unless PlanOptions.resplit; "seed" is repeat i's seed and every string "$<dataset>" is that dataset's
 // directory. Repeat i's seed is DeriveSeed(seed, "repeat<i>"), so asking for
 // more seeds keeps the first ones (and their runs). The shipped specs take
 // "seed" from specs/_common.json, the suite's seed: repeat i has the same
@@ -86,7 +88,15 @@ struct PlanOptions {
   int seeds = 0;                 // 0: the profile's, else the spec's "seeds", else 5
   std::string data_root;         // where recipe datasets live
   std::string external_dataset;  // --dataset: replaces the spec's external_dataset
+  // false (the paper's protocol): every run splits each recording by episode
+  // with one data seed, SplitSeed(spec seed), so the run seed varies only
+  // initialisation, batch order and noise. true (--resplit): each run seed
+  // draws its own split, as before; the record's context says which.
+  bool resplit = false;
 };
+
+// The data seed of every run of a suite whose spec seed is `seed`.
+uint64_t SplitSeed(uint64_t seed);
 
 inline constexpr int kDefaultSeeds = 5;
 

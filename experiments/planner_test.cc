@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "absl/strings/str_cat.h"
 #include "core/seeding.h"
 #include "gtest/gtest.h"
 #include "reports/published.h"
@@ -48,7 +49,7 @@ TEST(PlannerTest, EveryShippedSpecPlansInEveryProfileAgainstThePaper) {
     for (const char* profile : {"smoke", "cpu", "paper"}) {
       auto plan = MakePlanFromFile(path, Options(profile));
       ASSERT_TRUE(plan.ok()) << path << " " << profile << ": " << plan.status();
-      const std::map<std::string, size_t> seeds = {{"smoke", 2}, {"cpu", 3}, {"paper", 5}};
+      const std::map<std::string, size_t> seeds = {{"smoke", 2}, {"cpu", 5}, {"paper", 5}};
       EXPECT_EQ(plan->runs.size(), plan->record.variants.size() * seeds.at(profile)) << path;
       EXPECT_FALSE(plan->record.tables.empty()) << path;
       for (const auto& table : plan->record.tables) {
@@ -95,6 +96,36 @@ TEST(PlannerTest, TheExperimentsAreTheSpecFilesOfTheDirectory) {
   fs::create_directories(only_includes);
   std::ofstream(only_includes / "_common.json") << "{}";
   EXPECT_FALSE(ExperimentNamesIn(only_includes.string()).ok());
+}
+
+// The paper's protocol: one split of each recording for every run (the data
+// seed is the suite's), the run seeds varying the rest; --resplit gives each
+// run seed its own split again, and the context says which.
+TEST(PlannerTest, EveryRunSharesOneSplitUnlessResplit) {
+  auto plan = MakePlanFromFile("experiments/specs/imitation_sim.json", Options("cpu"));
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_EQ(plan->runs.size(), 25u);  // 5 variants x 5 seeds
+  for (const PlannedRun& run : plan->runs) {
+    EXPECT_EQ(run.document["data"]["split_seed"].get<uint64_t>(), SplitSeed(6001)) << run.dir;
+  }
+  EXPECT_EQ(SplitSeed(6001), DeriveSeed(6001, "data/split"));
+  EXPECT_NE(plan->runs[0].seed, plan->runs[1].seed);
+  EXPECT_NE(plan->record.context.find(absl::StrCat("each recording split once by episode (70/15/15, data seed ",
+                                                   SplitSeed(6001), "), the same for every run")),
+            std::string::npos)
+      << plan->record.context;
+  // wm_ms_ssim's VAE stops on 1e-5 of its floored total (imitation_sim.json).
+  const PlannedRun& ms_ssim = Find(*plan, "wm_ms_ssim", 0);
+  EXPECT_EQ(ms_ssim.document["stages"][0]["kind"], "wm_vae");
+  EXPECT_EQ(ms_ssim.document["stages"][0]["min_improvement"].get<double>(), 1e-5) << ms_ssim.document.dump();
+  EXPECT_EQ(Find(*plan, "wm", 0).document["stages"][0]["min_improvement"].get<double>(), 0.002);
+  PlanOptions resplit = Options("cpu");
+  resplit.resplit = true;
+  auto own = MakePlanFromFile("experiments/specs/imitation_sim.json", resplit);
+  ASSERT_TRUE(own.ok()) << own.status();
+  EXPECT_FALSE(own->runs[0].document["data"].contains("split_seed"));
+  EXPECT_NE(own->record.context.find("Splits (--resplit)"), std::string::npos) << own->record.context;
+  EXPECT_NE(own->runs[0].hash, plan->runs[0].hash);
 }
 
 TEST(PlannerTest, ExpandsVariantsTimesSeedsWithProfilePatches) {
@@ -257,8 +288,11 @@ TEST(PlannerTest, ProfileStagePatchesWinOverVariantStagePatches) {
   ASSERT_EQ(plan->runs.size(), 5u);
   EXPECT_EQ(plan->runs[0].document["stages"][0]["epochs"], 2);
   EXPECT_EQ(plan->runs[0].document["stages"][0]["max_train_batches"], 1);
-  EXPECT_EQ(plan->record.context, "D. Data: d = synthetic (recipe " + plan->datasets[0].hash +
-                                      "). 5 seeds derived from seed 3.");
+  EXPECT_EQ(plan->record.context,
+            absl::StrCat("D. Data: d = synthetic (recipe ", plan->datasets[0].hash,
+                         "). Splits: each recording split once by episode (70/15/15, data seed ", SplitSeed(3),
+                         "), the same for every run; the run seeds vary initialisation, batch order and noise only. "
+                         "5 seeds derived from seed 3."));
 }
 
 TEST(PlannerTest, SpecErrorsNameTheFileAndKey) {

@@ -49,6 +49,9 @@ ABSL_FLAG(int, seeds, 0, "number of seeded repeats (default: the profile's, else
 ABSL_FLAG(int, jobs, 1, "training runs at a time (with --launcher=slurm: the array's throttle %N)");
 ABSL_FLAG(std::string, dataset, "", "a dataset directory replacing the experiment's external dataset (e.g. Udacity)");
 ABSL_FLAG(std::string, data_root, "", "where recipe datasets are kept (default <workspace>/reports/runs/datasets)");
+ABSL_FLAG(bool, resplit, false,
+          "each run seed splits each recording its own way (the protocol before the paper's: one split per "
+          "recording, the run seeds varying initialisation, order and noise only)");
 ABSL_FLAG(bool, plan_only, false, "print the plan (runs and their state, distinct stages) and stop");
 ABSL_FLAG(bool, suite, false,
           "every experiment as one graph: shared stages trained once, one progress line, "
@@ -274,6 +277,7 @@ int Submit(const std::string& spec_path, const ex::Plan& plan, const ex::PlanOpt
                      absl::StrCat("--out=", options.out_dir), absl::StrCat("--data_root=", plan_options.data_root),
                      absl::StrCat("--bin_dir=", *bin)};
   if (plan_options.seeds > 0) sub.runner_args.push_back(absl::StrCat("--seeds=", plan_options.seeds));
+  if (plan_options.resplit) sub.runner_args.push_back("--resplit");
   if (options.stage_store.empty()) sub.runner_args.push_back("--no_reuse");
   if (!plan_options.external_dataset.empty()) {
     sub.runner_args.push_back(absl::StrCat("--dataset=", plan_options.external_dataset));
@@ -430,6 +434,7 @@ int main(int argc, char** argv) {
   ex::PlanOptions plan_options;
   plan_options.profile = absl::GetFlag(FLAGS_profile);
   plan_options.seeds = absl::GetFlag(FLAGS_seeds);
+  plan_options.resplit = absl::GetFlag(FLAGS_resplit);
   plan_options.data_root = FromWorkspace(
       absl::GetFlag(FLAGS_data_root).empty() ? "reports/runs/datasets" : absl::GetFlag(FLAGS_data_root));
   if (!absl::GetFlag(FLAGS_dataset).empty()) plan_options.external_dataset = FromWorkspace(absl::GetFlag(FLAGS_dataset));

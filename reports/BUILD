@@ -154,6 +154,30 @@ carnet_cc_test(
     deps = [":claims_summary"],
 )
 
+# What each claim test can decide at the paper's effect, and the seeds it
+# would need (an experiment README's and CLAIMS.md's power table).
+carnet_cc_library(
+    name = "power_plan",
+    srcs = ["power_plan.cc"],
+    hdrs = ["power_plan.h"],
+    deps = [
+        ":claims_summary",
+        ":stats",
+        ":table_writer",
+        ":verdict",
+        "@absl",
+    ],
+)
+
+carnet_cc_test(
+    name = "power_plan_test",
+    srcs = ["power_plan_test.cc"],
+    deps = [
+        ":power_plan",
+        ":stats",
+    ],
+)
+
 # CLAIMS.md's first section: one line per claim of published.json.
 carnet_cc_library(
     name = "claims_index",
@@ -214,6 +238,7 @@ carnet_cc_library(
         ":provenance_lib",
         ":experiment_record",
         ":figures",
+        ":power_plan",
         ":published",
         ":run_dir",
         ":stage_ends",
@@ -244,6 +269,7 @@ carnet_cc_binary(
     data = ["//reports/published"],
     deps = [
         "//core:user_path",
+        ":power_plan",
         ":published",
         ":render_lib",
         "@absl",

@@ -1,5 +1,6 @@
 #include "reports/claims_summary.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <set>
@@ -69,13 +70,19 @@ absl::StatusOr<ClaimResult> Pool(const std::vector<const SummaryEntry*>& group, 
 absl::StatusOr<std::string> ClaimsSummaryMarkdown(const std::vector<SummaryEntry>& entries, const std::string& scope,
                                                   uint64_t bootstrap_seed, double alpha) {
   if (entries.empty()) return std::string();
-  // The family: every assessed, tested claim test of the page.
+  // The family: every distinct assessed, tested comparison of the page,
+  // once. Experiments that share runs (the suite trains a shared stage once)
+  // report the same values for the same comparison: that is one test,
+  // whichever experiments list it, not several.
   std::vector<double> family_p;
   std::vector<int> family_index(entries.size(), -1);
+  std::map<std::pair<ComparisonKey, std::pair<std::vector<double>, std::vector<double>>>, int> distinct;
   for (size_t i = 0; i < entries.size(); ++i) {
     if (!Assessed(entries[i].result)) continue;
-    family_index[i] = static_cast<int>(family_p.size());
-    family_p.push_back(entries[i].result.p);
+    const Comparison& c = entries[i].result.comparison;
+    const auto [it, inserted] = distinct.insert({{KeyOf(entries[i]), {c.a, c.b}}, static_cast<int>(family_p.size())});
+    if (inserted) family_p.push_back(entries[i].result.p);
+    family_index[i] = it->second;
   }
   const std::vector<double> holm = HolmAdjust(family_p);
 
@@ -89,8 +96,9 @@ absl::StatusOr<std::string> ClaimsSummaryMarkdown(const std::vector<SummaryEntry
                     "claims); p is that test's: the two-sided t-test's, or for a \"no noticeable gain\" claim TOST's, "
                     "or where the estimate lies beyond the margin the one-sided test's of a difference beyond it. "
                     "Holm's adjustment is over the ",
-                    family_p.size(), " assessed test", family_p.size() == 1 ? "" : "s", " of ", scope,
-                    ", and a verdict that would not survive it says so.\n\n");
+                    family_p.size(), " distinct assessed test", family_p.size() == 1 ? "" : "s", " of ", scope,
+                    " (the same runs listed by several experiments are one test), and a verdict that would not "
+                    "survive it says so.\n\n");
   }
   absl::StrAppend(&md, "| Claim | Experiment / table | Difference | Test | p | Holm p | Verdict |\n"
                        "|:--|:--|--:|:--|--:|--:|:--|\n");
@@ -129,6 +137,19 @@ absl::StatusOr<std::string> ClaimsSummaryMarkdown(const std::vector<SummaryEntry
     std::vector<std::string> each;
     for (const SummaryEntry* e : group) {
       each.push_back(absl::StrCat(e->experiment, " (", e->result.label, ": ", ClaimEvidence(e->result), ")"));
+    }
+    const bool same_runs = std::all_of(group.begin(), group.end(), [&](const SummaryEntry* e) {
+      return e->result.comparison.a == group.front()->result.comparison.a &&
+             e->result.comparison.b == group.front()->result.comparison.b;
+    });
+    if (same_runs) {
+      absl::StrAppend(&md, "- ", What(group.front()->result.test), " (metric `", group.front()->metric, "`, profile `",
+                      group.front()->profile, "`) is listed by ", group.size(), " experiments (",
+                      absl::StrJoin(group, ", ", [](std::string* out, const SummaryEntry* e) {
+                        absl::StrAppend(out, e->experiment);
+                      }),
+                      ") on the same runs: one test, counted once in the Holm family, and nothing to pool.\n");
+      continue;
     }
     ASSIGN_OR_RETURN(ClaimResult pooled, Pool(group, bootstrap_seed, alpha));
     absl::StrAppend(&md, "- ", What(group.front()->result.test), " (metric `", group.front()->metric, "`, profile `",

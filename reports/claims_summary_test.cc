@@ -52,13 +52,14 @@ TEST(ClaimsSummaryTest, HolmOverTheFamilyAndPoolingOfARepeatedComparison) {
                                              Entry("exp_a", kNoGain, ClaimKind::kNoGain, kCloseA, kCloseB)};
   auto md = ClaimsSummaryMarkdown(entries, "this tree");
   ASSERT_TRUE(md.ok()) << md.status();
-  EXPECT_NE(md->find("Holm's adjustment is over the 3 assessed tests of this tree"), std::string::npos) << *md;
+  EXPECT_NE(md->find("Holm's adjustment is over the 3 distinct assessed tests of this tree"), std::string::npos) << *md;
   EXPECT_NE(md->find(absl::StrCat("| ", kBeats, " | exp_a / exp_a | +6.24 points | paired, 5 seeds | 0.0049 | 0.0099 | "
                                   "reproduced |")),
             std::string::npos)
       << *md;
+  // Its interval [-2.75, +3.95] holds 0, and no paper effect is given here.
   EXPECT_NE(md->find(absl::StrCat("| ", kBeats, " | exp_b / exp_b | +0.60 points | paired, 5 seeds | 0.6455 | 0.6455 | "
-                                  "not reproduced |")),
+                                  "inconclusive |")),
             std::string::npos)
       << *md;
   EXPECT_NE(md->find(absl::StrCat("| ", kNoGain, " | exp_a / exp_a | +0.10 points | paired, 5 seeds | 0.0005 | 0.0015 | "
@@ -72,31 +73,52 @@ TEST(ClaimsSummaryTest, HolmOverTheFamilyAndPoolingOfARepeatedComparison) {
                                   "experiments: exp_a (reproduced: X - Y = +6.24 points")),
             std::string::npos)
       << *md;
-  EXPECT_NE(md->find("  **Pooled, reproduced**: X - Y = +3.42 points, paired by seed (10 seeds; both ran on each seed's "
-                     "data split), 95% CI [+0.67, +6.17]"),
+  EXPECT_NE(md->find("  **Pooled, reproduced**: X - Y = +3.42 points, paired by seed (10 seeds, both sides run with "
+                     "each), 95% CI [+0.67, +6.17]"),
             std::string::npos)
       << *md;
   EXPECT_NE(md->find("paired t = 2.81, df = 9, p = 0.0204"), std::string::npos) << *md;
 }
 
-TEST(ClaimsSummaryTest, ARunTwoExperimentsShareIsPooledOnce) {
-  // exp_b ran exp_a's runs (suite-wide seeds, stages trained once): the
-  // pooled sample is exp_a's 5 differences, not 10 copies of them.
+TEST(ClaimsSummaryTest, TheSameRunsInTwoExperimentsAreOneTest) {
+  // exp_b ran exp_a's runs (suite-wide seeds, stages trained once): one
+  // comparison, once in Holm's family (p 0.0049266, not doubled), nothing to pool.
   const std::vector<SummaryEntry> entries = {Entry("exp_a", kBeats, ClaimKind::kGreater, kHigh, kLow),
                                              Entry("exp_b", kBeats, ClaimKind::kGreater, kHigh, kLow)};
   auto md = ClaimsSummaryMarkdown(entries, "this tree");
   ASSERT_TRUE(md.ok()) << md.status();
-  const size_t pooled = md->find("**Pooled, ");
-  ASSERT_NE(pooled, std::string::npos) << *md;
-  EXPECT_NE(md->find("paired by seed (5 seeds;", pooled), std::string::npos) << md->substr(pooled);
-  EXPECT_NE(md->find("a run they share counted once", pooled), std::string::npos) << md->substr(pooled);
+  EXPECT_NE(md->find("Holm's adjustment is over the 1 distinct assessed test of this tree"), std::string::npos) << *md;
+  EXPECT_NE(md->find(absl::StrCat("| ", kBeats, " | exp_b / exp_b | +6.24 points | paired, 5 seeds | 0.0049 | 0.0049 | "
+                                  "reproduced |")),
+            std::string::npos)
+      << *md;
+  EXPECT_EQ(md->find("**Pooled, "), std::string::npos) << *md;
+  EXPECT_NE(md->find("is listed by 2 experiments (exp_a, exp_b) on the same runs: one test, counted once in the Holm "
+                     "family, and nothing to pool."),
+            std::string::npos)
+      << *md;
+  // A partly shared comparison (one pair in common) pools the distinct pairs.
+  std::vector<double> other_a = kHigh, other_b = kLow;
+  other_a[0] += 1;
+  const std::vector<SummaryEntry> partly = {Entry("exp_a", kBeats, ClaimKind::kGreater, kHigh, kLow),
+                                            Entry("exp_b", kBeats, ClaimKind::kGreater, other_a, other_b)};
+  auto pooled_md = ClaimsSummaryMarkdown(partly, "this tree");
+  ASSERT_TRUE(pooled_md.ok());
+  const size_t pooled = pooled_md->find("**Pooled, ");
+  ASSERT_NE(pooled, std::string::npos) << *pooled_md;
+  EXPECT_NE(pooled_md->find("paired by seed (6 seeds,", pooled), std::string::npos) << pooled_md->substr(pooled);
 }
 
 TEST(ClaimsSummaryTest, SaysWhenAVerdictWouldNotSurviveHolm) {
   // 0.0049266 alone survives; with four more tests at p = 0.6455 it becomes
   // 0.0049266 x 5 = 0.0246, still < 0.05; with ten of them (11 tests) 0.0542: not after Holm.
   std::vector<SummaryEntry> entries = {Entry("a", kBeats, ClaimKind::kGreater, kHigh, kLow)};
-  for (int i = 0; i < 10; ++i) entries.push_back(Entry(absl::StrCat("b", i), kBeats, ClaimKind::kGreater, kNoisyA, kNoisyB));
+  // Ten distinct comparisons (identical runs would be one test), each p ~0.6455.
+  for (int i = 0; i < 10; ++i) {
+    std::vector<double> b = kNoisyB;
+    b[0] += 1e-6 * (i + 1);
+    entries.push_back(Entry(absl::StrCat("b", i), kBeats, ClaimKind::kGreater, kNoisyA, b));
+  }
   auto md = ClaimsSummaryMarkdown(entries, "this tree");
   ASSERT_TRUE(md.ok()) << md.status();
   EXPECT_NE(md->find("| 0.0049 | 0.0542 | reproduced (not after Holm) |"), std::string::npos) << *md;

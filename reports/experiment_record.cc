@@ -41,7 +41,7 @@ absl::StatusOr<TableSpec> ParseTableSpec(const json& j, const std::string& where
   ASSIGN_OR_RETURN(auto claims, f.Array("claims"));
   for (const auto& [c, path] : claims) {
     JsonFields cf(*c, path);
-    RETURN_IF_ERROR(cf.Check({"claim", "part", "test", "a", "b", "margin", "margin_why"}));
+    RETURN_IF_ERROR(cf.Check({"claim", "part", "test", "a", "b", "margin", "margin_why", "paper_relative_effect"}));
     ClaimTest test;
     ASSIGN_OR_RETURN(test.claim, cf.String("claim"));
     ASSIGN_OR_RETURN(test.part, cf.String("part", ""));
@@ -62,6 +62,15 @@ absl::StatusOr<TableSpec> ParseTableSpec(const json& j, const std::string& where
     } else if (c->contains("margin") || c->contains("margin_why")) {
       return absl::InvalidArgumentError(
           absl::StrCat(cf.Path("margin"), ": only no_gain claims (equivalence tests) take a margin"));
+    }
+    // The paper's effect as a fraction of b's mean, for tables whose scale
+    // is not the paper's (the DQN reward).
+    if (c->contains("paper_relative_effect")) {
+      if (test.kind == ClaimKind::kNoGain) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(cf.Path("paper_relative_effect"), ": a no_gain claim has a margin, not an effect"));
+      }
+      ASSIGN_OR_RETURN(test.paper_relative, cf.Double("paper_relative_effect"));
     }
     t.layout.claims.push_back(test);
   }

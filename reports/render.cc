@@ -14,6 +14,7 @@
 #include "core/status_macros.h"
 #include "reports/claims_index.h"
 #include "reports/experiment_record.h"
+#include "reports/power_plan.h"
 #include "reports/provenance.h"
 #include "reports/run_dir.h"
 #include "reports/stage_ends.h"
@@ -353,6 +354,7 @@ absl::StatusOr<RenderSummary> RenderExperiment(const std::string& out_dir, const
   }
   ASSIGN_OR_RETURN(std::string claims, ClaimsSummaryMarkdown(summary.claims, "this experiment"));
   if (!claims.empty()) absl::StrAppend(&readme, claims, "\n");
+  absl::StrAppend(&readme, PowerPlanMarkdown(summary.claims));
   absl::StrAppend(&readme, HealthSection(record, runs));
   if (!record.figures.empty()) absl::StrAppend(&readme, "## Figures\n\n");
   for (const FigureSpec& spec : record.figures) {
@@ -430,7 +432,8 @@ absl::StatusOr<TreeSummary> RenderTree(const std::string& tree_dir, const Publis
                    "Written by `bazel run //reports:render -- --tree=<this directory>` from the experiments below "
                    "and their run directories alone.\n\n",
                    index, "\n", ClaimsIndexMarkdown(published.claims, claims, outside),
-                   summary.empty() ? "No table of these experiments tests a paper claim.\n" : summary);
+                   summary.empty() ? "No table of these experiments tests a paper claim.\n" : summary, "\n",
+                   PowerPlanMarkdown(claims));
   RETURN_IF_ERROR(WriteFileAtomically(absl::StrCat(tree_dir, "/CLAIMS.md"), md));
   return tree;
 }

@@ -3,6 +3,10 @@
 //   bazel run //reports:render -- --out=reports/runs/imitation_sim/smoke
 // or of every experiment below a directory, with CLAIMS.md across them:
 //   bazel run //reports:render -- --tree=reports/results
+// With --plan_power, after rendering it prints the power table of every
+// claim test there (reports/power_plan.h): run it on a pilot before the long
+// run, to see what that run could decide and how many seeds it would need:
+//   bazel run //reports:render -- --tree=PILOT_OUT --plan_power
 // Relative paths are taken from the workspace (BUILD_WORKSPACE_DIRECTORY).
 #include <cstdio>
 #include <cstdlib>
@@ -12,6 +16,7 @@
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
+#include "reports/power_plan.h"
 #include "reports/published.h"
 #include "reports/render.h"
 #include "core/user_path.h"
@@ -19,6 +24,8 @@
 ABSL_FLAG(std::string, out, "", "experiment output directory (holds experiment.json)");
 ABSL_FLAG(std::string, tree, "", "render every experiment output directory below this one, and CLAIMS.md across them");
 ABSL_FLAG(std::string, published, carnet::reports::kDefaultPublishedPath, "the paper's numbers (published.json)");
+ABSL_FLAG(bool, plan_power, false,
+          "also print the power at the paper's effect and the seeds 80% power would need, per claim test");
 
 int main(int argc, char** argv) {
   absl::ParseCommandLine(argc, argv);
@@ -55,12 +62,21 @@ int main(int argc, char** argv) {
     std::printf("%s/CLAIMS.md: %zu experiments\n", tree.c_str(), rendered.size());
   }
   bool figure_errors = false;
+  std::vector<carnet::reports::SummaryEntry> claims;
   for (const auto& [dir, summary] : rendered) {
+    for (carnet::reports::SummaryEntry e : summary.claims) {
+      if (!tree.empty()) e.experiment = dir.substr(tree.size() + 1);
+      claims.push_back(std::move(e));
+    }
     std::printf("%s: %d of %d runs finished; %zu table files, %zu figures\n", dir.c_str(), summary.runs_finished,
                 summary.runs_planned, summary.tables.size(), summary.figures.size());
     for (const std::string& s : summary.skipped) std::printf("skipped figure %s\n", s.c_str());
     for (const std::string& e : summary.figure_errors) std::fprintf(stderr, "error: figure %s\n", e.c_str());
     figure_errors = figure_errors || !summary.figure_errors.empty();
+  }
+  if (absl::GetFlag(FLAGS_plan_power)) {
+    const std::string plan = carnet::reports::PowerPlanMarkdown(claims);
+    std::printf("\n%s", plan.empty() ? "No tested claim to plan for (a smoke run assesses none).\n" : plan.c_str());
   }
   return figure_errors ? 1 : 0;
 }

@@ -161,7 +161,7 @@ TEST(RenderTest, TheSmokeProfileAssessesNoClaim) {
   EXPECT_TRUE(ReadFile(out + "/figures/val_accuracy.png").ok());
 }
 
-TEST(RenderTest, ATreeGetsOneClaimsPageWithPooling) {
+TEST(RenderTest, ATreeGetsOneClaimsPageAndCountsSharedRunsOnce) {
   const std::string tree = TestTempDir("tree");
   const std::string a = MakeExperiment("tree/imitation_sim/cpu");
   const std::string b = MakeExperiment("tree/again/cpu");
@@ -171,11 +171,11 @@ TEST(RenderTest, ATreeGetsOneClaimsPageWithPooling) {
   EXPECT_EQ(summary->experiments, (std::vector<std::string>{"again/cpu", "imitation_sim/cpu"}));
   const std::string claims = *ReadFile(tree + "/CLAIMS.md");
   EXPECT_NE(claims.find("- [again/cpu](again/cpu/README.md): 5 of 6 planned runs finished"), std::string::npos) << claims;
-  EXPECT_NE(claims.find("Holm's adjustment is over the 2 assessed tests of this tree"), std::string::npos) << claims;
-  EXPECT_NE(claims.find("is tested in 2 experiments: again/cpu (reproduced: "), std::string::npos) << claims;
-  // The two experiments hold the same runs' values: pooled once, not twice.
-  EXPECT_NE(claims.find("CARNet (latent size = 128) - World Models = +6.00 points, unpaired (n = 3 and 2, not the same "
-                        "seeds)"),
+  // The two experiments hold the same runs' values: one test, once in Holm's family.
+  EXPECT_NE(claims.find("Holm's adjustment is over the 1 distinct assessed test of this tree"), std::string::npos)
+      << claims;
+  EXPECT_NE(claims.find("is listed by 2 experiments (again/cpu, imitation_sim/cpu) on the same runs: one test, counted "
+                        "once in the Holm family, and nothing to pool."),
             std::string::npos)
       << claims;
   // It opens with one line per claim of published.json.

@@ -221,6 +221,68 @@ double ShiftedTCdf(double x, double se, double df) {
   return StudentTCdf(x / se, df);
 }
 
+double NoncentralTCdf(double t, double df, double delta) {
+  if (!(df > 0) || std::isnan(t) || std::isnan(delta)) return kNaN;
+  if (std::isinf(t)) return t > 0 ? 1 : 0;
+  if (t < 0) return 1 - NoncentralTCdf(-t, df, -delta);  // T(delta) <= t  <=>  -T(delta) >= -t
+  const double normal_tail = 0.5 * std::erfc(delta / std::sqrt(2.0));  // Phi(-delta)
+  if (t == 0) return normal_tail;
+  // AS 243 (Lenth 1989): sums over j of Poisson(delta^2 / 2) weights times
+  // I_x(j + 1/2, df/2) and I_x(j + 1, df/2), x = t^2 / (t^2 + df).
+  const double x = t * t / (t * t + df);
+  const double lambda = delta * delta;
+  double p = 0.5 * std::exp(-0.5 * lambda);
+  double q = std::sqrt(2 / M_PI) * p * delta;
+  double s = 0.5 - p;
+  double a = 0.5;
+  const double b = 0.5 * df;
+  const double rxb = std::pow(1 - x, b);
+  const double albeta = 0.5 * std::log(M_PI) + std::lgamma(b) - std::lgamma(0.5 + b);
+  double xodd = RegularizedIncompleteBeta(a, b, x);
+  double godd = 2 * rxb * std::exp(a * std::log(x) - albeta);
+  double xeven = 1 - rxb;
+  double geven = b * x * rxb;
+  double tnc = p * xodd + q * xeven;
+  for (int j = 1; j <= 10000 && 2 * s * (xodd - godd) > 1e-13; ++j) {
+    a += 1;
+    xodd -= godd;
+    xeven -= geven;
+    godd *= x * (a + b - 1) / a;
+    geven *= x * (a + b - 0.5) / (a + 0.5);
+    p *= lambda / (2 * j);
+    q *= lambda / (2 * j + 1);
+    s -= p;
+    tnc += p * xodd + q * xeven;
+  }
+  return std::min(1.0, std::max(0.0, tnc + normal_tail));
+}
+
+double TTestPower(double effect, double se, double df, double alpha) {
+  if (!(se > 0) || !(df > 0)) return kNaN;
+  const double critical = StudentTQuantile(1 - alpha / 2, df);
+  const double ncp = effect / se;
+  return 1 - NoncentralTCdf(critical, df, ncp) + NoncentralTCdf(-critical, df, ncp);
+}
+
+double MinimalDetectableEffect(double se, double df, double power, double alpha) {
+  if (!(se > 0) || !(df > 0)) return kNaN;
+  double lo = 0, hi = se;
+  while (TTestPower(hi, se, df, alpha) < power && hi < 1e12 * se) hi *= 2;
+  for (int i = 0; i < 200 && hi - lo > 1e-12 * hi; ++i) {
+    const double mid = (lo + hi) / 2;
+    (TTestPower(mid, se, df, alpha) < power ? lo : hi) = mid;
+  }
+  return (lo + hi) / 2;
+}
+
+int SeedsForPower(double effect, double sd, double power, double alpha, int max_n) {
+  if (!(sd > 0)) return 2;
+  for (int n = 2; n <= max_n; ++n) {
+    if (TTestPower(effect, sd / std::sqrt(static_cast<double>(n)), n - 1, alpha) >= power) return n;
+  }
+  return max_n + 1;
+}
+
 std::vector<double> HolmAdjust(const std::vector<double>& p) {
   const size_t k = p.size();
   std::vector<size_t> order(k);

@@ -93,6 +93,27 @@ double StudentTQuantile(double q, double df);
 // 1 for x > 0, 0 for x < 0, 1/2 for x = 0).
 double ShiftedTCdf(double x, double se, double df);
 
+// P(T <= t) for the noncentral t with df > 0 and noncentrality delta
+// (Lenth's algorithm AS 243: a Poisson-weighted series of incomplete beta
+// functions, to 1e-12).
+double NoncentralTCdf(double t, double df, double delta);
+
+// The power of the two-sided t-test at level alpha of an effect `effect`
+// whose estimate has standard error `se` and `df` degrees of freedom: the
+// probability that |T| exceeds t_{1 - alpha/2, df} when T is noncentral t
+// with noncentrality effect / se (both tails, R's power.t.test with
+// strict = TRUE). NaN when se <= 0 or df <= 0.
+double TTestPower(double effect, double se, double df, double alpha = 0.05);
+
+// The smallest |effect| the test detects with `power` (by bisection on
+// TTestPower): the exact minimal detectable effect.
+double MinimalDetectableEffect(double se, double df, double power = 0.80, double alpha = 0.05);
+
+// The smallest number of seeds n >= 2 at which a paired t-test of per-seed
+// differences with standard deviation `sd` reaches `power` at `effect`
+// (se = sd / sqrt(n), df = n - 1); `max_n` + 1 when even max_n does not.
+int SeedsForPower(double effect, double sd, double power = 0.80, double alpha = 0.05, int max_n = 1000);
+
 // Holm's step-down adjustment of a family of p-values, in the input's order:
 // sort ascending, p_(i) * (k - i + 1) (1-based i), running maximum, capped at 1.
 std::vector<double> HolmAdjust(const std::vector<double>& p);

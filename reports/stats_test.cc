@@ -221,5 +221,44 @@ TEST(StatsTest, HolmMatchesAHandComputedExample) {
   EXPECT_TRUE(HolmAdjust({}).empty());
 }
 
+// Values from R 4.2.2 (reports/testdata/independent_power.R): pt(t, df, ncp)
+// and power.t.test(type = "paired", strict = TRUE), to 3 decimals and better.
+TEST(StatsTest, NoncentralTCdfMatchesR) {
+  const struct {
+    double t, df, ncp, r;
+  } cases[] = {{1.5, 4, 1, 0.640340865590031},    {2.776, 4, 2.5, 0.522649610723142},
+               {-1, 2, 0.5, 0.103278571979702},   {0.3, 9, -1.2, 0.931651898286654},
+               {3, 30, 2, 0.818487949987905},     {10, 5, 8, 0.663293106671708},
+               {2, 4, 0, 0.941941738241592}};
+  for (const auto& c : cases) {
+    EXPECT_NEAR(NoncentralTCdf(c.t, c.df, c.ncp), c.r, 1e-9) << c.t << " " << c.df << " " << c.ncp;
+  }
+  // With ncp = 0 it is Student's t.
+  EXPECT_NEAR(NoncentralTCdf(1.3, 7, 0), StudentTCdf(1.3, 7), 1e-12);
+}
+
+TEST(StatsTest, PowerSeedsAndDetectableEffectMatchR) {
+  const struct {
+    int n;
+    double delta, sd, power;
+  } cases[] = {{5, 5.7, 10, 0.16788369388689},  {5, 2.8, 3, 0.359676258398885},  {3, 5.7, 15, 0.0698522127036462},
+               {10, 1, 1, 0.803096856633018},   {5, 8.3, 12, 0.223582752130974}, {20, 0.5, 1, 0.564504418439084}};
+  for (const auto& c : cases) {
+    EXPECT_NEAR(TTestPower(c.delta, c.sd / std::sqrt(c.n), c.n - 1), c.power, 1e-6) << c.n << " " << c.delta;
+    EXPECT_NEAR(TTestPower(-c.delta, c.sd / std::sqrt(c.n), c.n - 1), c.power, 1e-6) << "two-sided";
+  }
+  // R's n (ceiling): 26.14 -> 27, 11.08 -> 12, 18.42 -> 19, 9.94 -> 10.
+  EXPECT_EQ(SeedsForPower(5.7, 10), 27);
+  EXPECT_EQ(SeedsForPower(2.8, 3), 12);
+  EXPECT_EQ(SeedsForPower(8.3, 12), 19);
+  EXPECT_EQ(SeedsForPower(1, 1), 10);
+  // R solves for delta with uniroot(tol = eps^0.25 ~ 1.2e-4), so its delta
+  // is that good; ours is bisected to 1e-12.
+  EXPECT_NEAR(MinimalDetectableEffect(10 / std::sqrt(5.0), 4), 16.819981858219, 1e-4);
+  EXPECT_NEAR(MinimalDetectableEffect(15 / std::sqrt(3.0), 2), 48.9606532553641, 1e-4);
+  EXPECT_NEAR(MinimalDetectableEffect(1 / std::sqrt(10.0), 9), 0.996000679253344, 1e-4);
+  EXPECT_NEAR(TTestPower(MinimalDetectableEffect(10 / std::sqrt(5.0), 4), 10 / std::sqrt(5.0), 4), 0.80, 1e-9);
+}
+
 }  // namespace
 }  // namespace carnet::reports

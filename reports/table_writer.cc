@@ -50,6 +50,12 @@ std::string LatexEscape(const std::string& s) {
 
 std::string Bracket(const Interval& i, int d) { return absl::StrCat("[", Signed(i.low, d), ", ", Signed(i.high, d), "]"); }
 
+// "bootstrap 95% CI [..]", or why there is none.
+std::string Bootstrap(const Comparison& c, int d) {
+  if (!c.has_bootstrap) return absl::StrCat("no bootstrap interval (fewer than ", kMinBootstrapRuns, " runs per side)");
+  return absl::StrCat("bootstrap 95% CI ", Bracket(c.bootstrap95, d), c.paired ? " (resampling seeds)" : "");
+}
+
 std::string WithUnit(const std::string& number, const std::string& unit) {
   return unit.empty() ? number : absl::StrCat(number, " ", unit);
 }
@@ -87,11 +93,11 @@ absl::StatusOr<ClaimResult> EvaluateClaim(const ClaimTest& test, const std::map<
     r.b_flagged += run.flag.empty() ? 0 : 1;
   }
   ASSIGN_OR_RETURN(r.comparison, CompareBySeed(a, b, in.bootstrap_seed, in.alpha));
-  AssessClaim(r, in.not_assessed);
   if (sides[0]->paper != nullptr && sides[1]->paper != nullptr) {
     r.has_paper_diff = true;
     r.paper_diff = sides[0]->paper->mean - sides[1]->paper->mean;
   }
+  AssessClaim(r, in.not_assessed);
   return r;
 }
 
@@ -106,7 +112,8 @@ std::string Markdown(const TableInput& in, const std::vector<RowStats>& rows, co
   if (!in.context.empty()) absl::StrAppend(&md, in.context, "\n\n");
   absl::StrAppend(&md, "Metric: ", in.metric_label, " (", in.metric_note,
                   "). Ours: mean ± sample std over seeds, n runs, 95% bootstrap CI of the mean (percentile, ",
-                  kBootstrapResamples, " resamples, seed ", in.bootstrap_seed, ").");
+                  kBootstrapResamples, " resamples, seed ", in.bootstrap_seed, "; only from ", kMinBootstrapRuns,
+                  " runs on: the bootstrap of fewer values is little more than their range).");
   if (paper != nullptr) {
     absl::StrAppend(&md, " Paper", paper->paper_table.empty() ? "" : absl::StrCat(" Table ", paper->paper_table), ": \"",
                     paper->caption, "\" (published.json `", in.published_table, "`).");
@@ -121,8 +128,10 @@ std::string Markdown(const TableInput& in, const std::vector<RowStats>& rows, co
       flagged.push_back(absl::StrCat(r.variant->model, ", seed ", run.seed, ": ", run.flag));
     }
     const std::string n = k == 0 ? absl::StrCat(r.summary.n) : absl::StrCat(r.summary.n, " (", k, " †)");
-    absl::StrAppend(&md, "| ", r.variant->model, " | ", MeanStd(r.summary, d, " ± "), " | ", n, " | [",
-                    Fixed(r.summary.ci.low, d), ", ", Fixed(r.summary.ci.high, d), "] | ",
+    const std::string ci = r.summary.n >= kMinBootstrapRuns
+                               ? absl::StrCat("[", Fixed(r.summary.ci.low, d), ", ", Fixed(r.summary.ci.high, d), "]")
+                               : absl::StrCat("- (n < ", kMinBootstrapRuns, ")");
+    absl::StrAppend(&md, "| ", r.variant->model, " | ", MeanStd(r.summary, d, " ± "), " | ", n, " | ", ci, " | ",
                     r.paper ? absl::StrCat(Fixed(r.paper->mean, d), " ± ", Fixed(r.paper->std, d)) : "-", " |\n");
   }
   if (!flagged.empty()) {
@@ -200,7 +209,8 @@ std::string Csv(const std::vector<RowStats>& rows) {
 std::string ClaimsCsv(const std::vector<ClaimResult>& claims) {
   std::string csv =
       "claim,part,test,a,b,paired,n_a,n_b,diff,se,df,t,p,ci95_low,ci95_high,ci90_low,ci90_high,bootstrap95_low,"
-      "bootstrap95_high,mde80,margin,tost_p,beyond_margin_p,paper_diff,verdict\n";
+      "bootstrap95_high,mde80,margin,tost_p,beyond_margin_p,paper_diff,paper_effect,power_at_paper_effect,"
+      "seeds_for_80_power,verdict\n";
   for (const ClaimResult& r : claims) {
     const Comparison& c = r.comparison;
     const bool t = c.tested && r.verdict != Verdict::kNotAssessed;
@@ -210,11 +220,13 @@ std::string ClaimsCsv(const std::vector<ClaimResult>& claims) {
                     c.b.size(), ",", Short(c.test.diff), ",");
     absl::StrAppend(&csv, t ? Short(c.test.se) : "", ",", t ? Short(c.test.df) : "", ",", t ? Short(c.test.t) : "",
                     ",", t ? Short(c.test.p) : "", ",", t ? Short(c.ci95.low) : "", ",", t ? Short(c.ci95.high) : "",
-                    ",", t ? Short(c.ci90.low) : "", ",", t ? Short(c.ci90.high) : "", ",", Short(c.bootstrap95.low),
-                    ",", Short(c.bootstrap95.high), ",", t ? Short(c.mde80) : "", ",", eq ? Short(r.test.margin) : "",
+                    ",", t ? Short(c.ci90.low) : "", ",", t ? Short(c.ci90.high) : "", ",",
+                    c.has_bootstrap ? Short(c.bootstrap95.low) : "", ",", c.has_bootstrap ? Short(c.bootstrap95.high) : "",
+                    ",", t ? Short(c.mde80) : "", ",", eq ? Short(r.test.margin) : "",
                     ",", t && eq ? Short(TostP(c, r.test.margin)) : "", ",",
                     t && eq ? Short(BeyondMarginP(c, r.test.margin)) : "", ",", r.has_paper_diff ? Short(r.paper_diff) : "", ",",
-                    CsvField(r.label), "\n");
+                    Short(r.power.effect), ",", Short(r.power.power), ",",
+                    r.power.seeds_for_80 > 0 ? absl::StrCat(r.power.seeds_for_80) : "", ",", CsvField(r.label), "\n");
   }
   return csv;
 }
@@ -222,7 +234,18 @@ std::string ClaimsCsv(const std::vector<ClaimResult>& claims) {
 }  // namespace
 
 void AssessClaim(ClaimResult& r, const std::string& not_assessed) {
-  r.verdict = not_assessed.empty() ? Decide(r.test.kind, r.test.margin, r.comparison) : Verdict::kNotAssessed;
+  double effect = std::numeric_limits<double>::quiet_NaN();
+  if (r.test.kind != ClaimKind::kNoGain) {
+    if (!std::isnan(r.test.paper_relative) && !r.comparison.b.empty()) {
+      const double sign = r.test.kind == ClaimKind::kGreater ? 1 : -1;
+      effect = sign * r.test.paper_relative * std::fabs(Mean(r.comparison.b));
+    } else if (r.has_paper_diff) {
+      effect = r.paper_diff;
+    }
+  }
+  r.power = PowerAtEffect(r.comparison, effect);
+  r.verdict =
+      not_assessed.empty() ? Decide(r.test.kind, r.test.margin, r.comparison, effect) : Verdict::kNotAssessed;
   r.label = VerdictLabel(r.verdict, WithUnit(Fixed(r.test.margin, r.decimals), r.unit), not_assessed);
   r.p = ClaimP(r.test.kind, r.test.margin, r.comparison);
 }
@@ -233,7 +256,7 @@ std::string ClaimEvidence(const ClaimResult& r) {
   auto num = [&](double v) { return WithUnit(Signed(v, d), r.unit); };
   std::string s = absl::StrCat(r.a_model, " - ", r.b_model, " = ", num(c.test.diff));
   if (c.paired) {
-    absl::StrAppend(&s, ", paired by seed (", c.a.size(), " seeds; both ran on each seed's data split)");
+    absl::StrAppend(&s, ", paired by seed (", c.a.size(), " seeds, both sides run with each)");
   } else {
     absl::StrAppend(&s, ", unpaired (n = ", c.a.size(), " and ", c.b.size(), ", not the same seeds)");
   }
@@ -245,21 +268,39 @@ std::string ClaimEvidence(const ClaimResult& r) {
   const std::string test = c.paired ? "paired" : "Welch";
   if (r.test.kind == ClaimKind::kNoGain) {
     const std::string margin = WithUnit(Fixed(r.test.margin, d), r.unit);
-    absl::StrAppend(&s, ", 90% CI ", Bracket(c.ci90, d), " (the equivalence test's interval), bootstrap 95% CI ",
-                    Bracket(c.bootstrap95, d), "; margin ±", margin, " (", r.test.margin_why, "); ", test,
+    absl::StrAppend(&s, ", 90% CI ", Bracket(c.ci90, d), " (the equivalence test's interval), ", Bootstrap(c, d),
+                    "; margin ±", margin, " (", r.test.margin_why, "); ", test,
                     absl::StrFormat(" TOST: df = %.*f, ", c.paired ? 0 : 1, c.test.df), PValue(TostP(c, r.test.margin)));
     if (std::fabs(c.test.diff) > r.test.margin) {
       absl::StrAppend(&s, "; test of a difference beyond ±", margin, ": ", PValue(BeyondMarginP(c, r.test.margin)));
     }
   } else {
-    absl::StrAppend(&s, ", 95% CI ", Bracket(c.ci95, d), ", bootstrap 95% CI ", Bracket(c.bootstrap95, d), "; ", test,
+    absl::StrAppend(&s, ", 95% CI ", Bracket(c.ci95, d), ", ", Bootstrap(c, d), "; ", test,
                     absl::StrFormat(" t = %.2f, df = %.*f, ", c.test.t, c.paired ? 0 : 1, c.test.df), PValue(c.test.p));
     if (r.verdict == Verdict::kNotReproduced) {
-      absl::StrAppend(&s, "; with this n and spread only a difference of ", WithUnit(Fixed(c.mde80, d), r.unit),
+      absl::StrAppend(&s, "; the interval excludes the paper's effect");
+    }
+    if (r.verdict == Verdict::kNotReproduced || r.verdict == Verdict::kInconclusive) {
+      absl::StrAppend(&s, "; with this n and spread a difference of ", WithUnit(Fixed(c.mde80, d), r.unit),
                       " or more is detected with 80% power");
+      if (!std::isnan(r.power.power)) {
+        absl::StrAppend(&s, absl::StrFormat("; power at the paper's effect: %.2f", r.power.power), ", 80% power there needs ",
+                        r.power.seeds_for_80 > 1000 ? std::string("more than 1000") : absl::StrCat(r.power.seeds_for_80),
+                        " seeds");
+      } else {
+        absl::StrAppend(&s, "; the paper gives no effect size to test against");
+      }
     }
   }
-  if (r.has_paper_diff) absl::StrAppend(&s, "; paper: ", num(r.paper_diff));
+  if (!std::isnan(r.test.paper_relative)) {
+    absl::StrAppend(&s, absl::StrFormat("; paper: %+.0f%% of %s", 100 * r.test.paper_relative *
+                                                                     (r.test.kind == ClaimKind::kLess ? -1 : 1),
+                                        r.b_model.c_str()),
+                    std::isnan(r.power.effect) ? "" : absl::StrCat(" = ", num(r.power.effect), " here"),
+                    r.has_paper_diff ? absl::StrCat(" (its own scale: ", num(r.paper_diff), ")") : "");
+  } else if (r.has_paper_diff) {
+    absl::StrAppend(&s, "; paper: ", num(r.paper_diff));
+  }
   if (r.a_flagged + r.b_flagged > 0) {
     absl::StrAppend(&s, "; runs failing a health check (†): ", r.a_model, " ", r.a_flagged, " of ", c.a.size(), ", ",
                     r.b_model, " ", r.b_flagged, " of ", c.b.size());

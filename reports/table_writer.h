@@ -9,6 +9,7 @@
 #define CARNET_REPORTS_TABLE_WRITER_H_
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,10 @@ struct ClaimTest {
   std::string a, b;   // variant ids
   double margin = 0;       // no_gain only: the equivalence margin, in the table's unit (> 0)
   std::string margin_why;  // no_gain only: one line on why that margin
+  // The paper's effect as a fraction of b's mean (e.g. 0.22 for "+22
+  // percent"), where its numbers are on another scale than ours; NaN: the
+  // published table's difference is the paper's effect.
+  double paper_relative = std::numeric_limits<double>::quiet_NaN();
 };
 
 // What one table found about one claim test.
@@ -60,8 +65,11 @@ struct ClaimResult {
   std::string label;             // VerdictLabel of verdict
   double p = 0;                  // ClaimP: the p-value the verdict rests on (NaN untested)
   bool has_paper_diff = false;
-  double paper_diff = 0;
+  double paper_diff = 0;             // the published table's mean(a) - mean(b)
   int a_flagged = 0, b_flagged = 0;  // runs of each side that failed a health check
+  // The paper's effect x on our scale (paper_diff, or paper_relative x
+  // mean(b)) and what this comparison could decide about it.
+  PowerAt power;
 };
 
 // Sets r.verdict, r.label and r.p from r.test and r.comparison; with a

@@ -2,6 +2,8 @@
 
 #include <cstdlib>
 
+#include "absl/strings/str_cat.h"
+
 #include "core/atomic_file.h"
 #include "core/testing.h"
 #include "gtest/gtest.h"
@@ -52,19 +54,19 @@ TEST(TableWriterTest, MarkdownHasStatsPaperValuesClaimsAndSources) {
 
 Profile smoke: 64x64 images.
 
-Metric: Classification Accuracy % (best validation accuracy of each run). Ours: mean ± sample std over seeds, n runs, 95% bootstrap CI of the mean (percentile, 10000 resamples, seed 20221024). Paper Table VI: "Imitation learning results comparison (CARLA simulated dataset)" (published.json `imitation_carla`).
+Metric: Classification Accuracy % (best validation accuracy of each run). Ours: mean ± sample std over seeds, n runs, 95% bootstrap CI of the mean (percentile, 10000 resamples, seed 20221024; only from 5 runs on: the bootstrap of fewer values is little more than their range). Paper Table VI: "Imitation learning results comparison (CARLA simulated dataset)" (published.json `imitation_carla`).
 
 | Model | Ours | n | 95% CI | Paper |
 |:--|--:|--:|:--|--:|
-| World Models | 71.00 ± 1.00 | 3 | [70.00, 72.00] | 71.37 ± 0.52 |
-| CARNet (latent size = 128) | 77.00 ± 0.82 | 4 | [76.25, 77.75] | 77.08 ± 0.51 |
-| CARNet (latent size = 256) | 77.50 ± n/a | 1 | [77.50, 77.50] | 77.30 ± 0.41 |
+| World Models | 71.00 ± 1.00 | 3 | - (n < 5) | 71.37 ± 0.52 |
+| CARNet (latent size = 128) | 77.00 ± 0.82 | 4 | - (n < 5) | 77.08 ± 0.51 |
+| CARNet (latent size = 256) | 77.50 ± n/a | 1 | - (n < 5) | 77.30 ± 0.41 |
 
 ### Paper claims
 
-- **reproduced**: CARNet-128 beats World Models on simulated imitation accuracy (about +6 points). CARNet (latent size = 128) - World Models = +6.00 points, unpaired (n = 4 and 3, not the same seeds), 95% CI [+4.01, +7.99], bootstrap 95% CI [+4.83, +7.17]; Welch t = 8.49, df = 3.9, p = 0.0012; paper: +5.71 points.
+- **reproduced**: CARNet-128 beats World Models on simulated imitation accuracy (about +6 points). CARNet (latent size = 128) - World Models = +6.00 points, unpaired (n = 4 and 3, not the same seeds), 95% CI [+4.01, +7.99], no bootstrap interval (fewer than 5 runs per side); Welch t = 8.49, df = 3.9, p = 0.0012; paper: +5.71 points.
 - **cannot be tested here**: latent 256 gives no noticeable gain over 128 on simulated data. CARNet (latent size = 256) - CARNet (latent size = 128) = +0.50 points, unpaired (n = 1 and 4, not the same seeds); a t-test needs at least 2 runs per model; paper: +0.22 points.
-- **contradicted (a difference larger than 2.00 points)**: convolutional self-attention gives no noticeable gain. CARNet (latent size = 128) - World Models = +6.00 points, unpaired (n = 4 and 3, not the same seeds), 90% CI [+4.48, +7.52] (the equivalence test's interval), bootstrap 95% CI [+4.83, +7.17]; margin ±2.00 points (a third of the gain the paper calls one); Welch TOST: df = 3.9, p = 0.9973; test of a difference beyond ±2.00 points: p = 0.0027; paper: +5.71 points.
+- **contradicted (a difference larger than 2.00 points)**: convolutional self-attention gives no noticeable gain. CARNet (latent size = 128) - World Models = +6.00 points, unpaired (n = 4 and 3, not the same seeds), 90% CI [+4.48, +7.52] (the equivalence test's interval), no bootstrap interval (fewer than 5 runs per side); margin ±2.00 points (a third of the gain the paper calls one); Welch TOST: df = 3.9, p = 0.9973; test of a difference beyond ±2.00 points: p = 0.0027; paper: +5.71 points.
 
 ### Sources
 
@@ -111,10 +113,13 @@ wm,World Models,3,71,1,70,72,71.37,0.52,100;101;102,70;71;72,runs/wm/s0;runs/wm/
 carnet128,CARNet (latent size = 128),4,77,0.816497,76.25,77.75,77.08,0.51,100;101;102;103,76;77;78;77,runs/carnet128/s0;runs/carnet128/s1;runs/carnet128/s2;runs/carnet128/s3,
 carnet256,CARNet (latent size = 256),1,77.5,,77.5,77.5,77.3,0.41,100,77.5,runs/carnet256/s0,
 )txt");
-  EXPECT_EQ(table->claims_csv, R"txt(claim,part,test,a,b,paired,n_a,n_b,diff,se,df,t,p,ci95_low,ci95_high,ci90_low,ci90_high,bootstrap95_low,bootstrap95_high,mde80,margin,tost_p,beyond_margin_p,paper_diff,verdict
-CARNet-128 beats World Models on simulated imitation accuracy (about +6 points),,greater,carnet128,wm,no,4,3,6,0.707107,3.85714,8.48528,0.00123971,4.00775,7.99225,4.47637,7.52363,4.83333,7.16667,2.66048,,,,5.71,reproduced
-latent 256 gives no noticeable gain over 128 on simulated data,,no_gain,carnet256,carnet128,no,1,4,0.5,,,,,,,,,-0.25,1.25,,2,,,0.22,cannot be tested here
-convolutional self-attention gives no noticeable gain,,no_gain,carnet128,wm,no,4,3,6,0.707107,3.85714,8.48528,0.00123971,4.00775,7.99225,4.47637,7.52363,4.83333,7.16667,2.66048,2,0.997317,0.00268253,5.71,contradicted (a difference larger than 2.00 points)
+  // Fewer than 5 runs per side: no bootstrap. The exact MDE (2.69454) and
+  // the power at the paper's +5.71 (0.999859) are R's for se 0.707107 and
+  // Welch's df 3.857 (reports/testdata/independent_power.R's recipe).
+  EXPECT_EQ(table->claims_csv, R"txt(claim,part,test,a,b,paired,n_a,n_b,diff,se,df,t,p,ci95_low,ci95_high,ci90_low,ci90_high,bootstrap95_low,bootstrap95_high,mde80,margin,tost_p,beyond_margin_p,paper_diff,paper_effect,power_at_paper_effect,seeds_for_80_power,verdict
+CARNet-128 beats World Models on simulated imitation accuracy (about +6 points),,greater,carnet128,wm,no,4,3,6,0.707107,3.85714,8.48528,0.00123971,4.00775,7.99225,4.47637,7.52363,,,2.69454,,,,5.71,5.71,0.999859,2,reproduced
+latent 256 gives no noticeable gain over 128 on simulated data,,no_gain,carnet256,carnet128,no,1,4,0.5,,,,,,,,,,,,2,,,0.22,,,,cannot be tested here
+convolutional self-attention gives no noticeable gain,,no_gain,carnet128,wm,no,4,3,6,0.707107,3.85714,8.48528,0.00123971,4.00775,7.99225,4.47637,7.52363,,,2.69454,2,0.997317,0.00268253,5.71,,,,contradicted (a difference larger than 2.00 points)
 )txt");
 }
 
@@ -162,29 +167,51 @@ TEST(TableWriterTest, LessClaimUsesTheLowerMean) {
   // -0.021 +- 4.3027 x 0.000577 = [-0.023, -0.019].
   EXPECT_NE(table->markdown.find("- **reproduced**: GRU overfits less than LSTM (part of the paper's claim \"GRU "
                                  "overfits less than LSTM; MS-SSIM avoids the blurry reconstructions of MSE\"). "
-                                 "GRU - LSTM = -0.021 loss, paired by seed (3 seeds; both ran on each seed's data "
-                                 "split), 95% CI [-0.023, -0.019], bootstrap 95% CI ["),
+                                 "GRU - LSTM = -0.021 loss, paired by seed (3 seeds, both sides run with each), "
+                                 "95% CI [-0.023, -0.019], no bootstrap interval (fewer than 5 runs per side); "),
             std::string::npos)
       << table->markdown;
   EXPECT_NE(table->markdown.find("; paired t = -36.37, df = 2, p = 0.0008"), std::string::npos) << table->markdown;
   // No published table: no paper column in LaTeX, "-" in Markdown.
   EXPECT_EQ(table->latex.find("Paper"), std::string::npos);
-  EXPECT_NE(table->markdown.find("| GRU | 0.011 ± 0.001 | 3 | ["), std::string::npos) << table->markdown;
+  EXPECT_NE(table->markdown.find("| GRU | 0.011 ± 0.001 | 3 | - (n < 5) |"), std::string::npos) << table->markdown;
 }
 
-TEST(TableWriterTest, NotReproducedStatesTheDetectableEffect) {
+// a - b = {2, -3, 4, -1, 1} on seeds 100..104: +0.60, 95% CI [-2.75, +3.95]
+// (verdict_test: exact MDE 4.54). Against the paper's +5.71 the interval
+// rules the effect out; against a smaller one it cannot tell.
+TEST(TableWriterTest, AnIntervalHoldingZeroSaysWhatItRulesOut) {
   TableInput in = ImitationInput();
-  // a - b = {2, -3, 4, -1, 1} on seeds 100..104 (verdict_test: MDE 4.49).
   in.rows = {Variant("wm", "World Models", "World Models", {75.0, 77.0, 75.0, 76.0, 75.5}),
-             Variant("carnet128", "CARNet (latent size = 128)", "", {77.0, 74.0, 79.0, 75.0, 76.5})};
+             Variant("carnet128", "CARNet (latent size = 128)", "CARNet (latent size = 128)",
+                     {77.0, 74.0, 79.0, 75.0, 76.5})};
   in.claims.resize(1);
   auto table = RenderTable(in, LoadSharedPublished());
   ASSERT_TRUE(table.ok()) << table.status();
-  EXPECT_NE(table->markdown.find("- **not reproduced**: CARNet-128 beats"), std::string::npos) << table->markdown;
-  EXPECT_NE(table->markdown.find("; with this n and spread only a difference of 4.49 points or more is detected with "
-                                 "80% power."),
+  const std::string& md = table->markdown;
+  EXPECT_NE(md.find("- **not reproduced**: CARNet-128 beats"), std::string::npos) << md;
+  EXPECT_NE(md.find("; the interval excludes the paper's effect; with this n and spread a difference of 4.54 points "
+                    "or more is detected with 80% power; power at the paper's effect: "),
             std::string::npos)
-      << table->markdown;
+      << md;
+  EXPECT_NEAR(table->claims[0].power.effect, 77.08 - 71.37, 1e-9);
+  EXPECT_GT(table->claims[0].power.power, 0.5);  // 5.71 is beyond the detectable 4.54
+
+  // The paper's effect as +2% of World Models' mean (75.7 x 0.02 = 1.51),
+  // inside the interval: inconclusive, with the power there and the seeds
+  // that 80% power would need.
+  in.claims[0].paper_relative = 0.02;
+  auto relative = RenderTable(in, LoadSharedPublished());
+  ASSERT_TRUE(relative.ok()) << relative.status();
+  const ClaimResult& r = relative->claims[0];
+  EXPECT_EQ(r.verdict, Verdict::kInconclusive);
+  EXPECT_NEAR(r.power.effect, 0.02 * 75.7, 1e-9);
+  EXPECT_NEAR(r.power.power, TTestPower(0.02 * 75.7, r.comparison.test.se, 4), 1e-12);
+  EXPECT_GT(r.power.seeds_for_80, 5);
+  EXPECT_NE(relative->markdown.find(absl::StrCat("80% power there needs ", r.power.seeds_for_80, " seeds; paper: +2% "
+                                                 "of World Models = +1.51 points here (its own scale: +5.71 points)")),
+            std::string::npos)
+      << relative->markdown;
 }
 
 TEST(TableWriterTest, SmokeTablesAssessNoClaim) {

@@ -1,5 +1,6 @@
 #include "reports/verdict.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -21,9 +22,7 @@ Interval TInterval(const TTestResult& t, double q) {
 void FillTParts(Comparison& c) {
   c.ci95 = TInterval(c.test, 1 - c.alpha / 2);
   c.ci90 = TInterval(c.test, 1 - c.alpha);
-  // Power 0.8 of the two-sided test at the true difference delta is about
-  // P(T > t_{1-alpha/2} - delta / se), so delta = (t_{1-alpha/2} + t_{0.8}) se.
-  c.mde80 = (StudentTQuantile(1 - c.alpha / 2, c.test.df) + StudentTQuantile(0.8, c.test.df)) * c.test.se;
+  c.mde80 = MinimalDetectableEffect(c.test.se, c.test.df, 0.80, c.alpha);
 }
 
 }  // namespace
@@ -57,7 +56,10 @@ absl::StatusOr<Comparison> ComparePaired(const std::vector<double>& a, const std
   c.alpha = alpha;
   std::vector<double> d(a.size());
   for (size_t i = 0; i < a.size(); ++i) d[i] = a[i] - b[i];
-  ASSIGN_OR_RETURN(c.bootstrap95, BootstrapMeanCi(d, bootstrap_seed, kBootstrapResamples, 1 - alpha));
+  c.has_bootstrap = static_cast<int>(d.size()) >= kMinBootstrapRuns;
+  if (c.has_bootstrap) {
+    ASSIGN_OR_RETURN(c.bootstrap95, BootstrapMeanCi(d, bootstrap_seed, kBootstrapResamples, 1 - alpha));
+  }
   c.test.diff = Mean(d);
   c.tested = d.size() >= 2;
   if (c.tested) {
@@ -73,7 +75,10 @@ absl::StatusOr<Comparison> CompareUnpaired(const std::vector<double>& a, const s
   c.a = a;
   c.b = b;
   c.alpha = alpha;
-  ASSIGN_OR_RETURN(c.bootstrap95, BootstrapMeanDiffCi(a, b, bootstrap_seed, kBootstrapResamples, 1 - alpha));
+  c.has_bootstrap = static_cast<int>(std::min(a.size(), b.size())) >= kMinBootstrapRuns;
+  if (c.has_bootstrap) {
+    ASSIGN_OR_RETURN(c.bootstrap95, BootstrapMeanDiffCi(a, b, bootstrap_seed, kBootstrapResamples, 1 - alpha));
+  }
   c.test.diff = Mean(a) - Mean(b);
   c.tested = a.size() >= 2 && b.size() >= 2;
   if (c.tested) {
@@ -111,7 +116,28 @@ double TostP(const Comparison& c, double margin) {
   return std::max(p_lower, p_upper);
 }
 
-Verdict Decide(ClaimKind kind, double margin, const Comparison& c) {
+PowerAt PowerAtEffect(const Comparison& c, double effect) {
+  PowerAt p;
+  p.effect = effect;
+  if (!c.tested || std::isnan(effect) || !(c.test.se > 0)) return p;
+  p.power = TTestPower(effect, c.test.se, c.test.df, c.alpha);
+  // The same spread at n seeds: se scales as 1 / sqrt(n); df is n - 1
+  // paired, 2 (n - 1) for two independent samples of n.
+  const double n_now = static_cast<double>(c.paired ? c.a.size() : std::min(c.a.size(), c.b.size()));
+  constexpr int kMaxSeeds = 1000;
+  p.seeds_for_80 = kMaxSeeds + 1;
+  for (int n = 2; n <= kMaxSeeds; ++n) {
+    const double se = c.test.se * std::sqrt(n_now / n);
+    const double df = c.paired ? n - 1 : 2.0 * (n - 1);
+    if (TTestPower(effect, se, df, c.alpha) >= 0.80) {
+      p.seeds_for_80 = n;
+      break;
+    }
+  }
+  return p;
+}
+
+Verdict Decide(ClaimKind kind, double margin, const Comparison& c, double paper_effect) {
   if (!c.tested) return Verdict::kUntestable;
   if (kind == ClaimKind::kNoGain) {
     if (c.ci90.low > -margin && c.ci90.high < margin) return Verdict::kEquivalent;
@@ -119,8 +145,10 @@ Verdict Decide(ClaimKind kind, double margin, const Comparison& c) {
     return Verdict::kInconclusive;
   }
   const bool above = c.ci95.low > 0, below = c.ci95.high < 0;
-  if (!above && !below) return Verdict::kNotReproduced;
-  return above == (kind == ClaimKind::kGreater) ? Verdict::kReproduced : Verdict::kContradicted;
+  if (above || below) return above == (kind == ClaimKind::kGreater) ? Verdict::kReproduced : Verdict::kContradicted;
+  // The interval holds 0: it rules out the paper's effect, or it cannot tell.
+  const bool excludes_paper = !std::isnan(paper_effect) && (paper_effect < c.ci95.low || paper_effect > c.ci95.high);
+  return excludes_paper ? Verdict::kNotReproduced : Verdict::kInconclusive;
 }
 
 std::string VerdictLabel(Verdict verdict, const std::string& margin_text, const std::string& reason) {

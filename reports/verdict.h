@@ -1,12 +1,18 @@
 // The one verdict vocabulary for every paper claim a table checks, and the
 // statistics each verdict rests on.
 //
-// Superiority claims ("A beats B", kind greater / less), on the 95% t interval
-// of the difference (the interval that matches the t-test's p-value):
+// Superiority claims ("A beats B by about x", kind greater / less), on the
+// 95% t interval of the difference (the interval of the t-test's p-value)
+// and the paper's effect x (its published difference, or a relative one):
 //   reproduced      the interval excludes 0 in the paper's direction
-//   not reproduced  the interval includes 0; the line gives the smallest
-//                   difference the test would detect with 80% power
 //   contradicted    the interval excludes 0 in the opposite direction
+//   not reproduced  the interval includes 0 and excludes x: the data rule
+//                   out an effect as large as the paper's
+//   inconclusive    the interval includes both 0 and x (or the paper gives
+//                   no x): the line gives the power at x and the seeds that
+//                   80% power at x would need, from this run's variance
+// Power and the minimal detectable effect come from the noncentral t
+// (reports/stats.h TTestPower), not the normal shortcut.
 // "No noticeable gain" claims (kind no_gain), as an equivalence test (two
 // one-sided t-tests, TOST, at alpha) against a margin m written in the
 // experiment spec: the 90% t interval of the difference, which is TOST's,
@@ -14,8 +20,10 @@
 //   inconclusive                              overlaps +-m
 //   contradicted (a difference larger than m) lies wholly beyond +m or -m
 // A difference is paired (mean, CIs and t of the per-seed differences) when
-// both variants ran on exactly the same seeds, and so on the same per-seed
-// data split; otherwise Welch's test of two independent samples.
+// both variants ran on exactly the same seeds; otherwise Welch's test of two
+// independent samples. Bootstrap intervals exist only from kMinBootstrapRuns
+// runs (pairs) on: below that, a percentile bootstrap of a handful of values
+// is just their range.
 #ifndef CARNET_REPORTS_VERDICT_H_
 #define CARNET_REPORTS_VERDICT_H_
 
@@ -38,6 +46,8 @@ enum class ClaimKind {
 absl::StatusOr<ClaimKind> ParseClaimKind(const std::string& name);  // "greater" | "less" | "no_gain"
 std::string ClaimKindName(ClaimKind kind);
 
+inline constexpr int kMinBootstrapRuns = 5;
+
 struct SeededValue {
   uint64_t seed = 0;
   double value = 0;
@@ -52,9 +62,23 @@ struct Comparison {
   TTestResult test;          // paired t or Welch; test.diff is the difference in every case
   Interval ci95;             // t interval at 1 - alpha (the superiority verdicts')
   Interval ci90;             // t interval at 1 - 2 alpha (the equivalence test's)
-  Interval bootstrap95;      // percentile bootstrap at 1 - alpha: of the paired differences, else a and b resampled apart
-  double mde80 = std::numeric_limits<double>::quiet_NaN();  // (t_{1-alpha/2} + t_{0.80}) x se
+  // Percentile bootstrap at 1 - alpha, of the per-seed differences when
+  // paired (resampling seeds), else a and b resampled apart; only with at
+  // least kMinBootstrapRuns runs (pairs) per side (has_bootstrap).
+  bool has_bootstrap = false;
+  Interval bootstrap95;
+  double mde80 = std::numeric_limits<double>::quiet_NaN();  // exact: TTestPower(mde80, se, df) = 0.80
 };
+
+// What the data could decide about an effect x (the paper's): the power of
+// this comparison's test at x and the seeds 80% power at x would need with
+// this comparison's variance. NaN / 0 when untested or x is unknown.
+struct PowerAt {
+  double effect = std::numeric_limits<double>::quiet_NaN();
+  double power = std::numeric_limits<double>::quiet_NaN();
+  int seeds_for_80 = 0;
+};
+PowerAt PowerAtEffect(const Comparison& c, double effect);
 
 // a[i] and b[i] come from the same seed.
 absl::StatusOr<Comparison> ComparePaired(const std::vector<double>& a, const std::vector<double>& b,
@@ -81,8 +105,10 @@ enum class Verdict {
   kNotAssessed,    // the profile is too small to assess claims (smoke)
 };
 
-// margin: the equivalence margin of a no_gain claim (> 0), unused otherwise.
-Verdict Decide(ClaimKind kind, double margin, const Comparison& c);
+// margin: the equivalence margin of a no_gain claim (> 0), unused otherwise;
+// paper_effect: the paper's a - b for a superiority claim (NaN: not given).
+Verdict Decide(ClaimKind kind, double margin, const Comparison& c,
+               double paper_effect = std::numeric_limits<double>::quiet_NaN());
 
 // The printed verdict. `margin_text` is the margin as printed with its unit
 // (e.g. "2.00 points"), used by the equivalence verdicts; `reason` by

@@ -42,15 +42,28 @@ TEST(VerdictTest, SuperiorityReproduced) {
   EXPECT_EQ(VerdictLabel(Verdict::kReproduced, ""), "reproduced");
 }
 
-TEST(VerdictTest, SuperiorityNotReproducedStatesTheDetectableEffect) {
+// The 95% interval [-2.75, +3.95] holds 0: whether that says "not
+// reproduced" depends on the paper's effect. R 4.2.2 gives the exact values
+// (reports/testdata/independent_power.R).
+TEST(VerdictTest, AnIntervalHoldingZeroIsInconclusiveUnlessItExcludesThePaper) {
   const Comparison c = Paired(kNoisyA, kNoisyB);
   EXPECT_LT(c.ci95.low, 0);
   EXPECT_GT(c.ci95.high, 0);
-  EXPECT_EQ(Decide(ClaimKind::kGreater, 0, c), Verdict::kNotReproduced);
-  EXPECT_EQ(Decide(ClaimKind::kLess, 0, c), Verdict::kNotReproduced);
-  // (t_{0.975,4} + t_{0.80,4}) x se = (2.7764451 + 0.9409646) x sqrt(7.3 / 5) = 4.4917.
-  EXPECT_NEAR(c.mde80, (2.7764451052 + 0.9409645772) * std::sqrt(7.3 / 5), 1e-8);
+  // No effect given, or one the interval still holds: the data cannot decide.
+  EXPECT_EQ(Decide(ClaimKind::kGreater, 0, c), Verdict::kInconclusive);
+  EXPECT_EQ(Decide(ClaimKind::kGreater, 0, c, 2.5), Verdict::kInconclusive);
+  EXPECT_EQ(Decide(ClaimKind::kLess, 0, c, -2.5), Verdict::kInconclusive);
+  // An effect beyond the interval is ruled out.
+  EXPECT_EQ(Decide(ClaimKind::kGreater, 0, c, 5.0), Verdict::kNotReproduced);
+  EXPECT_EQ(Decide(ClaimKind::kLess, 0, c, -3.0), Verdict::kNotReproduced);
+  // Exact (noncentral t) detectable effect and power: R's values.
+  EXPECT_NEAR(c.mde80, 4.54450554982414, 1e-7);
+  const PowerAt at = PowerAtEffect(c, 2.5);
+  EXPECT_NEAR(at.power, 0.354732093560531, 1e-7);
+  EXPECT_EQ(at.seeds_for_80, 12);  // R: ceiling(power.t.test(delta = 2.5, sd = sd(a - b), power = 0.8)$n)
+  EXPECT_TRUE(std::isnan(PowerAtEffect(c, std::nan("")).power));
   EXPECT_EQ(VerdictLabel(Verdict::kNotReproduced, ""), "not reproduced");
+  EXPECT_EQ(VerdictLabel(Verdict::kInconclusive, ""), "inconclusive");
 }
 
 TEST(VerdictTest, SuperiorityContradicted) {
@@ -103,10 +116,10 @@ TEST(VerdictTest, DifferentSeedsAreComparedWithWelch) {
   EXPECT_NEAR(c->test.df, 6.5574786547, 1e-8);
   EXPECT_NEAR(c->ci95.low, 4.2474487774, 1e-7);
   EXPECT_NEAR(c->ci95.high, 8.2325512226, 1e-7);
-  EXPECT_NEAR(c->mde80, 2.7405185543, 1e-7);
+  EXPECT_NEAR(c->mde80, 2.74970159160139, 1e-7);  // R, noncentral t at Welch's df
   // The same values paired by seed.
   const Comparison paired = Paired(kHigh, kLow);
-  EXPECT_NEAR(paired.mde80, 4.1271619170, 1e-8);
+  EXPECT_NEAR(paired.mde80, 4.17562310430419, 1e-7);
   EXPECT_NEAR(paired.test.p, 0.0049265627, 1e-8);
 }
 

@@ -198,7 +198,9 @@ class StageTrainer {
   void SetTrainMode();
   void MakeOptimizer(double lr);
   absl::StatusOr<PassMetrics> TrainEpoch(int epoch, std::unique_ptr<Progress>* progress);
-  absl::StatusOr<PassMetrics> Evaluate(Split split, int epoch);
+  // A validation or test pass: at most max_eval_batches batches (a seeded
+  // subset, the same every epoch) unless `whole_split`.
+  absl::StatusOr<PassMetrics> Evaluate(Split split, int epoch, bool whole_split = false);
   absl::Status WriteCheckpoint(int epoch);
   absl::Status LoadCheckpoint();
   absl::Status CheckFrozenUnchanged() const;
@@ -287,11 +289,11 @@ absl::StatusOr<PassMetrics> StageTrainer::TrainEpoch(int epoch, std::unique_ptr<
   return acc.Result();
 }
 
-absl::StatusOr<PassMetrics> StageTrainer::Evaluate(Split split, int epoch) {
+absl::StatusOr<PassMetrics> StageTrainer::Evaluate(Split split, int epoch, bool whole_split) {
   torch::NoGradGuard no_grad;
   model_->eval();
   ASSIGN_OR_RETURN(int64_t num_batches, stage_.BeginPass(split, 0));
-  if (spec_.max_eval_batches > 0) num_batches = std::min(num_batches, spec_.max_eval_batches);
+  if (spec_.max_eval_batches > 0 && !whole_split) num_batches = std::min(num_batches, spec_.max_eval_batches);
   if (num_batches <= 0) {
     return absl::FailedPreconditionError(absl::StrCat(Where(epoch, 0), ": the ", SplitName(split), " split is empty"));
   }
@@ -437,7 +439,9 @@ absl::Status StageTrainer::Run() {
   }
   RETURN_IF_ERROR(CheckFrozenUnchanged());
   RETURN_IF_ERROR(LoadModuleState(*model_, best_state_, "", "best epoch"));
-  ASSIGN_OR_RETURN(PassMetrics test, Evaluate(Split::kTest, schedule_.best_epoch));
+  // The chosen epoch on every window of the test split: the number verdicts
+  // rest on must not depend on the per-epoch cap.
+  ASSIGN_OR_RETURN(PassMetrics test, Evaluate(Split::kTest, schedule_.best_epoch, /*whole_split=*/true));
   std::vector<HealthCheck> health;
   {
     model_->eval();

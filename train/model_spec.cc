@@ -96,6 +96,7 @@ absl::StatusOr<DataSpec> ParseDataSpec(const Json& data) {
   spec.max_examples = data.at("max_examples").get<int64_t>();
   if (spec.max_examples < 0) return Invalid("data.max_examples", "must be >= 0");
   spec.verify = data.at("verify").get<bool>();
+  spec.split_seed = data.at("split_seed").get<uint64_t>();
   return spec;
 }
 
@@ -121,7 +122,7 @@ StageDataOptions MakeStageDataOptions(const StageContext& ctx, const DataSpec& d
   d.batch_size = ctx.stage->batch_size;
   d.image_size = image_size;
   d.max_eval_batches = static_cast<int>(ctx.stage->max_eval_batches);
-  d.split_seed = ctx.seeds->Seed(data::kSplitSeedName);
+  d.split_seed = data.split_seed != 0 ? data.split_seed : ctx.seeds->Seed(data::kSplitSeedName);
   d.shuffle_seed = ctx.shuffle_seed;
   return d;
 }

@@ -52,6 +52,9 @@ struct DataSpec {
   data::ActionClassOptions classes;
   int64_t max_examples = 0;
   bool verify = false;
+  // The seed of the split by episode (data/splits.h); 0: the run's own
+  // "data/split" stream (each run seed its own split).
+  uint64_t split_seed = 0;
 };
 
 absl::StatusOr<DataSpec> ParseDataSpec(const Json& data);

@@ -148,7 +148,8 @@ const Json& RunDefaults() {
       "delta": 4,
       "coasting_quirk": false,
       "max_examples": 0,
-      "verify": false
+      "verify": false,
+      "split_seed": 0
     }
   })"));
   return *defaults;

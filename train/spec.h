@@ -42,7 +42,7 @@ struct StageSpec {
   OptimizerSpec optimizer;
   std::string init_from;  // earlier stage whose best weights warm-start this one ("" = none)
   int64_t max_train_batches = 0;  // per epoch; 0 = the whole split (caps are for tiny runs)
-  int64_t max_eval_batches = 0;   // per validation/test pass; 0 = the whole split
+  int64_t max_eval_batches = 0;   // per validation pass (the final test pass is always whole); 0 = the whole split
   Json options;                   // kind-specific, resolved against the kind's defaults
 };
 

@@ -30,7 +30,8 @@ using Json = nlohmann::json;
 // Bump when the numerics of any stage change (a loss, an initialisation, the
 // loader's order, the schedule, the BLAS): every stored stage is then
 // trained again. 2: GEMMs moved from the reference BLAS to OpenBLAS. 3: the
-// World Models VAE's reference loss, and each stage's health checks.
+// World Models VAE's reference loss, each stage's health checks, and the
+// chosen epoch's test pass over the whole split.
 inline constexpr int kStageCodeVersion = 3;
 
 // The run spec's "model" fields the numerics of a stage kind read, where it
