@@ -144,6 +144,20 @@ carnet_cc_library(
     hdrs = ["process_memory.h"],
 )
 
+# CPU time, wall time and the machine's load, for run records.
+carnet_cc_library(
+    name = "process_time",
+    visibility = ["//visibility:public"],
+    srcs = ["process_time.cc"],
+    hdrs = ["process_time.h"],
+)
+
+carnet_cc_test(
+    name = "process_time_test",
+    srcs = ["process_time_test.cc"],
+    deps = [":process_time"],
+)
+
 carnet_cc_test(
     name = "process_memory_test",
     size = "small",

@@ -166,6 +166,7 @@ carnet_cc_library(
         ":stage",
         ":stage_store",
         "//core:atomic_file",
+        "//core:process_time",
         "//core:progress",
         "//core:seeding",
         "//core:status_macros",
@@ -393,6 +394,7 @@ carnet_cc_library(
     srcs = ["testing.cc"],
     hdrs = ["testing.h"],
     deps = [
+        ":metrics_columns",
         ":stage",
         ":toy_stage",
         "//core:atomic_file",

@@ -14,6 +14,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/atomic_file.h"
+#include "core/process_time.h"
 #include "core/progress.h"
 #include "core/seeding.h"
 #include "core/status_macros.h"
@@ -197,7 +198,8 @@ class StageTrainer {
   void Freeze();
   void SetTrainMode();
   void MakeOptimizer(double lr);
-  absl::StatusOr<PassMetrics> TrainEpoch(int epoch, std::unique_ptr<Progress>* progress);
+  // *step_seconds: the wall time of the epoch's training steps alone.
+  absl::StatusOr<PassMetrics> TrainEpoch(int epoch, std::unique_ptr<Progress>* progress, double* step_seconds);
   // A validation or test pass: at most max_eval_batches batches (a seeded
   // subset, the same every epoch) unless `whole_split`.
   absl::StatusOr<PassMetrics> Evaluate(Split split, int epoch, bool whole_split = false);
@@ -256,7 +258,8 @@ absl::Status StageTrainer::CheckFrozenUnchanged() const {
   return absl::OkStatus();
 }
 
-absl::StatusOr<PassMetrics> StageTrainer::TrainEpoch(int epoch, std::unique_ptr<Progress>* progress) {
+absl::StatusOr<PassMetrics> StageTrainer::TrainEpoch(int epoch, std::unique_ptr<Progress>* progress,
+                                                     double* step_seconds) {
   SetTrainMode();  // before BeginPass: a stage may run its frozen parts there (feature caches)
   ASSIGN_OR_RETURN(int64_t num_batches, stage_.BeginPass(Split::kTrain, epoch));
   if (spec_.max_train_batches > 0) num_batches = std::min(num_batches, spec_.max_train_batches);
@@ -264,6 +267,7 @@ absl::StatusOr<PassMetrics> StageTrainer::TrainEpoch(int epoch, std::unique_ptr<
   PassAccumulator acc;
   *progress = std::make_unique<Progress>(absl::StrFormat("%s epoch %d/%d", spec_.name, epoch + 1, spec_.epochs),
                                         num_batches, "batch");
+  const double steps_start = MonotonicSeconds();
   for (int64_t step = 0; step < num_batches; ++step) {
     optimizer_->zero_grad();
     ASSIGN_OR_RETURN(BatchOutput out, stage_.NextBatch());
@@ -286,6 +290,7 @@ absl::StatusOr<PassMetrics> StageTrainer::TrainEpoch(int epoch, std::unique_ptr<
     if (options_.fault_hook) options_.fault_hook(absl::StrCat("step:", spec_.name, ":", epoch + 1, ":", step + 1));
     if (StopRequested()) return Stopped(epoch, step + 1);
   }
+  *step_seconds = MonotonicSeconds() - steps_start;
   return acc.Result();
 }
 
@@ -359,6 +364,7 @@ absl::Status StageTrainer::LoadCheckpoint() {
 }
 
 absl::Status StageTrainer::Run() {
+  const double sitting_wall = MonotonicSeconds(), sitting_cpu = ProcessCpuSeconds(), load_start = LoadAverage1m();
   Freeze();
   if (trainable_.empty()) return absl::InvalidArgumentError(absl::StrCat("stage \"", spec_.name, "\": nothing to train"));
   const bool by_accuracy = stage_.selects_by_accuracy();
@@ -380,8 +386,11 @@ absl::Status StageTrainer::Run() {
     if (StopRequested()) return Stopped(epoch, 0);
     const auto start = std::chrono::steady_clock::now();
     std::unique_ptr<Progress> progress;
-    ASSIGN_OR_RETURN(PassMetrics train, TrainEpoch(epoch, &progress));
+    double step_seconds = 0;
+    ASSIGN_OR_RETURN(PassMetrics train, TrainEpoch(epoch, &progress, &step_seconds));
+    const double eval_start = MonotonicSeconds();
     ASSIGN_OR_RETURN(PassMetrics val, Evaluate(Split::kValidation, epoch + 1));
+    const double eval_seconds = MonotonicSeconds() - eval_start;
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (by_accuracy && !val.accuracy) {
       return absl::InternalError(absl::StrCat("stage \"", spec_.name, "\" selects by accuracy but reports none"));
@@ -393,7 +402,8 @@ absl::Status StageTrainer::Run() {
         (by_accuracy ? metric > schedule_.best_metric.get<double>() * (1 + margin)
                      : metric < schedule_.best_metric.get<double>() - margin * std::abs(schedule_.best_metric.get<double>()));
     Json row{{"stage", spec_.name}, {"epoch", epoch + 1}, {"train_loss", train.loss}, {"val_loss", val.loss},
-             {"val_metric", metric}, {"lr", schedule_.lr}, {"epoch_seconds", seconds}};
+             {"val_metric", metric}, {"lr", schedule_.lr}, {"epoch_seconds", seconds},
+             {"step_seconds", step_seconds}, {"eval_seconds", eval_seconds}};
     if (train.accuracy) row["train_accuracy"] = *train.accuracy;
     if (val.accuracy) row["val_accuracy"] = *val.accuracy;
     for (const auto& [name, v] : train.terms) row["train_" + name] = v;
@@ -467,7 +477,24 @@ absl::Status StageTrainer::Run() {
   archive.write("spec_hash", c10::IValue(owner_hash_));
   RETURN_IF_ERROR(WriteWithHook(final_path_, ArchiveBytes(archive), options_, "final:" + spec_.name));
   std::remove(last_path_.c_str());
-  return absl::OkStatus();
+  // Where the time went (run.json, not the results): the epochs' sums cover
+  // every sitting of a resumed stage; CPU against wall time and the load
+  // say whether a slow stage was the code or a shared machine.
+  double epoch_seconds = 0, step_seconds = 0, eval_seconds = 0;
+  for (const Json& row : schedule_.rows) {
+    epoch_seconds += row.value("epoch_seconds", 0.0);
+    step_seconds += row.value("step_seconds", 0.0);
+    eval_seconds += row.value("eval_seconds", 0.0);
+  }
+  return dir_.RecordStageTimes(
+      spec_.name, Json{{"epochs", schedule_.rows.size()},
+                       {"epoch_seconds", epoch_seconds},
+                       {"step_seconds", step_seconds},
+                       {"eval_seconds", eval_seconds},
+                       {"last_sitting_wall_seconds", MonotonicSeconds() - sitting_wall},
+                       {"last_sitting_cpu_seconds", ProcessCpuSeconds() - sitting_cpu},
+                       {"load_average_start", load_start},
+                       {"load_average_end", LoadAverage1m()}});
 }
 
 // ---- the run ----------------------------------------------------------------

@@ -92,6 +92,22 @@ TEST(EngineTest, ToyRegressionLearnsAndRecordsTheRun) {
   const auto csv = ReadFile(outcome->run_dir + "/metrics.csv");
   ASSERT_TRUE(csv.ok());
   EXPECT_EQ(csv->rfind("stage,epoch,train_loss,val_loss,val_metric,lr,epoch_seconds,", 0), 0u);
+  // Where the time went: each epoch's training steps and validation within
+  // its wall time, and the stage's sums and machine state in run.json.
+  double step_sum = 0;
+  for (const Json& row : rows) {
+    EXPECT_GT(row.at("step_seconds").get<double>(), 0.0);
+    EXPECT_GE(row.at("eval_seconds").get<double>(), 0.0);
+    EXPECT_LE(row.at("step_seconds").get<double>() + row.at("eval_seconds").get<double>(),
+              row.at("epoch_seconds").get<double>());
+    step_sum += row.at("step_seconds").get<double>();
+  }
+  const Json& times = run.at("stage_times").at("fit");
+  EXPECT_EQ(times.at("epochs").get<size_t>(), rows.size());
+  EXPECT_NEAR(times.at("step_seconds").get<double>(), step_sum, 1e-9);
+  EXPECT_GE(times.at("last_sitting_wall_seconds").get<double>(), times.at("epoch_seconds").get<double>());
+  EXPECT_GT(times.at("last_sitting_cpu_seconds").get<double>(), 0.0);
+  EXPECT_GE(times.at("load_average_start").get<double>(), 0.0);
 }
 
 TEST(EngineTest, ScheduleHalvesTheLrOnAPlateauAndStopsEarly) {

@@ -12,6 +12,10 @@ namespace carnet::train {
 inline constexpr std::array<const char*, 7> kMetricsColumns = {
     "stage", "epoch", "train_loss", "val_loss", "val_metric", "lr", "epoch_seconds"};
 
+// The columns that measure time, not the model: they differ between a run
+// and its resumed or repeated twin, which agree on every other column.
+inline constexpr std::array<const char*, 3> kTimingColumns = {"epoch_seconds", "step_seconds", "eval_seconds"};
+
 }  // namespace carnet::train
 
 #endif  // CARNET_TRAIN_METRICS_COLUMNS_H_

@@ -200,6 +200,13 @@ absl::Status RunDirectory::RecordPeakRss(const std::string& part) const {
   return WriteFileAtomically(file, record.dump(2) + "\n");
 }
 
+absl::Status RunDirectory::RecordStageTimes(const std::string& part, const Json& times) const {
+  const std::string file = File("run.json");
+  ASSIGN_OR_RETURN(Json record, ReadJsonObject(file));
+  record["stage_times"][part] = times;
+  return WriteFileAtomically(file, record.dump(2) + "\n");
+}
+
 absl::Status RunDirectory::WriteResult(const Json& result) const {
   return WriteFileAtomically(File("result.json"), result.dump(2) + "\n");
 }

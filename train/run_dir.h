@@ -82,6 +82,12 @@ class RunDirectory {
   // figure. It sits in run.json, not result.json: it varies from run to run.
   absl::Status RecordPeakRss(const std::string& part) const;
 
+  // run.json "stage_times"[part] = `times` (train/engine.cc: the stage's
+  // wall, step and evaluation seconds over all its epochs, the last
+  // sitting's CPU and wall time, the load average at its start and end):
+  // where the time went, beside the results it does not belong in.
+  absl::Status RecordStageTimes(const std::string& part, const Json& times) const;
+
   // result.json, atomically: written last, it marks the run finished.
   absl::Status WriteResult(const Json& result) const;
 

@@ -14,6 +14,7 @@
 #include "core/atomic_file.h"
 #include "core/testing.h"
 #include "gtest/gtest.h"
+#include "train/metrics_columns.h"
 #include "train/toy_stage.h"
 
 namespace carnet::train::testing {
@@ -81,7 +82,7 @@ std::vector<nlohmann::json> RowsWithoutTimes(const std::string& run_dir) {
   for (absl::string_view line :
        absl::StrSplit(ReadFile(run_dir + "/metrics.jsonl").value_or(""), '\n', absl::SkipEmpty())) {
     nlohmann::json row = nlohmann::json::parse(std::string(line));
-    row.erase("epoch_seconds");
+    for (const char* timing : kTimingColumns) row.erase(timing);
     rows.push_back(row);
   }
   return rows;
