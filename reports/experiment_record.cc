@@ -26,7 +26,7 @@ absl::Status CheckVariants(const std::vector<std::string>& listed, const std::se
 absl::StatusOr<TableSpec> ParseTableSpec(const json& j, const std::string& where) {
   JsonFields f(j, where);
   RETURN_IF_ERROR(f.Check({"name", "title", "metric", "metric_label", "metric_note", "unit", "published_table",
-                           "decimals", "variants", "claims"}));
+                           "decimals", "note", "variants", "claims", "reference_rows"}));
   TableSpec t;
   ASSIGN_OR_RETURN(t.layout.name, f.String("name"));
   ASSIGN_OR_RETURN(t.layout.title, f.String("title"));
@@ -35,13 +35,15 @@ absl::StatusOr<TableSpec> ParseTableSpec(const json& j, const std::string& where
   ASSIGN_OR_RETURN(t.layout.metric_note, f.String("metric_note", ""));
   ASSIGN_OR_RETURN(t.layout.unit, f.String("unit", ""));
   ASSIGN_OR_RETURN(t.layout.published_table, f.String("published_table", ""));
+  ASSIGN_OR_RETURN(t.layout.note, f.String("note", ""));
+  ASSIGN_OR_RETURN(t.reference_rows, f.String("reference_rows", ""));
   ASSIGN_OR_RETURN(int64_t decimals, f.Int("decimals", 2));
   t.layout.decimals = static_cast<int>(decimals);
   ASSIGN_OR_RETURN(t.variants, f.Strings("variants"));
   ASSIGN_OR_RETURN(auto claims, f.Array("claims"));
   for (const auto& [c, path] : claims) {
     JsonFields cf(*c, path);
-    RETURN_IF_ERROR(cf.Check({"claim", "part", "test", "a", "b", "margin", "margin_why"}));
+    RETURN_IF_ERROR(cf.Check({"claim", "part", "test", "a", "b", "relative", "margin", "margin_why"}));
     ClaimTest test;
     ASSIGN_OR_RETURN(test.claim, cf.String("claim"));
     ASSIGN_OR_RETURN(test.part, cf.String("part", ""));
@@ -51,6 +53,7 @@ absl::StatusOr<TableSpec> ParseTableSpec(const json& j, const std::string& where
     test.kind = *parsed;
     ASSIGN_OR_RETURN(test.a, cf.String("a"));
     ASSIGN_OR_RETURN(test.b, cf.String("b"));
+    ASSIGN_OR_RETURN(test.relative, cf.Bool("relative", false));
     // An equivalence claim needs its margin and the reason for it; the other
     // kinds test against 0 and take none.
     if (test.kind == ClaimKind::kNoGain) {
@@ -73,12 +76,19 @@ absl::StatusOr<FigureSpec> ParseFigureSpec(const json& j, const std::string& whe
   FigureSpec s;
   ASSIGN_OR_RETURN(s.kind, f.String("kind"));
   if (s.kind == "curves") {
-    RETURN_IF_ERROR(f.Check({"kind", "name", "title", "stage", "column", "y_label", "x_label", "log_y", "variants"}));
+    RETURN_IF_ERROR(f.Check({"kind", "name", "title", "stage", "column", "y_label", "x_label", "log_y", "variants",
+                             "reference_rows", "reference_metric"}));
     ASSIGN_OR_RETURN(s.stage, f.String("stage"));
     ASSIGN_OR_RETURN(s.column, f.String("column"));
     ASSIGN_OR_RETURN(s.y_label, f.String("y_label", s.column));
     ASSIGN_OR_RETURN(s.x_label, f.String("x_label", s.x_label));
     ASSIGN_OR_RETURN(s.log_y, f.Bool("log_y", false));
+    ASSIGN_OR_RETURN(s.reference_rows, f.String("reference_rows", ""));
+    ASSIGN_OR_RETURN(s.reference_metric, f.String("reference_metric", ""));
+    if (s.reference_rows.empty() != s.reference_metric.empty()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(f.Path("reference_rows"), ": reference_rows and reference_metric go together"));
+    }
   } else if (s.kind == "class_histogram") {
     RETURN_IF_ERROR(f.Check({"kind", "name", "title", "file"}));
     ASSIGN_OR_RETURN(s.file, f.String("file", s.file));

@@ -14,12 +14,20 @@
 //
 // TableSpec: {"name", "title", "metric" (see reports/run_dir.h ExtractMetric),
 //   "metric_label", "metric_note", "unit", "published_table"?, "decimals"?,
+//   "note"? (a Markdown paragraph under the metric line),
 //   "variants"? (subset, in order; default all), "claims"?: [{"claim", "part"?,
-//   "test": "greater"|"less"|"no_gain", "a", "b", and for no_gain "margin" (the
-//   equivalence margin, in the table's unit, > 0) and "margin_why" (one line)}]}
+//   "test": "greater"|"less"|"no_gain", "a", "b", "relative"? (also state the
+//   difference relative to b's mean, ours and the paper's), and for no_gain
+//   "margin" (the equivalence margin, in the table's unit, > 0) and
+//   "margin_why" (one line)}],
+//   "reference_rows"?: "<file>" (reference rows after the variants': the
+//   rows of <run_dir>/<file> of every finished run of the table's variants,
+//   CONTRACTS.md "Reference rows"; a run without the file adds none)}
 // FigureSpec, by "kind":
 //   "curves": {"name", "title", "stage", "column", "y_label", "x_label"? (default "epoch",
-//     the metrics.csv column on the x axis), "log_y"?, "variants"?}
+//     the metrics.csv column on the x axis), "log_y"?, "variants"?,
+//     "reference_rows"?: "<file>", "reference_metric"? (with it: a dashed level
+//     per reference row, its mean of that metric)}
 //     one line per variant: mean over seeds with a +-1 std band, from metrics.csv
 //   "class_histogram": {"name", "title", "file"?} action classes per split from
 //     the first finished run's <file> (default "splits.json", the shape of
@@ -56,6 +64,7 @@ struct TableSpec {
   TableInput layout;  // everything but rows (filled in from the runs)
   std::string metric;
   std::vector<std::string> variants;  // empty = all
+  std::string reference_rows;         // "" = none
 };
 
 struct FigureSpec {
@@ -63,6 +72,7 @@ struct FigureSpec {
   std::string stage, column, y_label;  // curves
   std::string x_label = "epoch";       // curves
   bool log_y = false;
+  std::string reference_rows, reference_metric;  // curves; "" = none
   std::string file = "splits.json";    // class_histogram
   std::string samples;                 // strips
   int max_images = 8;

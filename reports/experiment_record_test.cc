@@ -40,6 +40,34 @@ TEST(ExperimentRecordTest, ParsesAndRoundTrips) {
   EXPECT_EQ(again, ExperimentRecordJson(*r2, Minimal()["tables"], Minimal()["figures"]));
 }
 
+TEST(ExperimentRecordTest, ReferenceRowsNotesAndRelativeClaims) {
+  json j = Minimal();
+  j["tables"][0]["reference_rows"] = "reference_policies.json";
+  j["tables"][0]["note"] = "On another scale.";
+  j["tables"][0]["claims"] = json::parse(R"([{"claim": "c", "test": "greater", "a": "a", "b": "b", "relative": true}])");
+  j["figures"][0]["reference_rows"] = "reference_policies.json";
+  j["figures"][0]["reference_metric"] = "metrics.mean_eval_reward";
+  auto r = ParseExperimentRecord(j, "e.json");
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->tables[0].reference_rows, "reference_policies.json");
+  EXPECT_EQ(r->tables[0].layout.note, "On another scale.");
+  EXPECT_TRUE(r->tables[0].layout.claims[0].relative);
+  EXPECT_EQ(r->figures[0].reference_rows, "reference_policies.json");
+  EXPECT_EQ(r->figures[0].reference_metric, "metrics.mean_eval_reward");
+  // Defaults: none of them.
+  auto plain = ParseExperimentRecord(Minimal(), "e.json");
+  ASSERT_TRUE(plain.ok());
+  EXPECT_EQ(plain->tables[0].reference_rows, "");
+  EXPECT_EQ(plain->figures[0].reference_metric, "");
+  // A figure's reference rows need the metric to draw, and the other way round.
+  j["figures"][0].erase("reference_metric");
+  EXPECT_EQ(ParseExperimentRecord(j, "e.json").status().message(),
+            "e.json.figures[0].reference_rows: reference_rows and reference_metric go together");
+  j = Minimal();
+  j["tables"][0]["claims"][0]["relative"] = "yes";
+  EXPECT_FALSE(ParseExperimentRecord(j, "e.json").ok());
+}
+
 TEST(ExperimentRecordTest, RejectsUnknownKeysKindsAndVariants) {
   json j = Minimal();
   j["tables"][0]["colour"] = "red";

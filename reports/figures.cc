@@ -12,6 +12,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 #include "absl/strings/str_replace.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/string_view.h"
@@ -144,13 +145,22 @@ absl::Status PlotCurves(const CurvePlot& plot, const std::string& png, const Gnu
   absl::StrAppend(&script, "set xlabel ", GpString(plot.x_label), "\nset ylabel ", GpString(plot.y_label),
                   "\nset key outside bottom center vertical\n", plot.log_y ? "set logscale y\n" : "", "plot \\\n");
   const std::string dat = GpString(p.stem + ".dat");
+  std::vector<std::string> items;
   for (size_t i = 0; i < plot.series.size(); ++i) {
     const std::string color = kColors[i % std::size(kColors)];
-    absl::StrAppend(&script, "  ", dat, " index ", i, " using 1:3:4 with filledcurves lc rgb '", color,
-                    "' fs transparent solid 0.2 noborder notitle, \\\n", "  ", dat, " index ", i,
-                    " using 1:2 with linespoints lc rgb '", color, "' lw 2 pt 7 ps 0.6 title ",
-                    GpString(plot.series[i].name), i + 1 < plot.series.size() ? ", \\\n" : "\n");
+    items.push_back(absl::StrCat(dat, " index ", i, " using 1:3:4 with filledcurves lc rgb '", color,
+                                 "' fs transparent solid 0.2 noborder notitle"));
+    items.push_back(absl::StrCat(dat, " index ", i, " using 1:2 with linespoints lc rgb '", color,
+                                 "' lw 2 pt 7 ps 0.6 title ", GpString(plot.series[i].name)));
   }
+  for (size_t i = 0; i < plot.levels.size(); ++i) {
+    // Grey shades, dashed: references, not series.
+    constexpr const char* kGreys[] = {"#404040", "#808080", "#a0a0a0"};
+    items.push_back(absl::StrFormat("%.9g with lines dt %d lw 1.5 lc rgb '%s' title %s", plot.levels[i].value,
+                                    static_cast<int>(2 + i % 3), kGreys[i % std::size(kGreys)],
+                                    GpString(plot.levels[i].name)));
+  }
+  absl::StrAppend(&script, "  ", absl::StrJoin(items, ", \\\n  "), "\n");
   return RunGnuplot(p, script, CurveData(plot), options);
 }
 

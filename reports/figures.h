@@ -30,11 +30,19 @@ absl::StatusOr<CurveSeries> AggregateCurve(const std::string& name,
                                            const std::vector<std::vector<EpochRow>>& runs,
                                            const std::string& stage, const std::string& column);
 
+// A constant level drawn dashed across a curve plot (e.g. a reference
+// driver's mean reward beside the agents' learning curves).
+struct ReferenceLevel {
+  std::string name;
+  double value = 0;
+};
+
 struct CurvePlot {
   std::string title;
   std::string x_label = "epoch";
   std::string y_label;
   std::vector<CurveSeries> series;
+  std::vector<ReferenceLevel> levels;
   bool log_y = false;
 };
 

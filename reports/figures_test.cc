@@ -108,6 +108,27 @@ TEST(FiguresTest, PlotsCurvesWithBandsThroughGnuplot) {
   EXPECT_FALSE(ReadFile(png + ".tmp").ok());
 }
 
+// Reference levels are dashed grey lines with their names in the key.
+TEST(FiguresTest, PlotsReferenceLevelsBesideTheCurves) {
+  std::vector<std::vector<EpochRow>> runs(2);
+  for (int seed = 0; seed < 2; ++seed) {
+    for (int step = 0; step <= 4; ++step) runs[seed].push_back(Row("dqn", step * 25000, 0, 100.0 * step + seed));
+  }
+  CurvePlot plot;
+  plot.title = "DQN";
+  plot.x_label = "agent steps";
+  plot.series = {*AggregateCurve("CARNet", runs, "dqn", "val_loss")};
+  plot.levels = {{"autopilot", 1200}, {"random (n=2)", 150}};
+  const std::string png = OutDir() + "/levels.png";
+  ASSERT_TRUE(PlotCurves(plot, png).ok()) << PlotCurves(plot, png);
+  const std::string gp = ReadFile(OutDir() + "/levels.gp").value();
+  EXPECT_NE(gp.find("  1200 with lines dt 2 lw 1.5 lc rgb '#404040' title \"autopilot\", \\\n"
+                    "  150 with lines dt 3 lw 1.5 lc rgb '#808080' title \"random (n=2)\"\n"),
+            std::string::npos)
+      << gp;
+  EXPECT_FALSE(cv::imread(png, cv::IMREAD_COLOR).empty());
+}
+
 TEST(FiguresTest, PlotsGroupedBars) {
   BarChart chart;
   chart.title = "Action classes per split";

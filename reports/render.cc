@@ -6,16 +6,19 @@
 #include <algorithm>
 #include <map>
 #include <optional>
+#include <set>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "core/atomic_file.h"
+#include "core/json_fields.h"
 #include "core/status_macros.h"
 #include "reports/claims_index.h"
 #include "reports/experiment_record.h"
 #include "reports/provenance.h"
 #include "reports/run_dir.h"
 #include "reports/stage_ends.h"
+#include "reports/stats.h"
 #include "reports/table_writer.h"
 
 namespace carnet::reports {
@@ -102,8 +105,53 @@ std::vector<std::string> SortedPngs(const std::string& dir) {
   return files;
 }
 
-absl::StatusOr<RenderedTable> MakeTable(const ExperimentRecord& record, const TableSpec& spec,
-                                        const RunsByVariant& runs, const Published& published) {
+// The reference rows of `file` in every finished run of `variants`, their
+// value of `metric` (CONTRACTS.md "Reference rows"): one value per driver and
+// distinct seed (rows repeated by several runs, e.g. an unseeded driver in
+// every run, count once), drivers in first-seen order. A run without the
+// file adds nothing; a damaged file is an error naming it.
+absl::StatusOr<std::vector<ReferenceResult>> CollectReferences(const std::string& out_dir, const std::string& file,
+                                                               const std::string& metric,
+                                                               const std::vector<const VariantInfo*>& variants,
+                                                               const RunsByVariant& runs) {
+  std::vector<ReferenceResult> refs;
+  std::set<std::pair<std::string, std::string>> seen;  // (id, seed or "")
+  for (const VariantInfo* v : variants) {
+    auto it = runs.find(v->id);
+    if (it == runs.end()) continue;
+    for (const FinishedRun& run : it->second) {
+      const std::string rel = absl::StrCat(run.rel_dir, "/", file);
+      const std::string path = absl::StrCat(out_dir, "/", rel);
+      if (access(path.c_str(), F_OK) != 0) continue;
+      ASSIGN_OR_RETURN(const json doc, ReadJsonFile(path));
+      JsonFields f(doc, path);
+      RETURN_IF_ERROR(f.Check({"rows"}));
+      ASSIGN_OR_RETURN(auto rows, f.Array("rows"));
+      for (const auto& [row, where] : rows) {
+        JsonFields rf(*row, where);
+        RETURN_IF_ERROR(rf.Check({"id", "model", "seed", "metrics", "evaluation"}));
+        ASSIGN_OR_RETURN(const std::string id, rf.String("id"));
+        ASSIGN_OR_RETURN(const std::string model, rf.String("model"));
+        const bool seeded = row->contains("seed");
+        uint64_t seed = 0;
+        if (seeded) {
+          ASSIGN_OR_RETURN(seed, rf.Uint("seed"));
+        }
+        ASSIGN_OR_RETURN(const json metrics, rf.Object("metrics"));
+        if (!seen.insert({id, seeded ? absl::StrCat(seed) : ""}).second) continue;
+        ASSIGN_OR_RETURN(const double value, ExtractMetric(RunRecord{where, json{{"metrics", metrics}}, {}}, metric));
+        auto ref = std::find_if(refs.begin(), refs.end(), [&](const ReferenceResult& r) { return r.id == id; });
+        if (ref == refs.end()) ref = refs.insert(refs.end(), ReferenceResult{id, model, seeded, {}});
+        ref->runs.push_back({seed, value, rel});
+      }
+    }
+  }
+  return refs;
+}
+
+absl::StatusOr<RenderedTable> MakeTable(const std::string& out_dir, const ExperimentRecord& record,
+                                        const TableSpec& spec, const RunsByVariant& runs,
+                                        const Published& published) {
   TableInput in = spec.layout;
   in.context = absl::StrCat(record.context, record.context.empty() ? "" : " ", "Profile `", record.profile, "`.");
   if (record.profile == kUnassessedProfile) in.not_assessed = absl::StrCat(record.profile, " profile");
@@ -118,6 +166,10 @@ absl::StatusOr<RenderedTable> MakeTable(const ExperimentRecord& record, const Ta
       }
     }
     in.rows.push_back(std::move(row));
+  }
+  if (!spec.reference_rows.empty()) {
+    ASSIGN_OR_RETURN(in.references, CollectReferences(out_dir, spec.reference_rows, spec.metric,
+                                                      Selected(record, spec.variants), runs));
   }
   return RenderTable(in, published);
 }
@@ -150,6 +202,17 @@ absl::StatusOr<std::string> MakeFigure(const std::string& out_dir, const Experim
     if (plot.series.empty()) {
       *skip = absl::StrCat("no finished run has stage '", spec.stage, "' with column '", spec.column, "'");
       return std::string();
+    }
+    if (!spec.reference_rows.empty()) {
+      ASSIGN_OR_RETURN(const std::vector<ReferenceResult> refs,
+                       CollectReferences(out_dir, spec.reference_rows, spec.reference_metric,
+                                         Selected(record, spec.variants), runs));
+      for (const ReferenceResult& r : refs) {
+        std::vector<double> values;
+        for (const RunValue& v : r.runs) values.push_back(v.value);
+        plot.levels.push_back({absl::StrCat(r.model, r.seeded ? absl::StrCat(" (n=", values.size(), ")") : ""),
+                               Mean(values)});
+      }
     }
     RETURN_IF_ERROR(PlotCurves(plot, png, gnuplot));
     return rel;
@@ -301,7 +364,7 @@ absl::StatusOr<RenderSummary> RenderExperiment(const std::string& out_dir, const
                     ").\n\n");
   }
   for (const TableSpec& spec : record.tables) {
-    ASSIGN_OR_RETURN(RenderedTable table, MakeTable(record, spec, runs, published));
+    ASSIGN_OR_RETURN(RenderedTable table, MakeTable(out_dir, record, spec, runs, published));
     RETURN_IF_ERROR(WriteTable(out_dir + "/tables", spec.layout.name, table));
     for (const char* ext : {".md", ".tex", ".csv", "_claims.csv"}) {
       summary.tables.push_back(absl::StrCat("tables/", spec.layout.name, ext));

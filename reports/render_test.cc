@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -338,6 +339,55 @@ TEST(RenderTest, ADqnRunShowsTheStagesAndSamplesOfItsBackbonesTrainingRun) {
   cv::Mat strip = cv::imread(out + "/figures/reconstructions.png", cv::IMREAD_COLOR);
   ASSERT_FALSE(strip.empty());
   EXPECT_EQ(strip.rows, 2 * (96 + 4) + 4);
+}
+
+// Reference rows: read from each finished run's file, one value per driver
+// and distinct seed (the unseeded autopilot once), after the variants' rows
+// and as dashed levels in a curve figure; a run without the file adds none.
+TEST(RenderTest, ReferenceRowsComeFromTheRunsFilesOncePerDriverAndSeed) {
+  const std::string out = MakeExperiment("references");
+  json record = Record();
+  record["tables"][0]["reference_rows"] = "reference_policies.json";
+  record["figures"][0]["reference_rows"] = "reference_policies.json";
+  record["figures"][0]["reference_metric"] = "metrics.val_accuracy";
+  Write(out + "/experiment.json", record.dump(2));
+  const std::map<std::string, uint64_t> seeds = {
+      {"runs/wm/s0", 11}, {"runs/wm/s1", 12}, {"runs/carnet128/s0", 11}, {"runs/carnet128/s2", 13}};
+  for (const auto& [planned, run] : FinishedRuns(out)) {
+    if (planned == "runs/carnet128/s1") continue;  // a run from before the file existed
+    const uint64_t seed = seeds.at(planned);
+    const json rows = {
+        {"rows",
+         {{{"id", "autopilot"}, {"model", "Reference: autopilot"}, {"metrics", {{"val_accuracy", 90.0}}}},
+          {{"id", "random"}, {"model", "Reference: random"}, {"seed", seed},
+           {"metrics", {{"val_accuracy", 10.0 + seed % 3}}}, {"evaluation", {{"episodes", json::array()}}}}}}};
+    Write(run + "/reference_policies.json", rows.dump());
+  }
+  auto published = LoadPublished(kDefaultPublishedPath);
+  auto summary = RenderExperiment(out, *published);
+  ASSERT_TRUE(summary.ok()) << summary.status();
+  const std::string readme = *ReadFile(out + "/README.md");
+  // random: seeds 11, 12, 13 -> 12, 10, 11.
+  EXPECT_NE(readme.find("| *Reference: autopilot* | 90.00 | 1 | - | - |\n"
+                        "| *Reference: random* | 11.00 ± 1.00 | 3 | [10.00, 12.00] | - |\n"),
+            std::string::npos)
+      << readme;
+  EXPECT_NE(readme.find("| *Reference: random* | 13 | 11.0000 | `runs/carnet128/s2/run-13/reference_policies.json` |"),
+            std::string::npos)
+      << readme;
+  const std::string gp = *ReadFile(out + "/figures/val_accuracy.gp");
+  EXPECT_NE(gp.find("90 with lines dt 2 lw 1.5 lc rgb '#404040' title \"Reference: autopilot\""), std::string::npos)
+      << gp;
+  EXPECT_NE(gp.find("11 with lines dt 3 lw 1.5 lc rgb '#808080' title \"Reference: random (n=3)\""), std::string::npos)
+      << gp;
+
+  // A damaged file is an error naming it, not a silent row less.
+  const std::string damaged = out + "/runs/wm/s1/run-12/reference_policies.json";
+  Write(damaged, R"({"rows": [{"id": "random", "model": "R", "metrics": {}, "colour": 1}]})");
+  auto again = RenderExperiment(out, *published);
+  ASSERT_FALSE(again.ok());
+  EXPECT_NE(again.status().message().find(damaged), std::string::npos) << again.status();
+  EXPECT_NE(again.status().message().find("colour: unknown key"), std::string::npos) << again.status();
 }
 
 TEST(RenderTest, ATableWithoutFinishedRunsIsAnError) {

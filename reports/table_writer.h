@@ -33,6 +33,17 @@ struct VariantResult {
   std::vector<RunValue> runs;
 };
 
+// A driver that is not a variant (e.g. the autopilot in the DQN's
+// evaluation episodes): a row beside the variants' that no claim tests.
+// Its values come from reference-rows files (CONTRACTS.md), one per
+// distinct seed of the driver; an unseeded driver has one value.
+struct ReferenceResult {
+  std::string id;     // e.g. "autopilot"
+  std::string model;  // printed name
+  bool seeded = false;
+  std::vector<RunValue> runs;  // run_dir: the file the value came from
+};
+
 // A paper claim tested as a comparison of two variants' means.
 struct ClaimTest {
   using Kind = ClaimKind;
@@ -42,6 +53,9 @@ struct ClaimTest {
   std::string a, b;   // variant ids
   double margin = 0;       // no_gain only: the equivalence margin, in the table's unit (> 0)
   std::string margin_why;  // no_gain only: one line on why that margin
+  // Also state the difference relative to b's mean (ours and the paper's),
+  // for claims the paper states in percent on a scale ours does not share.
+  bool relative = false;
 };
 
 // What one table found about one claim test.
@@ -57,6 +71,7 @@ struct ClaimResult {
   double p = 0;                  // ClaimP: the p-value the verdict rests on (NaN untested)
   bool has_paper_diff = false;
   double paper_diff = 0;
+  double paper_b = 0;            // the paper's mean of b, when has_paper_diff
 };
 
 // Sets r.verdict, r.label and r.p from r.test and r.comparison; with a
@@ -76,7 +91,9 @@ struct TableInput {
   std::string unit;          // for differences, e.g. "points"
   std::string published_table;  // key in published.json ("" = none)
   std::string context;       // a line about the data/profile the numbers come from
+  std::string note;          // a paragraph under the metric line ("" = none)
   std::vector<VariantResult> rows;
+  std::vector<ReferenceResult> references;  // listed after the rows, tested by no claim
   std::vector<ClaimTest> claims;
   int decimals = 2;
   double alpha = 0.05;

@@ -1,5 +1,6 @@
 #include "reports/table_writer.h"
 
+#include <algorithm>
 #include <cstdlib>
 
 #include "core/atomic_file.h"
@@ -116,6 +117,83 @@ CARNet-128 beats World Models on simulated imitation accuracy (about +6 points),
 latent 256 gives no noticeable gain over 128 on simulated data,,no_gain,carnet256,carnet128,no,1,4,0.5,,,,,,,,,-0.25,1.25,,2,,,0.22,cannot be tested here
 convolutional self-attention gives no noticeable gain,,no_gain,carnet128,wm,no,4,3,6,0.707107,3.85714,8.48528,0.00123971,4.00775,7.99225,4.47637,7.52363,4.83333,7.16667,2.66048,2,0.997317,0.00268253,5.71,contradicted (a difference larger than 2.00 points)
 )txt");
+}
+
+// A DQN table: the claim also as a relative difference; reference drivers
+// after the variants, an unseeded one with its single value, a seeded one
+// over its seeds; a note under the metric line.
+TableInput RlInput() {
+  TableInput in;
+  in.name = "rl_reward";
+  in.title = "Reinforcement learning";
+  in.metric_label = "Mean episode reward";
+  in.metric_note = "final evaluation";
+  in.unit = "reward";
+  in.published_table = "rl_reward";
+  in.note = "Our rewards are on another scale.";
+  in.rows = {Variant("wm", "World Models", "World Models", {100, 110, 90}),
+             Variant("carnet", "CARNet", "CARNet", {130, 120, 110})};
+  ClaimTest claim{"CARNet beats World Models on DQN reward (about +22 percent)", "", ClaimTest::Kind::kGreater,
+                  "carnet", "wm", 0, ""};
+  claim.relative = true;
+  in.claims = {claim};
+  in.references = {
+      {"autopilot", "Reference: autopilot", false, {{0, 500, "runs/wm/s0/dqn/reference_policies.json"}}},
+      {"random", "Reference: random", true,
+       {{7, 10, "runs/wm/s0/dqn/reference_policies.json"}, {8, 20, "runs/wm/s1/dqn/reference_policies.json"}}}};
+  in.not_assessed = "smoke profile";
+  return in;
+}
+
+TEST(TableWriterTest, ReferenceRowsFollowTheVariantsAndTheClaimStatesItsRelativeDifference) {
+  auto table = RenderTable(RlInput(), LoadSharedPublished());
+  ASSERT_TRUE(table.ok()) << table.status();
+  const std::string& md = table->markdown;
+  EXPECT_NE(md.find("tested by no claim).\n\nOur rewards are on another scale.\n\n| Model |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| CARNet | 120.00 ± 10.00 | 3 | [110.00, 130.00] | 3057.88 ± 155.56 |\n"
+                    "| *Reference: autopilot* | 500.00 | 1 | - | - |\n"
+                    "| *Reference: random* | 15.00 ± 7.07 | 2 | [10.00, 20.00] | - |\n"),
+            std::string::npos)
+      << md;
+  // (120 - 100) / 100 and the paper's 549.11 / 2508.77.
+  EXPECT_NE(md.find("CARNet - World Models = +20.00 reward, paired by seed (3 seeds; both ran on each seed's data "
+                    "split); relative to the mean of World Models: +20.0 % (paper: +21.9 %).\n"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| *Reference: autopilot* | - | 500.0000 | `runs/wm/s0/dqn/reference_policies.json` |\n"
+                    "| *Reference: random* | 7 | 10.0000 | `runs/wm/s0/dqn/reference_policies.json` |\n"
+                    "| *Reference: random* | 8 | 20.0000 | `runs/wm/s1/dqn/reference_policies.json` |\n"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(table->csv.find("\nreference:autopilot,Reference: autopilot,1,500,,500,500,,,,500,"
+                            "runs/wm/s0/dqn/reference_policies.json\n"
+                            "reference:random,Reference: random,2,15,7.07107,10,20,,,7;8,10;20,"
+                            "runs/wm/s0/dqn/reference_policies.json;runs/wm/s1/dqn/reference_policies.json\n"),
+            std::string::npos)
+      << table->csv;
+  EXPECT_NE(table->latex.find("    CARNet & 120.00 $\\pm$ 10.00 & 3057.88 $\\pm$ 155.56 \\\\\n    \\hline\n"
+                              "    \\textit{Reference: autopilot} & 500.00 & -- \\\\\n"
+                              "    \\textit{Reference: random} & 15.00 $\\pm$ 7.07 & -- \\\\\n    \\hline\n"),
+            std::string::npos)
+      << table->latex;
+  // The claims CSV has one row per claim, references or not.
+  EXPECT_EQ(std::count(table->claims_csv.begin(), table->claims_csv.end(), '\n'), 2);
+
+  // A base that is not positive has no relative difference.
+  TableInput negative = RlInput();
+  negative.rows[0] = Variant("wm", "World Models", "World Models", {-10, 0, -20});
+  auto t = RenderTable(negative, LoadSharedPublished());
+  ASSERT_TRUE(t.ok()) << t.status();
+  EXPECT_NE(t->markdown.find("relative to the mean of World Models: undefined (its mean is not positive) (paper: +21.9 %)"),
+            std::string::npos)
+      << t->markdown;
+  // Without references or a note, nothing of them is written.
+  TableInput plain = RlInput();
+  plain.references.clear();
+  plain.note.clear();
+  auto p = RenderTable(plain, LoadSharedPublished());
+  ASSERT_TRUE(p.ok());
+  EXPECT_EQ(p->markdown.find("Reference"), std::string::npos) << p->markdown;
 }
 
 TEST(TableWriterTest, LessClaimUsesTheLowerMean) {
