@@ -192,6 +192,36 @@ carnet_cc_library(
     ],
 )
 
+# The autopilot, the autopilot through the action classes and a random policy
+# under the DQN's reward and evaluation episodes: the tables' reference rows.
+carnet_cc_library(
+    name = "reference_policies_lib",
+    srcs = ["reference_policies.cc"],
+    hdrs = ["reference_policies.h"],
+    deps = [
+        ":evaluation",
+        "//core:status_macros",
+        "//data:action_classes",
+        "//envs:driving_env",
+        "//envs:vehicle",
+        "@absl",
+        "@libtorch",
+        "@nlohmann_json",
+    ],
+)
+
+carnet_cc_test(
+    name = "reference_policies_test",
+    srcs = ["reference_policies_test.cc"],
+    data = ["//envs:specs"],
+    deps = [
+        "//core:testing",
+        ":reference_policies_lib",
+        "//envs:driving_env",
+        "@nlohmann_json",
+    ],
+)
+
 # The DQN config: defaults, parsing, ranges.
 carnet_cc_library(
     name = "dqn_config",
@@ -260,6 +290,7 @@ carnet_cc_library(
         ":driving_backbone",
         ":evaluation",
         ":observation_pipeline",
+        ":reference_policies_lib",
         "//core:atomic_file",
         "//core:json_fields",
         "//core:progress",
@@ -357,8 +388,30 @@ carnet_cc_binary(
     ],
 )
 
-# The evaluation protocol driven by the autopilot and a random policy: the
-# reference points for the DQN's reward.
+# //rl:train_dqn SIGKILLed at pseudo-random moments and started again ends
+# with the files of an uninterrupted run, bitwise.
+carnet_cc_test(
+    name = "train_dqn_kill_test",
+    size = "medium",
+    srcs = ["train_dqn_kill_test.cc"],
+    data = [":train_dqn"],
+    deps = [
+        "//core:atomic_file",
+        "//core:pt_file",
+        "//core:testing",
+        "//core:torch_runtime",
+        "//models:architecture",
+        "//models:carnet",
+        "//models:controller",
+        "//models:state_dict",
+        "@absl",
+        "@libtorch",
+        "@nlohmann_json",
+    ],
+)
+
+# The reference drivers of rl/reference_policies.h on a DQN config's env and
+# evaluation seeds, outside a DQN run.
 carnet_cc_binary(
     name = "reference_policies",
     torch_pch = True,  # sees LibTorch through its deps' headers
@@ -366,13 +419,10 @@ carnet_cc_binary(
     data = ["//envs:specs"],
     deps = [
         "//core:user_path",
-        ":dqn_training",
-        ":evaluation",
+        ":dqn_config",
+        ":reference_policies_lib",
         "//core:atomic_file",
         "//core:status_macros",
-        "//data:action_classes",
-        "//envs:driving_env",
-        "//envs:vehicle",
         "@absl",
         "@nlohmann_json",
     ],

@@ -124,10 +124,19 @@ TEST(DqnTrainingConfigTest, EveryProfileOfTheRlRewardExperimentIsAValidConfig) {
     ASSERT_TRUE(parsed.ok()) << parsed.status();
     EXPECT_EQ(parsed->dqn.replay.alpha, 0.6) << profile;
     EXPECT_EQ(parsed->dqn.learning_rate, 5e-3) << profile;
-    if (std::string(profile) == "paper") {
-      EXPECT_EQ(parsed->total_steps, 500000);
-      EXPECT_EQ(parsed->dqn.replay.capacity, 5000);
-      EXPECT_EQ(parsed->dqn.batch_size, 64);
+    if (std::string(profile) != "smoke") {  // the paper's budget and Table VII
+      EXPECT_EQ(parsed->total_steps, 500000) << profile;
+      EXPECT_EQ(parsed->dqn.replay.capacity, 5000) << profile;
+      EXPECT_EQ(parsed->dqn.batch_size, 64) << profile;
+      EXPECT_EQ(parsed->dqn.n_step, 1) << profile;
+      EXPECT_EQ(parsed->dqn.replay.beta_start, 0.4) << profile;
+      EXPECT_EQ(parsed->dqn.replay.beta_end, 1.0) << profile;
+      EXPECT_EQ(parsed->dqn.replay.beta_anneal_steps, 500000) << profile;
+      EXPECT_EQ(parsed->eval_period, 25000) << profile;
+    }
+    if (std::string(profile) == "cpu") {
+      EXPECT_EQ(parsed->eval_seeds.size(), 20u);
+      EXPECT_EQ(parsed->env.max_steps, 400);
     }
   }
 }

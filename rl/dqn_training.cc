@@ -1,11 +1,14 @@
 #include "rl/dqn_training.h"
 
 #include <dirent.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <torch/types.h>
 
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -22,6 +25,7 @@
 #include "rl/dqn_run_files.h"
 #include "rl/evaluation.h"
 #include "rl/observation_pipeline.h"
+#include "rl/reference_policies.h"
 #include "train/run_dir.h"
 
 namespace carnet::rl {
@@ -70,6 +74,13 @@ struct LoopState {
   }
 };
 
+// User + system CPU time of this process, in seconds.
+double CpuSeconds() {
+  rusage u{};
+  if (getrusage(RUSAGE_SELF, &u) != 0) return 0;
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 void RemoveOtherAgentFiles(const train::RunDirectory& dir, const std::string& keep) {
   const std::string path = dir.CheckpointFile("");
   DIR* d = opendir(path.c_str());
@@ -96,9 +107,15 @@ class DqnRun {
   absl::StatusOr<int64_t> Restore();
   absl::Status Train();
   absl::StatusOr<Json> Finish();
+  // run.json "dqn_speed" as last recorded.
+  const Json& speed() const { return speed_; }
 
  private:
   absl::Status Checkpoint();
+  absl::StatusOr<EvalSummary> TimedEvaluate(int64_t agent_step);
+  // This process's segment of run.json "dqn_speed" (the clock never enters
+  // the result, which must be bitwise the same after a resume).
+  absl::Status RecordSpeed();
   Json Result(const EvalSummary& strip_episode) const;
 
   const DqnTrainingConfig& config_;
@@ -114,7 +131,78 @@ class DqnRun {
   Policy greedy_;
   std::string backbone_hash_;
   LoopState state_;
+  using Clock = std::chrono::steady_clock;
+  Clock::time_point started_ = Clock::now();
+  double started_cpu_ = CpuSeconds();
+  int64_t first_step_ = 0;     // where this process started
+  double eval_seconds_ = 0;    // this process's evaluations
+  int64_t evaluations_ = 0;
+  bool segment_recorded_ = false;
+  Json speed_;
 };
+
+absl::StatusOr<EvalSummary> DqnRun::TimedEvaluate(int64_t agent_step) {
+  const Clock::time_point t0 = Clock::now();
+  auto e = Evaluate(*eval_env_, *eval_pipeline_, greedy_, config_.eval_seeds, agent_step);
+  eval_seconds_ += std::chrono::duration<double>(Clock::now() - t0).count();
+  ++evaluations_;
+  return e;
+}
+
+double Rounded(double v) { return std::round(v * 100) / 100; }
+
+absl::Status DqnRun::RecordSpeed() {
+  const std::string file = dir_.File("run.json");
+  ASSIGN_OR_RETURN(const std::string text, ReadFile(file));
+  Json record = Json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (!record.is_object()) return absl::DataLossError(absl::StrCat(file, ": damaged: not a JSON object"));
+  const double seconds = std::chrono::duration<double>(Clock::now() - started_).count();
+  const int64_t steps = state_.step - first_step_;
+  Json segment = {{"from_step", first_step_},
+                  {"to_step", state_.step},
+                  {"seconds", Rounded(seconds)},
+                  {"cpu_seconds", Rounded(CpuSeconds() - started_cpu_)},
+                  {"eval_seconds", Rounded(eval_seconds_)},
+                  {"evaluations", evaluations_},
+                  {"agent_steps_per_s", seconds > 0 ? Rounded(steps / seconds) : 0.0}};
+  Json& speed = record["dqn_speed"];
+  if (!speed.is_object() || !speed["segments"].is_array()) speed = {{"segments", Json::array()}};
+  Json& segments = speed["segments"];
+  if (segment_recorded_ && !segments.empty()) {
+    segments.back() = segment;
+  } else {
+    // The process before was killed after recording a checkpoint it did not
+    // finish writing: its segment ends where this one starts (its time then
+    // includes the steps redone here).
+    if (!segments.empty() && segments.back().is_object()) {
+      Json& last = segments.back();
+      const double s = last.value("seconds", 0.0);
+      last["to_step"] = std::max(first_step_, last.value("from_step", int64_t{0}));
+      last["agent_steps_per_s"] =
+          s > 0 ? Rounded((last["to_step"].get<int64_t>() - last.value("from_step", int64_t{0})) / s) : 0.0;
+    }
+    segments.push_back(segment);
+  }
+  segment_recorded_ = true;
+  // Over every process that kept its work (what a killed one did after its
+  // last checkpoint is redone, and counted once).
+  double total_seconds = 0, total_eval = 0, total_cpu = 0;
+  int64_t total_steps = 0;
+  for (const Json& s : segments) {
+    total_seconds += s.value("seconds", 0.0);
+    total_cpu += s.value("cpu_seconds", 0.0);
+    total_eval += s.value("eval_seconds", 0.0);
+    total_steps += s.value("to_step", int64_t{0}) - s.value("from_step", int64_t{0});
+  }
+  speed["steps"] = total_steps;
+  speed["seconds"] = Rounded(total_seconds);
+  speed["eval_seconds"] = Rounded(total_eval);
+  // Wall time counts a machine shared with other jobs; CPU time less so.
+  speed["cpu_seconds"] = Rounded(total_cpu);
+  speed["agent_steps_per_s"] = total_seconds > 0 ? Rounded(total_steps / total_seconds) : 0.0;
+  speed_ = speed;
+  return WriteFileAtomically(file, record.dump(2) + "\n");
+}
 
 absl::Status DqnRun::Setup() {
   SeedTorch(seeds_.Seed("torch"));  // nothing draws from it today; fixed anyway
@@ -164,15 +252,19 @@ absl::StatusOr<int64_t> DqnRun::Restore() {
     RETURN_IF_ERROR(pipeline_->Push(a, r.observation));
   }
   if (state_.step == 0 && state_.curve.empty()) {
-    ASSIGN_OR_RETURN(EvalSummary e, Evaluate(*eval_env_, *eval_pipeline_, greedy_, config_.eval_seeds, 0));
+    ASSIGN_OR_RETURN(EvalSummary e, TimedEvaluate(0));
     state_.curve.push_back(EvalSummaryJson(e));
   }
+  first_step_ = state_.step;
   return resumed_at;
 }
 
 absl::Status DqnRun::Checkpoint() {
   const std::string agent_file = absl::StrCat("agent_", state_.step, ".pt");
   RETURN_IF_ERROR(agent_->Save(dir_.CheckpointFile(agent_file)));
+  // Timed before state.json names the step: a kill between the two writes
+  // leaves a segment the next process trims to where it resumes.
+  RETURN_IF_ERROR(RecordSpeed());
   RETURN_IF_ERROR(WriteFileAtomically(dir_.CheckpointFile("state.json"), state_.ToJson(agent_file).dump()));
   RemoveOtherAgentFiles(dir_, agent_file);
   return absl::OkStatus();
@@ -211,7 +303,7 @@ absl::Status DqnRun::Train() {
     }
     const bool last = state_.step == config_.total_steps;
     if (state_.step % config_.eval_period == 0 || last) {
-      ASSIGN_OR_RETURN(EvalSummary e, Evaluate(*eval_env_, *eval_pipeline_, greedy_, config_.eval_seeds, state_.step));
+      ASSIGN_OR_RETURN(EvalSummary e, TimedEvaluate(state_.step));
       state_.curve.push_back(EvalSummaryJson(e));
     }
     const bool stopping = options_.stop != nullptr && options_.stop->load() && !last;
@@ -243,6 +335,11 @@ absl::StatusOr<Json> DqnRun::Finish() {
   RETURN_IF_ERROR(dir_.WriteMetrics(MetricsRows(state_.curve, config_.dqn.learning_rate)));
   RETURN_IF_ERROR(WriteFileAtomically(dir_.File("eval_curve.csv"), CurveCsv(state_.curve)));
   RETURN_IF_ERROR(WriteFileAtomically(dir_.File("train_episodes.csv"), EpisodesCsv(state_.train_episodes)));
+  // The reference drivers on the same env and evaluation episodes; the random
+  // one on its own stream of the run seed.
+  ASSIGN_OR_RETURN(const Json references,
+                   EvaluateReferencePolicies(env_config_, config_.eval_seeds, seeds_.Seed("reference/random")));
+  RETURN_IF_ERROR(WriteFileAtomically(dir_.File(kReferencePoliciesFile), references.dump(2) + "\n"));
 
   const std::string backbone_hash_end = TensorsHash(backbone_.StateTensors());
   if (backbone_hash_end != backbone_hash_) {
@@ -250,6 +347,7 @@ absl::StatusOr<Json> DqnRun::Finish() {
                                             " -> ", backbone_hash_end, ")"));
   }
   const Json result = Result(strip_episode);
+  RETURN_IF_ERROR(RecordSpeed());
   RETURN_IF_ERROR(dir_.WriteResult(result));
   return result;
 }
@@ -288,15 +386,12 @@ Json DqnRun::Result(const EvalSummary& strip_episode) const {
   result["curve"] = state_.curve;
   result["strip_episode"] = EvalSummaryJson(strip_episode);
   result["files"] = {{"curve_csv", "eval_curve.csv"}, {"train_episodes_csv", "train_episodes.csv"},
-                     {"strip_png", kEvalStripFile}, {"metrics_csv", "metrics.csv"}};
+                     {"strip_png", kEvalStripFile}, {"metrics_csv", "metrics.csv"},
+                     {"reference_policies", kReferencePoliciesFile}};
   // What reports/run_dir.h reads from a finished run: the headline numbers.
   result["status"] = "finished";
-  Json& metrics = result["metrics"];
-  metrics["mean_eval_reward"] = final_eval.at("mean_reward");
-  metrics["best_eval_reward"] = best;
-  metrics["mean_length"] = final_eval.at("mean_length");
-  metrics["mean_route_completion"] = final_eval.at("mean_route_completion");
-  for (const auto& term : final_eval.at("mean_terms").items()) metrics["reward_" + term.key()] = term.value();
+  result["metrics"] = EvalMetrics(final_eval);
+  result["metrics"]["best_eval_reward"] = best;
   return result;
 }
 
@@ -323,6 +418,11 @@ absl::StatusOr<DqnTrainingOutcome> TrainDqn(const DqnTrainingConfig& config, Dri
   RETURN_IF_ERROR(run.Train());
   RETURN_IF_ERROR(dir->RecordPeakRss("dqn"));  // the replay buffer is full by now
   ASSIGN_OR_RETURN(outcome.result, run.Finish());
+  outcome.speed = run.speed();
+  const Json& s = outcome.speed;
+  std::fprintf(stderr, "dqn: %lld agent steps in %.1f s (%.1f agent steps/s, evaluations %.1f s), over %zu process(es)\n",
+               static_cast<long long>(s.at("steps").get<int64_t>()), s.at("seconds").get<double>(),
+               s.at("agent_steps_per_s").get<double>(), s.at("eval_seconds").get<double>(), s.at("segments").size());
   return outcome;
 }
 

@@ -11,7 +11,11 @@
 //   train_episodes.csv  one row per finished training episode
 //   metrics.csv         the evaluations as a training run's metric rows (stage "dqn")
 //   samples/evaluation/eval_episode.png   frames of one greedy evaluation episode
+//   reference_policies.json   the reference drivers on the same evaluation episodes
+//                       (rl/reference_policies.h): rows for the tables
 //   result.json         written last ("status": "finished", "metrics": headline numbers)
+// run.json also holds "peak_rss_mib" {"dqn"} and "dqn_speed" (wall time and
+// agent steps/s per process, and over them); neither enters the result.
 // Resume is exact: the checkpoint holds the whole agent (both heads, Adam,
 // the replay buffer with its priorities, the RNGs) and the current episode's
 // seed and actions, and the simulator (deterministic for a seed and a
@@ -49,6 +53,7 @@ struct DqnTrainingOutcome {
   Json result;
   bool already_finished = false;
   int64_t resumed_at_step = -1;  // -1: started from scratch
+  Json speed;                    // run.json "dqn_speed" (null when already finished)
 };
 
 absl::StatusOr<DqnTrainingOutcome> TrainDqn(const DqnTrainingConfig& config, DrivingBackbone& backbone,

@@ -23,8 +23,8 @@ namespace {
 
 models::Architecture Arch() { return *models::LoadArchitecture("ae_64_64"); }
 
-std::unique_ptr<DrivingBackbone> RandomCarnet(TensorDict* weights_out = nullptr) {
-  SeedTorch(11);
+std::unique_ptr<DrivingBackbone> RandomCarnet(TensorDict* weights_out = nullptr, uint64_t torch_seed = 11) {
+  SeedTorch(torch_seed);
   models::CarnetOptions options;
   options.num_sensors = 4;
   models::ImitationController controller(models::Carnet(Arch(), options));
@@ -85,7 +85,7 @@ TEST(DqnTrainingTest, ResumeEqualsUninterruptedAndTheBackboneStaysBitwiseTheSame
   EXPECT_EQ(resumed->resumed_at_step, 20);
 
   for (const char* file : {"result.json", "eval_curve.csv", "train_episodes.csv", "samples/evaluation/eval_episode.png",
-                           "metrics.csv", "checkpoints/state.json"}) {
+                           "metrics.csv", "checkpoints/state.json", "reference_policies.json"}) {
     EXPECT_EQ(Read(TestTempDir("uninterrupted/") + file), Read(TestTempDir("interrupted/") + file)) << file;
   }
   // The run record holds the peak memory, which result.json must not.
@@ -151,6 +151,48 @@ TEST(DqnTrainingTest, ResumeEqualsUninterruptedAndTheBackboneStaysBitwiseTheSame
   DqnTrainingConfig other = config;
   other.resolved["seed"] = 4;
   EXPECT_EQ(TrainDqn(other, *backbone, options).status().code(), absl::StatusCode::kFailedPrecondition);
+}
+
+// The evaluation episodes are the env seeds of the config alone: runs with
+// other run seeds and other backbones (other variants) evaluate the same
+// episodes, which the reference drivers, deterministic on the env, show
+// bitwise; only the random driver follows the run seed.
+TEST(DqnTrainingTest, EveryRunEvaluatesTheSameEpisodes) {
+  SetTorchThreads(1);
+  DqnTrainingConfig a = TinyConfig();
+  DqnTrainingConfig b = TinyConfig();
+  b.seed = 4;
+  b.resolved["seed"] = 4;
+  auto backbone_a = RandomCarnet();
+  auto backbone_b = RandomCarnet(nullptr, 12);
+  ASSERT_NE(TensorsHash(backbone_a->StateTensors()), TensorsHash(backbone_b->StateTensors()));
+  DqnTrainingOptions options;
+  options.backbone_source = {{"test", "random carnet"}};
+  options.show_progress = false;
+  options.out_dir = TestTempDir("episodes_a");
+  auto run_a = TrainDqn(a, *backbone_a, options);
+  ASSERT_TRUE(run_a.ok()) << run_a.status();
+  options.out_dir = TestTempDir("episodes_b");
+  auto run_b = TrainDqn(b, *backbone_b, options);
+  ASSERT_TRUE(run_b.ok()) << run_b.status();
+  for (const auto* run : {&*run_a, &*run_b}) {
+    EXPECT_EQ(run->result.at("files").at("reference_policies"), "reference_policies.json");
+    for (const Json& eval : run->result.at("curve")) {
+      std::vector<uint64_t> seeds;
+      for (const Json& e : eval.at("episodes")) seeds.push_back(e.at("seed").get<uint64_t>());
+      EXPECT_EQ(seeds, a.eval_seeds);
+    }
+  }
+  const Json refs_a = Json::parse(Read(TestTempDir("episodes_a/reference_policies.json")));
+  const Json refs_b = Json::parse(Read(TestTempDir("episodes_b/reference_policies.json")));
+  ASSERT_EQ(refs_a.at("rows").size(), 3u);
+  ASSERT_EQ(refs_b.at("rows").size(), 3u);
+  EXPECT_EQ(refs_a.at("rows")[0].at("id"), "autopilot");
+  EXPECT_EQ(refs_a.at("rows")[0], refs_b.at("rows")[0]);  // autopilot
+  EXPECT_EQ(refs_a.at("rows")[1], refs_b.at("rows")[1]);  // autopilot through the action classes
+  EXPECT_EQ(refs_a.at("rows")[2].at("id"), "random");
+  EXPECT_NE(refs_a.at("rows")[2].at("seed"), refs_b.at("rows")[2].at("seed"));
+  EXPECT_EQ(refs_a.at("rows")[2].at("seed"), run_a->result.at("seeds").at("reference/random"));
 }
 
 TEST(DqnTrainingTest, ADamagedStateJsonIsDataLossNamingTheFile) {

@@ -113,6 +113,10 @@ absl::Status Run(const std::atomic<bool>* stop) {
                {"terms", r.at("final_eval").at("mean_terms")},
                {"mean_length", r.at("final_eval").at("mean_length")},
                {"mean_route_completion", r.at("final_eval").at("mean_route_completion")}};
+  if (!outcome.speed.is_null()) {
+    line["agent_steps_per_s"] = outcome.speed.at("agent_steps_per_s");
+    line["seconds"] = outcome.speed.at("seconds");
+  }
   std::printf("%s\n", line.dump().c_str());
   return absl::OkStatus();
 }
