@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include "core/seeding.h"
 #include "gtest/gtest.h"
@@ -166,6 +167,43 @@ TEST(PlannerTest, ADqnStepIsPatchedByProfileAndSeededByRepeat) {
   EXPECT_NE(bad.status().message().find("dqn.stage: pipeline 'world_models' has no stage named 'nope'"),
             std::string::npos)
       << bad.status();
+}
+
+// The DQN's evaluation episodes are one list of env seeds and one env for
+// every variant and seed of rl_reward (what makes rewards compare, and what
+// the reference drivers in each run evaluate): the planned DQN configs
+// differ in their run seed alone. The cpu profile runs the paper's budget
+// (Table VII's values are the config's defaults: the profile overrides none)
+// with 20 evaluation episodes every 25,000 steps.
+TEST(PlannerTest, TheDqnEvaluationEpisodesAreTheSameForEveryVariantAndSeed) {
+  for (const char* profile : {"smoke", "cpu", "paper"}) {
+    auto plan = MakePlanFromFile("experiments/specs/rl_reward.json", Options(profile, 5));
+    ASSERT_TRUE(plan.ok()) << plan.status();
+    ASSERT_EQ(plan->runs.size(), 10u) << profile;
+    std::set<uint64_t> seeds;
+    for (const PlannedRun& run : plan->runs) {
+      Json config = run.dqn.at("config");
+      EXPECT_EQ(config.at("seed"), run.seed);
+      seeds.insert(run.seed);
+      config.erase("seed");
+      Json first = plan->runs.front().dqn.at("config");
+      first.erase("seed");
+      EXPECT_EQ(config, first) << profile << " " << run.dir;
+    }
+    EXPECT_EQ(seeds.size(), 5u) << profile;  // the 2 variants share each repeat's seed
+  }
+  auto cpu = MakePlanFromFile("experiments/specs/rl_reward.json", Options("cpu"));
+  ASSERT_TRUE(cpu.ok()) << cpu.status();
+  const Json& config = cpu->runs.front().dqn.at("config");
+  std::vector<uint64_t> eval_seeds;
+  for (uint64_t s = 9001; s <= 9020; ++s) eval_seeds.push_back(s);
+  EXPECT_EQ(config.at("eval").at("seeds"), Json(eval_seeds));
+  EXPECT_EQ(config.at("eval").at("period"), 25000);
+  EXPECT_EQ(config.at("total_steps"), 500000);
+  std::set<std::string> keys;
+  for (const auto& item : config.items()) keys.insert(item.key());
+  EXPECT_EQ(keys, (std::set<std::string>{"checkpoint_period", "env", "eval", "seed", "total_steps"}));
+  EXPECT_EQ(config.at("env"), Json({{"max_steps", 400}}));
 }
 
 TEST(PlannerTest, HashesAreStableAndMoreSeedsKeepTheFirstRuns) {
