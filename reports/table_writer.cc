@@ -117,8 +117,8 @@ std::string Markdown(const TableInput& in, const std::vector<RowStats>& rows,
                     paper->caption, "\" (published.json `", in.published_table, "`).");
   }
   if (!references.empty()) {
-    absl::StrAppend(&md, " Reference rows: drivers that are not variants, on the same episodes (n = the distinct "
-                         "seeds of the driver; tested by no claim).");
+    absl::StrAppend(&md, " Reference rows (in italics): drivers that are not variants, read from the runs' "
+                         "reference-rows files (n = the driver's distinct seeds); no claim tests them.");
   }
   if (!in.note.empty()) absl::StrAppend(&md, "\n\n", in.note);
   absl::StrAppend(&md, "\n\n| Model | Ours | n | 95% CI | Paper |\n|:--|--:|--:|:--|--:|\n");

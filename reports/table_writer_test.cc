@@ -149,7 +149,7 @@ TEST(TableWriterTest, ReferenceRowsFollowTheVariantsAndTheClaimStatesItsRelative
   auto table = RenderTable(RlInput(), LoadSharedPublished());
   ASSERT_TRUE(table.ok()) << table.status();
   const std::string& md = table->markdown;
-  EXPECT_NE(md.find("tested by no claim).\n\nOur rewards are on another scale.\n\n| Model |"), std::string::npos) << md;
+  EXPECT_NE(md.find("no claim tests them.\n\nOur rewards are on another scale.\n\n| Model |"), std::string::npos) << md;
   EXPECT_NE(md.find("| CARNet | 120.00 ± 10.00 | 3 | [110.00, 130.00] | 3057.88 ± 155.56 |\n"
                     "| *Reference: autopilot* | 500.00 | 1 | - | - |\n"
                     "| *Reference: random* | 15.00 ± 7.07 | 2 | [10.00, 20.00] | - |\n"),
