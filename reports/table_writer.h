@@ -38,6 +38,17 @@ struct VariantResult {
   std::vector<RunValue> runs;
 };
 
+// A driver that is not a variant (e.g. the autopilot in the DQN's
+// evaluation episodes): a row beside the variants' that no claim tests.
+// Its values come from reference-rows files (CONTRACTS.md), one per
+// distinct seed of the driver; an unseeded driver has one value.
+struct ReferenceResult {
+  std::string id;     // e.g. "autopilot"
+  std::string model;  // printed name
+  bool seeded = false;
+  std::vector<RunValue> runs;  // run_dir: the file the value came from
+};
+
 // A paper claim tested as a comparison of two variants' means.
 struct ClaimTest {
   using Kind = ClaimKind;
@@ -47,10 +58,11 @@ struct ClaimTest {
   std::string a, b;   // variant ids
   double margin = 0;       // no_gain only: the equivalence margin, in the table's unit (> 0)
   std::string margin_why;  // no_gain only: one line on why that margin
-  // The paper's effect as a fraction of b's mean (e.g. 0.22 for "+22
-  // percent"), where its numbers are on another scale than ours; NaN: the
-  // published table's difference is the paper's effect.
-  double paper_relative = std::numeric_limits<double>::quiet_NaN();
+  // For claims the paper states in percent on a scale ours does not share
+  // (the DQN reward): the difference is also stated relative to b's mean,
+  // and the paper's effect on our scale is its relative difference times
+  // our b's mean (not its absolute difference).
+  bool relative = false;
 };
 
 // What one table found about one claim test.
@@ -66,9 +78,11 @@ struct ClaimResult {
   double p = 0;                  // ClaimP: the p-value the verdict rests on (NaN untested)
   bool has_paper_diff = false;
   double paper_diff = 0;             // the published table's mean(a) - mean(b)
+  double paper_b = 0;                // the paper's mean of b, when has_paper_diff
   int a_flagged = 0, b_flagged = 0;  // runs of each side that failed a health check
-  // The paper's effect x on our scale (paper_diff, or paper_relative x
-  // mean(b)) and what this comparison could decide about it.
+  // The paper's effect x on our scale (paper_diff, or with `relative`
+  // paper_diff / paper_b x our mean(b)) and what this comparison could
+  // decide about it.
   PowerAt power;
 };
 
@@ -89,7 +103,9 @@ struct TableInput {
   std::string unit;          // for differences, e.g. "points"
   std::string published_table;  // key in published.json ("" = none)
   std::string context;       // a line about the data/profile the numbers come from
+  std::string note;          // a paragraph under the metric line ("" = none)
   std::vector<VariantResult> rows;
+  std::vector<ReferenceResult> references;  // listed after the rows, tested by no claim
   std::vector<ClaimTest> claims;
   int decimals = 2;
   double alpha = 0.05;

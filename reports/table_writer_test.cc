@@ -1,5 +1,6 @@
 #include "reports/table_writer.h"
 
+#include <algorithm>
 #include <cstdlib>
 
 #include "absl/strings/str_cat.h"
@@ -149,6 +150,83 @@ TEST(TableWriterTest, FlaggedRunsAreMarkedAndCountedNotHidden) {
   EXPECT_EQ(clean->claims[0].comparison.test.diff, table->claims[0].comparison.test.diff);
 }
 
+// A DQN table: the claim also as a relative difference; reference drivers
+// after the variants, an unseeded one with its single value, a seeded one
+// over its seeds; a note under the metric line.
+TableInput RlInput() {
+  TableInput in;
+  in.name = "rl_reward";
+  in.title = "Reinforcement learning";
+  in.metric_label = "Mean episode reward";
+  in.metric_note = "final evaluation";
+  in.unit = "reward";
+  in.published_table = "rl_reward";
+  in.note = "Our rewards are on another scale.";
+  in.rows = {Variant("wm", "World Models", "World Models", {100, 110, 90}),
+             Variant("carnet", "CARNet", "CARNet", {130, 120, 110})};
+  ClaimTest claim{"CARNet beats World Models on DQN reward (about +22 percent)", "", ClaimTest::Kind::kGreater,
+                  "carnet", "wm", 0, ""};
+  claim.relative = true;
+  in.claims = {claim};
+  in.references = {
+      {"autopilot", "Reference: autopilot", false, {{0, 500, "runs/wm/s0/dqn/reference_policies.json", ""}}},
+      {"random", "Reference: random", true,
+       {{7, 10, "runs/wm/s0/dqn/reference_policies.json", ""}, {8, 20, "runs/wm/s1/dqn/reference_policies.json", ""}}}};
+  in.not_assessed = "smoke profile";
+  return in;
+}
+
+TEST(TableWriterTest, ReferenceRowsFollowTheVariantsAndTheClaimStatesItsRelativeDifference) {
+  auto table = RenderTable(RlInput(), LoadSharedPublished());
+  ASSERT_TRUE(table.ok()) << table.status();
+  const std::string& md = table->markdown;
+  EXPECT_NE(md.find("no claim tests them.\n\nOur rewards are on another scale.\n\n| Model |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| CARNet | 120.00 ± 10.00 | 3 | - (n < 5) | 3057.88 ± 155.56 |\n"
+                    "| *Reference: autopilot* | 500.00 | 1 | - (n < 5) | - |\n"
+                    "| *Reference: random* | 15.00 ± 7.07 | 2 | - (n < 5) | - |\n"),
+            std::string::npos)
+      << md;
+  // (120 - 100) / 100 and the paper's 549.11 / 2508.77.
+  EXPECT_NE(md.find("CARNet - World Models = +20.00 reward, paired by seed (3 seeds, both sides run with each); "
+                    "relative to the mean of World Models: +20.0 % (paper: +21.9 %).\n"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| *Reference: autopilot* | - | 500.0000 | `runs/wm/s0/dqn/reference_policies.json` |\n"
+                    "| *Reference: random* | 7 | 10.0000 | `runs/wm/s0/dqn/reference_policies.json` |\n"
+                    "| *Reference: random* | 8 | 20.0000 | `runs/wm/s1/dqn/reference_policies.json` |\n"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(table->csv.find("\nreference:autopilot,Reference: autopilot,1,500,,500,500,,,,500,"
+                            "runs/wm/s0/dqn/reference_policies.json,\n"
+                            "reference:random,Reference: random,2,15,7.07107,10,20,,,7;8,10;20,"
+                            "runs/wm/s0/dqn/reference_policies.json;runs/wm/s1/dqn/reference_policies.json,\n"),
+            std::string::npos)
+      << table->csv;
+  EXPECT_NE(table->latex.find("    CARNet & 120.00 $\\pm$ 10.00 & 3057.88 $\\pm$ 155.56 \\\\\n    \\hline\n"
+                              "    \\textit{Reference: autopilot} & 500.00 & -- \\\\\n"
+                              "    \\textit{Reference: random} & 15.00 $\\pm$ 7.07 & -- \\\\\n    \\hline\n"),
+            std::string::npos)
+      << table->latex;
+  // The claims CSV has one row per claim, references or not.
+  EXPECT_EQ(std::count(table->claims_csv.begin(), table->claims_csv.end(), '\n'), 2);
+
+  // A base that is not positive has no relative difference.
+  TableInput negative = RlInput();
+  negative.rows[0] = Variant("wm", "World Models", "World Models", {-10, 0, -20});
+  auto t = RenderTable(negative, LoadSharedPublished());
+  ASSERT_TRUE(t.ok()) << t.status();
+  EXPECT_NE(t->markdown.find("relative to the mean of World Models: undefined (its mean is not positive) (paper: +21.9 %)"),
+            std::string::npos)
+      << t->markdown;
+  // Without references or a note, nothing of them is written.
+  TableInput plain = RlInput();
+  plain.references.clear();
+  plain.note.clear();
+  auto p = RenderTable(plain, LoadSharedPublished());
+  ASSERT_TRUE(p.ok());
+  EXPECT_EQ(p->markdown.find("Reference"), std::string::npos) << p->markdown;
+}
+
 TEST(TableWriterTest, LessClaimUsesTheLowerMean) {
   TableInput in;
   in.name = "ablation_rnn";
@@ -197,19 +275,18 @@ TEST(TableWriterTest, AnIntervalHoldingZeroSaysWhatItRulesOut) {
   EXPECT_NEAR(table->claims[0].power.effect, 77.08 - 71.37, 1e-9);
   EXPECT_GT(table->claims[0].power.power, 0.5);  // 5.71 is beyond the detectable 4.54
 
-  // The paper's effect as +2% of World Models' mean (75.7 x 0.02 = 1.51),
-  // inside the interval: inconclusive, with the power there and the seeds
-  // that 80% power would need.
-  in.claims[0].paper_relative = 0.02;
+  // A claim on another scale than the paper's takes its relative effect:
+  // (77.08 - 71.37) / 71.37 = +8.0% of our World Models mean (75.70) = +6.06,
+  // still beyond the interval.
+  in.claims[0].relative = true;
   auto relative = RenderTable(in, LoadSharedPublished());
   ASSERT_TRUE(relative.ok()) << relative.status();
   const ClaimResult& r = relative->claims[0];
-  EXPECT_EQ(r.verdict, Verdict::kInconclusive);
-  EXPECT_NEAR(r.power.effect, 0.02 * 75.7, 1e-9);
-  EXPECT_NEAR(r.power.power, TTestPower(0.02 * 75.7, r.comparison.test.se, 4), 1e-12);
-  EXPECT_GT(r.power.seeds_for_80, 5);
-  EXPECT_NE(relative->markdown.find(absl::StrCat("80% power there needs ", r.power.seeds_for_80, " seeds; paper: +2% "
-                                                 "of World Models = +1.51 points here (its own scale: +5.71 points)")),
+  EXPECT_EQ(r.verdict, Verdict::kNotReproduced);
+  EXPECT_NEAR(r.power.effect, (77.08 - 71.37) / 71.37 * 75.7, 1e-9);
+  EXPECT_NEAR(r.power.power, TTestPower(r.power.effect, r.comparison.test.se, 4), 1e-12);
+  EXPECT_NE(relative->markdown.find("the paper's effect on this scale: its relative difference times our World Models "
+                                    "mean = +6.06 points"),
             std::string::npos)
       << relative->markdown;
 }
