@@ -53,6 +53,7 @@ carnet_cc_library(
         ":planner",
         ":slurm_scripts",
         "//core:atomic_file",
+        "//core:process_time",
         "//core:progress",
         "//core:status_macros",
         "//reports:experiment_record",

@@ -9,6 +9,7 @@
 #include <atomic>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdlib>
 #include <deque>
@@ -21,10 +22,12 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "core/atomic_file.h"
+#include "core/process_time.h"
 #include "core/progress.h"
 #include "core/status_macros.h"
 #include "experiments/slurm_scripts.h"
@@ -392,6 +395,8 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
     RunnerOptions options;  // `common` with this run's output directory
     bool dqn = false;
     std::string train_dir;  // relative to the output directory
+    double started = 0;      // this process's start (MonotonicSeconds)
+    double run_started = 0;  // the run's first process's start (its DQN step keeps it)
   };
   std::map<pid_t, Job> running;
   // A run is not started while a running training shares one of its
@@ -409,6 +414,33 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
   int done = 0;
   int interrupted = 0;
   const int jobs = std::clamp(common.jobs, 1, kMaxLocalJobs);
+  summary.jobs = jobs;
+  const double pool_start = MonotonicSeconds();
+  // Job-seconds / (wall seconds x jobs), the running processes included.
+  auto utilisation = [&] {
+    const double now = MonotonicSeconds();
+    double busy = summary.job_seconds;
+    for (const auto& [pid, job] : running) busy += now - job.started;
+    return now > pool_start ? busy / ((now - pool_start) * jobs) : 0.0;
+  };
+  // Ends the sitting's record, also when a signal stops the pool.
+  auto record_sitting = [&]() -> absl::Status {
+    summary.wall_seconds = MonotonicSeconds() - pool_start;
+    if (common.sittings_log.empty()) return absl::OkStatus();
+    const Json line{{"label", label},
+                    {"jobs", jobs},
+                    {"wall_seconds", summary.wall_seconds},
+                    {"job_seconds", summary.job_seconds},
+                    {"utilisation", summary.Utilisation()},
+                    {"longest_run", summary.longest_run},
+                    {"longest_run_seconds", summary.longest_run_seconds},
+                    {"trained", summary.trained},
+                    {"reused", summary.reused},
+                    {"failed", summary.failures.size()},
+                    {"stopped", local_stop.load()}};
+    const std::string before = ReadFile(common.sittings_log).value_or("");
+    return WriteFileAtomically(common.sittings_log, before + line.dump() + "\n");
+  };
   StopChildrenOnSignals();
   while ((!pending.empty() && !local_stop.load()) || !running.empty()) {
     while (static_cast<int>(running.size()) < jobs && !local_stop.load()) {
@@ -417,6 +449,7 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
       Job job{*next, common, false, ""};
       pending.erase(next);
       job.options.out_dir = job.item.out_dir;
+      job.started = job.run_started = MonotonicSeconds();
       ASSIGN_OR_RETURN(std::vector<std::string> command, TrainCommand(*job.item.run, job.options));
       auto pid = Spawn(command, LogOf(job.options, *job.item.run));
       if (!pid.ok()) return pid.status();
@@ -427,7 +460,8 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
     // Meanwhile the progress line names each running run and its log's last
     // line: a run can train for an hour between two finished runs.
     auto running_tail = [&] {
-      std::string tail = absl::StrCat(summary.failures.size(), " failed | running:");
+      std::string tail = absl::StrCat(summary.failures.size(), " failed | utilisation ",
+                                      static_cast<int>(std::lround(100 * utilisation())), "% | running:");
       for (const auto& [pid, job] : running) {
         std::filesystem::path experiment_dir(job.item.out_dir);
         if (!experiment_dir.has_filename()) experiment_dir = experiment_dir.parent_path();  // a trailing "/"
@@ -448,6 +482,15 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
     if (it == running.end()) continue;
     Job job = std::move(it->second);
     running.erase(it);
+    const double ended = MonotonicSeconds();
+    summary.job_seconds += ended - job.started;
+    // A run's whole time, its training and DQN step, once it has no step left.
+    auto run_ended = [&] {
+      if (ended - job.run_started > summary.longest_run_seconds) {
+        summary.longest_run_seconds = ended - job.run_started;
+        summary.longest_run = absl::StrCat(job.options.out_dir, "/", job.item.run->dir);
+      }
+    };
     const PlannedRun& run = *job.item.run;
     const std::string log = LogOf(job.options, run);
     const std::string where = absl::StrCat(job.options.out_dir, "/", run.dir);
@@ -463,6 +506,7 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
     } else if (job.dqn) {
       RETURN_IF_ERROR(WriteOutcome(run, job.train_dir, job.options));
       ++summary.trained;
+      run_ended();
     } else if (auto rel = FinishedDirFromLog(log, job.options.out_dir); !rel.ok()) {
       summary.failures.push_back(absl::StrCat(where, ": ", rel.status().message()));
     } else if (!run.dqn.is_null()) {
@@ -477,15 +521,18 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
       WatchLocalChild(*dqn_pid);
       job.dqn = true;
       job.train_dir = *rel;
+      job.started = MonotonicSeconds();
       running[*dqn_pid] = std::move(job);
       continue;
     } else {
       RETURN_IF_ERROR(WriteOutcome(run, *rel, job.options));
       ++summary.trained;
+      run_ended();
     }
     ++done;
     progress.Update(done, absl::StrCat(summary.failures.size(), " failed"));
   }
+  RETURN_IF_ERROR(record_sitting());
   if (local_stop.load()) {
     return absl::CancelledError(absl::StrCat("stopped by a signal: ", interrupted,
                                              " run(s) stopped at their checkpoints, ", pending.size(),
@@ -493,8 +540,15 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
                                              " finished; the same command resumes them"));
   }
   progress.Finish(absl::StrCat(summary.trained, " trained, ", summary.reused, " reused, ", summary.failures.size(),
-                               " failed"));
+                               " failed; ", summary.DescribeTime()));
   return summary;
+}
+
+std::string ExecutionSummary::DescribeTime() const {
+  return absl::StrFormat(
+      "%.2f job-hours in %.2f h of wall time on %d slot%s: utilisation %.0f%%; longest run %.2f h (%s)",
+      job_seconds / 3600, wall_seconds / 3600, jobs, jobs == 1 ? "" : "s", 100 * Utilisation(),
+      longest_run_seconds / 3600, longest_run.empty() ? "none finished" : longest_run);
 }
 
 namespace {

@@ -42,6 +42,10 @@ struct RunnerOptions {
   // Seconds between the progress lines written to a log (stderr not a
   // terminal); while runs train, each line ends with their latest log line.
   double progress_interval_s = 30;
+  // Non-empty: ExecuteWork appends one JSON line per sitting here (also when
+  // stopped by a signal): its wall time, job-seconds, utilisation and
+  // longest run, so that a long suite's time explains itself.
+  std::string sittings_log;
 };
 
 // The command line a data tool gets: --out=<dir> then --<key>=<value> for
@@ -67,6 +71,16 @@ struct ExecutionSummary {
   int reused = 0;   // already finished
   int trained = 0;  // finished now (new or resumed)
   std::vector<std::string> failures;  // "<run dir>: <why>, see <log>"
+  // This sitting's time: the pool's wall seconds, the seconds its processes
+  // ran (summed over jobs), and the longest run (training and its DQN step):
+  // the wall time is at least job_seconds / jobs and at least the longest
+  // run (the critical path of independent runs).
+  int jobs = 1;
+  double wall_seconds = 0, job_seconds = 0;
+  double longest_run_seconds = 0;
+  std::string longest_run;
+  double Utilisation() const { return wall_seconds > 0 ? job_seconds / (wall_seconds * jobs) : 0; }
+  std::string DescribeTime() const;  // "0.52 job-hours in 0.28 h on 2 slots: utilisation 93%; longest run ..."
 };
 
 // Writes experiment.json, then runs what is not finished.

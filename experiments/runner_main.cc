@@ -381,9 +381,11 @@ int RunSuite(const std::string& runfiles, const ex::PlanOptions& plan_options, e
       if (absl::Status s = ex::BuildDataset(d, options); !s.ok()) return Fail(s);
     }
   }
+  options.sittings_log = out + "/sittings.jsonl";
   auto summary = ex::ExecuteWork(items, options, absl::StrCat("suite/", plan_options.profile, " runs"));
   if (!summary.ok()) return Fail(summary.status());
   std::printf("runs: %d trained, %d reused, %zu failed\n", summary->trained, summary->reused, summary->failures.size());
+  if (summary->trained > 0) std::printf("time: %s\n", summary->DescribeTime().c_str());
   for (const std::string& f : summary->failures) std::fprintf(stderr, "failed: %s\n", f.c_str());
   int rc = summary->failures.empty() ? 0 : 1;
   auto ledger = ex::ReadStageLedger(items);
@@ -502,9 +504,11 @@ int main(int argc, char** argv) {
   }
   if (absl::Status s = ex::WriteRecord(*plan, options.out_dir); !s.ok()) return Fail(s);
   if (absl::Status s = ex::BuildDatasets(*plan, options); !s.ok()) return Fail(s);
+  options.sittings_log = options.out_dir + "/sittings.jsonl";
   auto summary = ex::ExecuteRuns(*plan, options);
   if (!summary.ok()) return Fail(summary.status());
   std::printf("runs: %d trained, %d reused, %zu failed\n", summary->trained, summary->reused, summary->failures.size());
+  if (summary->trained > 0) std::printf("time: %s\n", summary->DescribeTime().c_str());
   for (const std::string& f : summary->failures) std::fprintf(stderr, "failed: %s\n", f.c_str());
 
   int rc = summary->failures.empty() ? 0 : 1;

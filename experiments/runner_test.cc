@@ -90,10 +90,23 @@ mkdir -p $o && echo "$@" > $o/args.txt && echo '{"status": "finished"}' > $o/res
   EXPECT_EQ(ExecuteRuns(plan, options).status().code(), absl::StatusCode::kFailedPrecondition);
 
   options.dqn_binary = out + "/dqn";
+  options.sittings_log = out + "/sittings.jsonl";
   auto summary = ExecuteRuns(plan, options);
   ASSERT_TRUE(summary.ok()) << summary.status();
   EXPECT_EQ(summary->trained, 2);
   EXPECT_TRUE(summary->failures.empty()) << summary->failures[0];
+  // The sitting's time: its processes' seconds (three: two trainings, one
+  // DQN step) within jobs x wall time, the longest run the DQN one.
+  EXPECT_GT(summary->job_seconds, 0.0);
+  EXPECT_LE(summary->job_seconds, summary->wall_seconds * 2 + 1e-6);
+  EXPECT_GT(summary->Utilisation(), 0.0);
+  EXPECT_LE(summary->longest_run_seconds, summary->wall_seconds);
+  EXPECT_EQ(summary->longest_run.empty(), false);
+  const Json sitting = Json::parse(*ReadFile(out + "/sittings.jsonl"));
+  EXPECT_EQ(sitting.at("jobs"), 2);
+  EXPECT_EQ(sitting.at("trained"), 2);
+  EXPECT_DOUBLE_EQ(sitting.at("job_seconds").get<double>(), summary->job_seconds);
+  EXPECT_NE(summary->DescribeTime().find("job-hours in"), std::string::npos) << summary->DescribeTime();
   const std::string dir = out + "/" + with_dqn.dir;
   EXPECT_EQ(Json::parse(*ReadFile(dir + "/outcome.json")),
             Json::parse(R"({"run_dir": "runs/b/s0-11111111/dqn", "train_run_dir": "runs/b/s0-11111111/r"})"));
@@ -135,10 +148,10 @@ mkdir -p $o/r && echo '{"status": "finished"}' > $o/r/result.json && echo "finis
   const std::string log = testing::internal::GetCapturedStderr();
   ASSERT_TRUE(summary.ok()) << summary.status();
   EXPECT_EQ(summary->trained, 1);
-  EXPECT_NE(log.find("e/smoke runs 0/1 0.0 runs/s, ETA ? | 0 failed | running: a/s0-00000000 ae epoch 1/3 "
-                     "30/30 2.0 batch/s\n"),
-            std::string::npos)
-      << log;
+  // One job running alone: the slot is busy all the time (100%, or 99% for
+  // the moment between the pool's start and the job's).
+  EXPECT_NE(log.find("e/smoke runs 0/1 0.0 runs/s, ETA ? | 0 failed | utilisation "), std::string::npos) << log;
+  EXPECT_NE(log.find("% | running: a/s0-00000000 ae epoch 1/3 30/30 2.0 batch/s\n"), std::string::npos) << log;
   EXPECT_NE(log.find("e/smoke runs 1/1"), std::string::npos) << log;
 
   // A pool of two experiments (the suite) names each running run by its
