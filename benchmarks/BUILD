@@ -75,9 +75,21 @@ carnet_cc_binary(
         "//models:carnet",
         "//models:carnet_loss",
         "//models:fast_layers",
+        "//models:flops",
         "//models:state_dict",
         "@absl",
         "@libtorch",
+        "@nlohmann_json",
+    ],
+)
+
+# One core's FP32 peak: FMA chains in registers at the widest vector width.
+carnet_cc_binary(
+    name = "peak_flops",
+    srcs = ["peak_flops_main.cc"],
+    deps = [
+        "//core:flag_checks",
+        "@absl",
         "@nlohmann_json",
     ],
 )
@@ -146,6 +158,7 @@ sh_test(
         ":env_step",
         ":loader",
         ":ms_ssim",
+        ":peak_flops",
         ":train_step",
         "//core:expect_refusal.sh",
     ],

@@ -11,6 +11,7 @@ expect_refusal "--size=8: must be in [16, 4096]" benchmarks/env_step --size=8
 expect_refusal "--batch_size=0: must be at least 1" benchmarks/loader --batch_size=0
 expect_refusal "--n=0: must be at least 1" benchmarks/ms_ssim --n=0
 expect_refusal "--levels=9: must be in [0, 5]" benchmarks/ms_ssim --levels=9
+expect_refusal "--seconds=0: must be in [1, 600]" benchmarks/peak_flops --seconds=0
 expect_refusal "--size=\"100\": must be one of 256, 64" benchmarks/train_step --size=100
 expect_refusal "--steps=-2: must be at least 1" benchmarks/train_step --steps=-2
 echo "$failures failure(s)"

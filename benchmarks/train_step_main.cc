@@ -40,6 +40,7 @@
 #include "models/carnet.h"
 #include "models/carnet_loss.h"
 #include "models/fast_layers.h"
+#include "models/flops.h"
 #include "models/state_dict.h"
 #include "nlohmann/json.hpp"
 
@@ -212,6 +213,8 @@ int Run() {
     }
   }
   const double step_s = whole.wall_s / steps;
+  const double flop_per_window =
+      static_cast<double>(models::JointStepFlopsPerWindow(*arch, kFrames, recurrent == "lstm"));
   const int inference_frames = absl::GetFlag(FLAGS_inference_frames);
   const char* wait_policy = std::getenv("OMP_WAIT_POLICY");
   nlohmann::json line = {
@@ -234,6 +237,10 @@ int Run() {
       {"step_s", step_s},
       {"step_cpu_s", whole.cpu_s / steps},
       {"frames_per_s", batch * kFrames / step_s},
+      // Counted from the architecture (models/flops.h): what the step does
+      // per input frame, and the rate it does it at.
+      {"flop_per_frame", flop_per_window / kFrames},
+      {"gflops", batch * flop_per_window / step_s / 1e9},
       {"ms_ssim_levels", loss_options.ms_ssim.levels},
       {"last_loss", last_loss},
       {"optimizer", "Adam lr 1e-3, weight decay 1e-4"},

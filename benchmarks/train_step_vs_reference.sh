@@ -74,7 +74,9 @@ out = {"bench": "train_step_vs_reference", "cpu": cpu, "cpu_isa": isa, "loadavg"
        "batch_windows": ours[0].get("batch_windows", ours[0].get("batch")), "size": ours[0].get("size"),
        "threads": ours[0].get("threads"), "rounds": len(ours),
        "ours_frames_per_s": round(statistics.median(o["frames_per_s"] for o in ours), 2),
-       "ours_runs": [round(o["frames_per_s"], 2) for o in ours], "ours_blas": ours[0].get("blas", "?")}
+       "ours_runs": [round(o["frames_per_s"], 2) for o in ours], "ours_blas": ours[0].get("blas", "?"),
+       "flop_per_frame": ours[0].get("flop_per_frame"),
+       "ours_gflops": round(statistics.median(o.get("gflops", 0) for o in ours), 2)}
 capped = [json.loads(l) for l in open(sys.argv[5]) if l.strip()]
 if sys.argv[3] == "1" and refs:
     dispatches = {"default": refs, "ONEDNN_MAX_CPU_ISA=" + sys.argv[6]: capped}

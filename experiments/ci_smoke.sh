@@ -40,4 +40,13 @@ for f in "$out"/params/tables/params.md "$out"/params/tables/params.csv "$out"/p
 done
 claims=$(grep -c '^| [0-9]' "$out/CLAIMS.md" 2>/dev/null || true)
 [[ "$claims" == 9 ]] || { echo "FAILED: $out/CLAIMS.md has $claims claim lines, not 9" >&2; status=1; }
+# Smoke assesses no claim, yet plans their power: the table renders, and a
+# comparison two experiments make on the same runs (latent 256 vs 128 in
+# imitation_sim and ablation_latent) is one row, one test.
+grep -q '^## Power at the paper' "$out/CLAIMS.md" || { echo "FAILED: $out/CLAIMS.md has no power table" >&2; status=1; }
+# Every claim but the parameter ratio (exact counts, //tools:param_count) is "not assessed".
+unassessed=$(grep '^| [0-9]' "$out/CLAIMS.md" | grep -c 'not assessed (smoke profile)' || true)
+[[ "$unassessed" == 8 ]] || { echo "FAILED: $out/CLAIMS.md: $unassessed of the 8 trained claims read 'not assessed'" >&2; status=1; }
+shared=$(sed -n '/^## Power at the paper/,$p' "$out/CLAIMS.md" | grep -c '^| latent 256 gives no noticeable gain over 128 on simulated data |' || true)
+[[ "$shared" == 1 ]] || { echo "FAILED: the power table lists the shared latent comparison $shared times, not once" >&2; status=1; }
 exit $status

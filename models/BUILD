@@ -339,3 +339,22 @@ carnet_cc_test(
         "@libtorch",
     ],
 )
+
+# FLOPs of the autoencoder and the joint step, counted from the architecture
+# (the benchmarks' achieved GFLOP/s).
+carnet_cc_library(
+    name = "flops",
+    visibility = ["//visibility:public"],
+    srcs = ["flops.cc"],
+    hdrs = ["flops.h"],
+    deps = [":architecture"],
+)
+
+carnet_cc_test(
+    name = "flops_test",
+    srcs = ["flops_test.cc"],
+    deps = [
+        ":architecture",
+        ":flops",
+    ],
+)
