@@ -125,6 +125,16 @@ carnet_cc_binary(
 )
 
 # Ours beside the PyTorch reference step in one sitting (one JSON line).
+# One CARNet-128 pipeline at cpu shapes for fixed epochs: job-seconds per stage.
+sh_binary(
+    name = "pipeline",
+    srcs = ["pipeline.sh"],
+    data = [
+        "//envs:record",
+        "//train:run",
+    ],
+)
+
 sh_binary(
     name = "train_step_vs_reference",
     srcs = ["train_step_vs_reference.sh"],
