@@ -253,6 +253,7 @@ carnet_cc_library(
         ":spec",
         ":stage",
         ":stage_data",
+        "//baselines/world_models:vae",
         "//baselines/world_models:world_model",
         "//core:status_macros",
         "//data:action_classes",
