@@ -18,7 +18,8 @@
 //   "test": "greater"|"less"|"no_gain", "a", "b", and for no_gain "margin" (the
 //   equivalence margin, in the table's unit, > 0) and "margin_why" (one line)}]}
 // FigureSpec, by "kind":
-//   "curves": {"name", "title", "stage", "column", "y_label", "x_label"? (default "epoch",
+//   "curves": {"name", "title", "stage", "column" (reports/run_dir.h RowValue: a metrics.csv
+//     column, "1-<column>" or "<a>-<b>", e.g. val_loss-train_loss), "y_label", "x_label"? (default "epoch",
 //     the metrics.csv column on the x axis), "log_y"?, "variants"?}
 //     one line per variant: mean over seeds with a +-1 std band, from metrics.csv
 //   "class_histogram": {"name", "title", "file"?} action classes per split from

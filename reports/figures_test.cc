@@ -70,6 +70,14 @@ TEST(FiguresTest, AggregateCurveAveragesSeedsPerEpoch) {
   EXPECT_EQ(curve->low[2], curve->high[2]);  // one seed: no band
   EXPECT_FALSE(AggregateCurve("x", runs, "dqn", "val_loss").ok());
   EXPECT_FALSE(AggregateCurve("x", runs, "joint", "no_such_column").ok());
+  // The over-fitting gap per epoch: val - train (1.0-0.9 and 0.8-0.8; 0.8-0.7 and 0.6-0.6; 0.7-0.5).
+  auto gap = AggregateCurve("CARNet", runs, "joint", "val_loss-train_loss");
+  ASSERT_TRUE(gap.ok()) << gap.status();
+  EXPECT_EQ(gap->n, (std::vector<int>{2, 2, 1}));
+  EXPECT_NEAR(gap->mean[0], 0.05, 1e-12);
+  EXPECT_NEAR(gap->mean[1], 0.05, 1e-12);
+  EXPECT_NEAR(gap->mean[2], 0.2, 1e-12);
+  EXPECT_NEAR(gap->high[0] - gap->low[0], 2 * std::sqrt(0.005), 1e-12);  // values 0.1 and 0: std 0.0707
 }
 
 TEST(FiguresTest, CurveDataIsOneBlockPerSeries) {

@@ -136,6 +136,16 @@ absl::StatusOr<double> RowValue(const EpochRow& row, const std::string& column) 
     ASSIGN_OR_RETURN(double v, RowValue(row, column.substr(2)));
     return 1 - v;
   }
+  if (const size_t dash = column.find('-'); dash != std::string::npos) {
+    const std::string a = column.substr(0, dash), b = column.substr(dash + 1);
+    if (a.empty() || b.empty() || absl::StrContains(b, "-")) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("column '", column, "': a difference is '<column>-<column>', e.g. val_loss-train_loss"));
+    }
+    ASSIGN_OR_RETURN(double va, RowValue(row, a));
+    ASSIGN_OR_RETURN(double vb, RowValue(row, b));
+    return va - vb;
+  }
   if (column == "epoch") return row.epoch;
   if (column == "train_loss") return row.train_loss;
   if (column == "val_loss") return row.val_loss;
@@ -155,6 +165,23 @@ absl::StatusOr<double> ExtractMetric(const RunRecord& run, const std::string& me
       return absl::NotFoundError(absl::StrCat(run.dir, "/metrics.csv: no rows for stage '", std::string(m), "'"));
     }
     return rows.back().val_loss - rows.back().train_loss;
+  }
+  if (absl::ConsumePrefix(&m, "mean_gap:")) {
+    const size_t colon = m.rfind(':');
+    int k = 0;
+    if (colon == absl::string_view::npos || colon == 0 || !absl::SimpleAtoi(m.substr(colon + 1), &k) || k < 1) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("metric '", metric, "': expected mean_gap:<stage>:<K> with K a positive integer"));
+    }
+    const std::string stage(m.substr(0, colon));
+    std::vector<EpochRow> rows = StageRows(run.metrics, stage);
+    if (rows.empty()) {
+      return absl::NotFoundError(absl::StrCat(run.dir, "/metrics.csv: no rows for stage '", stage, "'"));
+    }
+    const size_t first = rows.size() > static_cast<size_t>(k) ? rows.size() - k : 0;
+    double sum = 0;
+    for (size_t i = first; i < rows.size(); ++i) sum += rows[i].val_loss - rows[i].train_loss;
+    return sum / static_cast<double>(rows.size() - first);
   }
   std::vector<std::string> path = absl::StrSplit(metric, '.');
   const json* node = &run.result;

@@ -47,6 +47,9 @@ absl::StatusOr<RunRecord> LoadRun(const std::string& dir);
 //   "stages.<stage>.<a>.<b>"        a stage's entry of result.json (e.g. stages.joint.best.val_loss)
 //   "gap:<stage>"                   val_loss - train_loss at the last epoch of <stage> in metrics.csv
 //                                   (how much the stage overfits at the end)
+//   "mean_gap:<stage>:<K>"          the mean of val_loss - train_loss over the last K epochs of <stage>
+//                                   (all of them when it ran fewer): the over-fitting of a stage that
+//                                   runs a fixed schedule, less noisy than one epoch's
 // Errors name the run directory and the missing key.
 absl::StatusOr<double> ExtractMetric(const RunRecord& run, const std::string& metric);
 
@@ -59,8 +62,10 @@ std::string FailedHealthChecks(const nlohmann::json& result);
 // The rows of `stage`, in epoch order.
 std::vector<EpochRow> StageRows(const std::vector<EpochRow>& rows, const std::string& stage);
 
-// Column `column` of a row: one of the fixed names or an extra column, or
-// "1-<column>" for one minus it (e.g. 1-val_ms_ssim).
+// Column `column` of a row: one of the fixed names or an extra column,
+// "1-<column>" for one minus it (e.g. 1-val_ms_ssim), or "<a>-<b>" for the
+// difference of two columns (e.g. val_loss-train_loss, the over-fitting gap);
+// "1-<a>-<b>" is 1 - (a - b).
 absl::StatusOr<double> RowValue(const EpochRow& row, const std::string& column);
 
 }  // namespace carnet::reports

@@ -59,6 +59,21 @@ TEST(RunDirTest, ReadsAFinishedRun) {
   EXPECT_DOUBLE_EQ(*RowValue(joint[2], "ms_ssim"), 0.7);
   EXPECT_DOUBLE_EQ(*RowValue(joint[2], "val_loss"), 0.35);
   EXPECT_FALSE(RowValue(joint[2], "nope").ok());
+  // Differences of two columns: the over-fitting gap a curve figure plots.
+  EXPECT_NEAR(*RowValue(joint[2], "val_loss-train_loss"), 0.35 - 0.2, 1e-15);
+  EXPECT_NEAR(*RowValue(joint[0], "val_loss-train_loss"), 0.6 - 0.5, 1e-15);
+  EXPECT_NEAR(*RowValue(joint[2], "ms_ssim-epoch"), 0.7 - 3, 1e-15);
+  EXPECT_NEAR(*RowValue(joint[2], "1-val_loss-train_loss"), 1 - (0.35 - 0.2), 1e-15);
+  EXPECT_TRUE(std::isnan(*RowValue(joint[1], "ms_ssim-val_loss")));  // an empty cell stays NaN
+  auto unknown = RowValue(joint[2], "val_loss-nope");
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_NE(unknown.status().message().find("no column 'nope'"), std::string::npos) << unknown.status();
+  for (const char* bad : {"val_loss-", "-train_loss", "val_loss-train_loss-lr"}) {
+    auto malformed = RowValue(joint[2], bad);
+    ASSERT_FALSE(malformed.ok()) << bad;
+    EXPECT_EQ(malformed.status().code(), absl::StatusCode::kInvalidArgument) << bad;
+    EXPECT_NE(malformed.status().message().find(bad), std::string::npos) << malformed.status();
+  }
 }
 
 // The writer's side of the contract: what train/run_dir.cc writes for a
@@ -113,6 +128,20 @@ TEST(RunDirTest, ExtractsMetricsByName) {
   EXPECT_DOUBLE_EQ(*ExtractMetric(*run, "stages.joint.best.val_loss"), 0.25);
   // Last joint epoch is 3: 0.35 - 0.2.
   EXPECT_NEAR(*ExtractMetric(*run, "gap:joint"), 0.15, 1e-12);
+  // Gaps by epoch: 0.1, -0.05, 0.15 (the rows are out of order in the file).
+  EXPECT_NEAR(*ExtractMetric(*run, "mean_gap:joint:1"), 0.15, 1e-12);
+  EXPECT_NEAR(*ExtractMetric(*run, "mean_gap:joint:2"), (-0.05 + 0.15) / 2, 1e-12);
+  EXPECT_NEAR(*ExtractMetric(*run, "mean_gap:joint:3"), (0.1 - 0.05 + 0.15) / 3, 1e-12);
+  EXPECT_NEAR(*ExtractMetric(*run, "mean_gap:joint:10"), (0.1 - 0.05 + 0.15) / 3, 1e-12);  // all it ran
+  for (const char* bad : {"mean_gap:joint", "mean_gap:joint:0", "mean_gap:joint:x", "mean_gap::3", "mean_gap:"}) {
+    auto malformed = ExtractMetric(*run, bad);
+    ASSERT_FALSE(malformed.ok()) << bad;
+    EXPECT_EQ(malformed.status().code(), absl::StatusCode::kInvalidArgument) << bad;
+    EXPECT_NE(malformed.status().message().find("mean_gap:<stage>:<K>"), std::string::npos) << malformed.status();
+  }
+  auto no_rows = ExtractMetric(*run, "mean_gap:dqn:3");
+  ASSERT_FALSE(no_rows.ok());
+  EXPECT_NE(no_rows.status().message().find("no rows for stage 'dqn'"), std::string::npos) << no_rows.status();
 
   auto missing = ExtractMetric(*run, "metrics.val_ms_ssim");
   ASSERT_FALSE(missing.ok());
