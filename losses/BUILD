@@ -80,3 +80,25 @@ carnet_cc_library(
     ],
     deps = ["//core:cpu_isa"],
 )
+
+# The blur measure of reconstructions (no image loss trains on it): the
+# ratio of their mean gradient magnitude to their targets'.
+carnet_cc_library(
+    name = "sharpness",
+    visibility = ["//visibility:public"],
+    srcs = ["sharpness.cc"],
+    hdrs = ["sharpness.h"],
+    deps = [
+        "@absl",
+        "@libtorch",
+    ],
+)
+
+carnet_cc_test(
+    name = "sharpness_test",
+    srcs = ["sharpness_test.cc"],
+    deps = [
+        ":sharpness",
+        "@libtorch",
+    ],
+)

@@ -298,6 +298,7 @@ carnet_cc_library(
         "//core:image_strip",
         "//core:status_macros",
         "//losses:ms_ssim",
+        "//losses:sharpness",
         "//models:autoencoder",
         "//models:carnet",
         "//models:carnet_loss",

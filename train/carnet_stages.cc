@@ -10,6 +10,7 @@
 #include "core/status_macros.h"
 #include "data/model_input.h"
 #include "losses/ms_ssim.h"
+#include "losses/sharpness.h"
 #include "models/autoencoder.h"
 #include "models/carnet.h"
 #include "models/carnet_loss.h"
@@ -45,7 +46,8 @@ RecurrentInputs InputsFor(const data::Batch& batch, const models::CarnetOptions&
 }
 
 // 1 - MS-SSIM or MSE of images against targets (the one model.image_loss
-// names, differentiable), and both measures as terms for the log.
+// names, differentiable), and both measures as terms for the log: "ms_ssim"
+// (MS-SSIM itself) and "mse", whichever the stage trains on.
 at::Tensor ImageLossAndTerms(const at::Tensor& images, const at::Tensor& targets, const models::CarnetLossOptions& o,
                              std::map<std::string, double>* terms) {
   const bool mse_loss = o.image_loss == models::ImageLoss::kMse;
@@ -60,6 +62,16 @@ at::Tensor ImageLossAndTerms(const at::Tensor& images, const at::Tensor& targets
   (*terms)["ms_ssim"] = 1.0 - (mse_loss ? other : value);
   (*terms)["mse"] = mse_loss ? value : other;
   return loss;
+}
+
+// "sharpness": the mean over the batch of each reconstruction's sharpness
+// ratio to its target (losses/sharpness.h), the blur measure neither image
+// loss trains on. Evaluation passes only: it is for the tables, not the loss.
+absl::Status AddSharpnessTerm(const at::Tensor& images, const at::Tensor& targets,
+                              std::map<std::string, double>* terms) {
+  ASSIGN_OR_RETURN(const at::Tensor ratio, losses::SharpnessRatio(images, targets));
+  (*terms)["sharpness"] = ratio.mean().item<double>();
+  return absl::OkStatus();
 }
 
 // The reconstructions of `images` with every BatchNorm on the batch's own
@@ -93,9 +105,11 @@ class AePretrainStage : public Stage {
     ASSIGN_OR_RETURN(data::Batch batch, data_->Next());
     const at::Tensor images = batch.frames.flatten(0, 1).to(device_);  // (B, 1, 1, H, W) -> (B, 1, H, W)
     BatchOutput out;
-    out.loss = ImageLossAndTerms(model_->forward(images), images, spec_.loss, &out.terms);
+    const at::Tensor recon = model_->forward(images);
+    out.loss = ImageLossAndTerms(recon, images, spec_.loss, &out.terms);
     out.count = images.size(0);
-    if (!torch::GradMode::is_enabled()) {  // evaluation: also 1 - MS-SSIM on batch statistics
+    if (!torch::GradMode::is_enabled()) {  // evaluation: the blur ratio, and MS-SSIM on batch statistics
+      RETURN_IF_ERROR(AddSharpnessTerm(recon, images, &out.terms));
       const at::Tensor batch_stats = BatchStatisticsForward(*model_, [&] { return model_->forward(images); });
       out.terms["ms_ssim_batch_stats"] = 1.0 - losses::MsSsimLoss(batch_stats, images, spec_.loss.ms_ssim).item<double>();
     }
@@ -144,12 +158,14 @@ class CarnetJointStage : public Stage {
     result.terms["pred"] = l.pred.item<double>();
     result.terms["latent"] = l.latent.item<double>();
     if (l.sensors.defined()) result.terms["sensors"] = l.sensors.item<double>();
-    if (!torch::GradMode::is_enabled()) {  // evaluation: both image measures of the reconstructions
+    if (!torch::GradMode::is_enabled()) {  // evaluation: both image measures and the blur ratio of the reconstructions
       torch::NoGradGuard no_grad;
+      const at::Tensor targets = frames.flatten(0, 1);
       std::map<std::string, double> recon;
-      ImageLossAndTerms(out.recon_images, frames.flatten(0, 1), spec_.loss, &recon);
+      ImageLossAndTerms(out.recon_images, targets, spec_.loss, &recon);
       result.terms["ms_ssim"] = recon["ms_ssim"];
       result.terms["mse"] = recon["mse"];
+      RETURN_IF_ERROR(AddSharpnessTerm(out.recon_images, targets, &result.terms));
     }
     return result;
   }

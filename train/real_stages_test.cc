@@ -133,6 +133,45 @@ TEST(RealStages, CarnetPipelineTrainsFreezesAndWritesSamples) {
   EXPECT_EQ(windows, 6 * (40 - 16));  // 6 logs of 40 steps, windows spanning 16 steps
 }
 
+// Whatever image loss they train on, the autoencoder and the joint stage score
+// their test and validation reconstructions by MS-SSIM, MSE and the sharpness
+// ratio (ablation_loss's tables read all three from result.json).
+TEST(RealStages, BothImageLossesReportMsSsimMseAndSharpnessOfTheirReconstructions) {
+  for (const char* loss : {"ms_ssim", "mse"}) {
+    const std::string out = TestTempDir(absl::StrCat("image_terms_", loss));
+    auto outcome = Train(WithData(absl::StrCat(R"({
+      "name": "terms", "seed": 13,
+      "model": {"architecture": "ae_64_64", "ms_ssim_levels": 3, "image_loss": ")", loss, R"("},
+      "data": {"dataset": "$DATA"},
+      "stages": [
+        {"name": "ae", "kind": "ae_pretrain", "batch_size": 8, "epochs": 1, "max_train_batches": 2, "max_eval_batches": 1},
+        {"name": "joint", "kind": "carnet_joint", "init_from": "ae", "batch_size": 4, "epochs": 1,
+         "max_train_batches": 2, "max_eval_batches": 1}]})"), SyntheticDataset()), out);
+    ASSERT_TRUE(outcome.ok()) << loss << ": " << outcome.status();
+    for (int i = 0; i < 2; ++i) {
+      const Json& test = outcome->result.at("stages")[i].at("test");
+      SCOPED_TRACE(absl::StrCat(loss, " stage ", i, ": ", test.dump()));
+      ASSERT_TRUE(test.contains("ms_ssim") && test.contains("mse") && test.contains("sharpness"));
+      EXPECT_GT(test.at("ms_ssim").get<double>(), 0.0);
+      EXPECT_LE(test.at("ms_ssim").get<double>(), 1.0);
+      EXPECT_GT(test.at("mse").get<double>(), 0.0);
+      EXPECT_GT(test.at("sharpness").get<double>(), 0.0);
+      if (i == 0) {  // the autoencoder's loss is its image loss
+        EXPECT_NEAR(test.at("loss").get<double>(),
+                    std::string(loss) == "mse" ? test.at("mse").get<double>() : 1 - test.at("ms_ssim").get<double>(),
+                    1e-12);
+      }
+    }
+    std::ifstream rows(outcome->run_dir + "/metrics.jsonl");
+    int seen = 0;
+    for (std::string line; std::getline(rows, line); ++seen) {
+      const Json row = Json::parse(line);
+      EXPECT_TRUE(row.contains("val_sharpness") && row.contains("val_mse") && row.contains("val_ms_ssim")) << line;
+    }
+    EXPECT_EQ(seen, 2);
+  }
+}
+
 TEST(RealStages, WorldModelsPipelineFreezesEachEarlierStage) {
   const std::string out = TestTempDir("wm_pipeline");
   auto outcome = Train(WithData(R"({

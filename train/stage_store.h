@@ -30,8 +30,10 @@ using Json = nlohmann::json;
 // Bump when the numerics of any stage change (a loss, an initialisation, the
 // loader's order, the schedule, the BLAS): every stored stage is then
 // trained again. 2: GEMMs moved from the reference BLAS to OpenBLAS. 3: the
-// World Models VAE's reference loss, and each stage's health checks.
-inline constexpr int kStageCodeVersion = 3;
+// World Models VAE's reference loss, and each stage's health checks. 4: the
+// autoencoder's and the joint stage's evaluations add the "sharpness" term
+// (a stored stage's result would lack it).
+inline constexpr int kStageCodeVersion = 4;
 
 // The run spec's "model" fields the numerics of a stage kind read, where it
 // reads only some: the autoencoder (AePretrainStage) is built from the
