@@ -64,13 +64,17 @@ at::Tensor ImageLossAndTerms(const at::Tensor& images, const at::Tensor& targets
   return loss;
 }
 
-// "sharpness": the mean over the batch of each reconstruction's sharpness
-// ratio to its target (losses/sharpness.h), the blur measure neither image
-// loss trains on. Evaluation passes only: it is for the tables, not the loss.
-absl::Status AddSharpnessTerm(const at::Tensor& images, const at::Tensor& targets,
-                              std::map<std::string, double>* terms) {
-  ASSIGN_OR_RETURN(const at::Tensor ratio, losses::SharpnessRatio(images, targets));
-  (*terms)["sharpness"] = ratio.mean().item<double>();
+// "sharpness": the batch mean of each reconstruction's share of its target's
+// gradient energy, the blur measure neither image loss trains on; and
+// "gradient_ratio", the plain ratio of their gradient magnitudes, which
+// counts artifacts as sharpness too (losses/sharpness.h). Evaluation passes
+// only: they are for the tables, not the loss.
+absl::Status AddSharpnessTerms(const at::Tensor& images, const at::Tensor& targets,
+                               std::map<std::string, double>* terms) {
+  ASSIGN_OR_RETURN(const at::Tensor sharpness, losses::SharpnessRatio(images, targets));
+  ASSIGN_OR_RETURN(const at::Tensor gradient_ratio, losses::GradientMagnitudeRatio(images, targets));
+  (*terms)["sharpness"] = sharpness.mean().item<double>();
+  (*terms)["gradient_ratio"] = gradient_ratio.mean().item<double>();
   return absl::OkStatus();
 }
 
@@ -108,8 +112,8 @@ class AePretrainStage : public Stage {
     const at::Tensor recon = model_->forward(images);
     out.loss = ImageLossAndTerms(recon, images, spec_.loss, &out.terms);
     out.count = images.size(0);
-    if (!torch::GradMode::is_enabled()) {  // evaluation: the blur ratio, and MS-SSIM on batch statistics
-      RETURN_IF_ERROR(AddSharpnessTerm(recon, images, &out.terms));
+    if (!torch::GradMode::is_enabled()) {  // evaluation: the blur measures, and MS-SSIM on batch statistics
+      RETURN_IF_ERROR(AddSharpnessTerms(recon, images, &out.terms));
       const at::Tensor batch_stats = BatchStatisticsForward(*model_, [&] { return model_->forward(images); });
       out.terms["ms_ssim_batch_stats"] = 1.0 - losses::MsSsimLoss(batch_stats, images, spec_.loss.ms_ssim).item<double>();
     }
@@ -158,14 +162,14 @@ class CarnetJointStage : public Stage {
     result.terms["pred"] = l.pred.item<double>();
     result.terms["latent"] = l.latent.item<double>();
     if (l.sensors.defined()) result.terms["sensors"] = l.sensors.item<double>();
-    if (!torch::GradMode::is_enabled()) {  // evaluation: both image measures and the blur ratio of the reconstructions
+    if (!torch::GradMode::is_enabled()) {  // evaluation: both image measures and the blur measures of the reconstructions
       torch::NoGradGuard no_grad;
       const at::Tensor targets = frames.flatten(0, 1);
       std::map<std::string, double> recon;
       ImageLossAndTerms(out.recon_images, targets, spec_.loss, &recon);
       result.terms["ms_ssim"] = recon["ms_ssim"];
       result.terms["mse"] = recon["mse"];
-      RETURN_IF_ERROR(AddSharpnessTerm(out.recon_images, targets, &result.terms));
+      RETURN_IF_ERROR(AddSharpnessTerms(out.recon_images, targets, &result.terms));
     }
     return result;
   }

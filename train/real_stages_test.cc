@@ -6,6 +6,7 @@
 // or the file named and nothing written.
 #include <torch/types.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -134,8 +135,8 @@ TEST(RealStages, CarnetPipelineTrainsFreezesAndWritesSamples) {
 }
 
 // Whatever image loss they train on, the autoencoder and the joint stage score
-// their test and validation reconstructions by MS-SSIM, MSE and the sharpness
-// ratio (ablation_loss's tables read all three from result.json).
+// their test and validation reconstructions by MS-SSIM, MSE and the blur
+// measures (ablation_loss's tables read them from result.json).
 TEST(RealStages, BothImageLossesReportMsSsimMseAndSharpnessOfTheirReconstructions) {
   for (const char* loss : {"ms_ssim", "mse"}) {
     const std::string out = TestTempDir(absl::StrCat("image_terms_", loss));
@@ -151,11 +152,13 @@ TEST(RealStages, BothImageLossesReportMsSsimMseAndSharpnessOfTheirReconstruction
     for (int i = 0; i < 2; ++i) {
       const Json& test = outcome->result.at("stages")[i].at("test");
       SCOPED_TRACE(absl::StrCat(loss, " stage ", i, ": ", test.dump()));
-      ASSERT_TRUE(test.contains("ms_ssim") && test.contains("mse") && test.contains("sharpness"));
+      ASSERT_TRUE(test.contains("ms_ssim") && test.contains("mse") && test.contains("sharpness") &&
+                  test.contains("gradient_ratio"));
       EXPECT_GT(test.at("ms_ssim").get<double>(), 0.0);
       EXPECT_LE(test.at("ms_ssim").get<double>(), 1.0);
       EXPECT_GT(test.at("mse").get<double>(), 0.0);
-      EXPECT_GT(test.at("sharpness").get<double>(), 0.0);
+      EXPECT_TRUE(std::isfinite(test.at("sharpness").get<double>()));
+      EXPECT_GT(test.at("gradient_ratio").get<double>(), 0.0);
       if (i == 0) {  // the autoencoder's loss is its image loss
         EXPECT_NEAR(test.at("loss").get<double>(),
                     std::string(loss) == "mse" ? test.at("mse").get<double>() : 1 - test.at("ms_ssim").get<double>(),
@@ -166,7 +169,9 @@ TEST(RealStages, BothImageLossesReportMsSsimMseAndSharpnessOfTheirReconstruction
     int seen = 0;
     for (std::string line; std::getline(rows, line); ++seen) {
       const Json row = Json::parse(line);
-      EXPECT_TRUE(row.contains("val_sharpness") && row.contains("val_mse") && row.contains("val_ms_ssim")) << line;
+      EXPECT_TRUE(row.contains("val_sharpness") && row.contains("val_gradient_ratio") && row.contains("val_mse") &&
+                  row.contains("val_ms_ssim"))
+          << line;
     }
     EXPECT_EQ(seen, 2);
   }

@@ -31,8 +31,8 @@ using Json = nlohmann::json;
 // loader's order, the schedule, the BLAS): every stored stage is then
 // trained again. 2: GEMMs moved from the reference BLAS to OpenBLAS. 3: the
 // World Models VAE's reference loss, and each stage's health checks. 4: the
-// autoencoder's and the joint stage's evaluations add the "sharpness" term
-// (a stored stage's result would lack it).
+// autoencoder's and the joint stage's evaluations add the "sharpness" and
+// "gradient_ratio" terms (a stored stage's result would lack them).
 inline constexpr int kStageCodeVersion = 4;
 
 // The run spec's "model" fields the numerics of a stage kind read, where it
