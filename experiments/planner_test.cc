@@ -207,12 +207,40 @@ TEST(PlannerTest, TheSamePipelineInTwoExperimentsIsTheSameRun) {
       // Another seed, another architecture: other stages.
       EXPECT_NE(a.stage_ids[0], Find(*sim, "carnet128", 1 - repeat).stage_ids[0]);
       EXPECT_NE(a.stage_ids[0], Find(*latent, "carnet256", repeat).stage_ids[0]);
-      // ablation_rnn's GRU variant spells out the default rnn: the same run.
-      EXPECT_EQ(Find(*rnn, "gru", repeat).stage_ids, a.stage_ids);
-      // The LSTM variant shares the autoencoder (it does not read the recurrent
-      // cell: train/stage_store.h ModelFieldsRead), not the joint stage.
-      EXPECT_EQ(Find(*rnn, "lstm", repeat).stage_ids[0], a.stage_ids[0]);
-      EXPECT_NE(Find(*rnn, "lstm", repeat).stage_ids[1], a.stage_ids[1]);
+      // Both ablation_rnn variants share the autoencoder (it does not read the
+      // recurrent cell: train/stage_store.h ModelFieldsRead), not the joint
+      // stage: that one runs the ablation's fixed schedule.
+      for (const char* cell : {"gru", "lstm"}) {
+        EXPECT_EQ(Find(*rnn, cell, repeat).stage_ids[0], a.stage_ids[0]) << cell;
+        EXPECT_NE(Find(*rnn, cell, repeat).stage_ids[1], a.stage_ids[1]) << cell;
+      }
+    }
+  }
+}
+
+// The paper's LSTM-vs-GRU figure compares cells "trained under the same set
+// of hyperparameters": in every profile both joint stages run all their epochs
+// at one constant LR (no early stopping, no plateau decay, either of which
+// reacts to the validation loss being compared), and differ only in the cell.
+TEST(PlannerTest, AblationRnnJointStagesRunOneFixedScheduleForBothCells) {
+  for (const char* profile : {"smoke", "cpu", "paper"}) {
+    auto rnn = MakePlanFromFile("experiments/specs/ablation_rnn.json", Options(profile));
+    ASSERT_TRUE(rnn.ok()) << rnn.status();
+    for (int repeat = 0; repeat < 2; ++repeat) {
+      Json gru = Find(*rnn, "gru", repeat).document, lstm = Find(*rnn, "lstm", repeat).document;
+      const Json& joint = gru["stages"][1];
+      ASSERT_EQ(joint["kind"], "carnet_joint");
+      ASSERT_TRUE(joint.contains("epochs") || std::string(profile) == "paper") << profile;
+      const int epochs = joint.value("epochs", 100);  // the paper profile keeps the kind's default
+      EXPECT_GT(joint["patience_es"].get<int>(), epochs) << profile;
+      EXPECT_GT(joint["patience_lr"].get<int>(), epochs) << profile;
+      EXPECT_EQ(joint["min_improvement"], 0) << profile;
+      if (std::string(profile) == "cpu") EXPECT_EQ(epochs, 80);
+      EXPECT_EQ(lstm["model"]["rnn"], "lstm");
+      gru["model"].erase("rnn");
+      lstm["model"].erase("rnn");
+      EXPECT_EQ(gru["stages"], lstm["stages"]) << profile;
+      EXPECT_EQ(gru["model"], lstm["model"]) << profile;
     }
   }
 }
