@@ -73,12 +73,17 @@ absl::StatusOr<FigureSpec> ParseFigureSpec(const json& j, const std::string& whe
   FigureSpec s;
   ASSIGN_OR_RETURN(s.kind, f.String("kind"));
   if (s.kind == "curves") {
-    RETURN_IF_ERROR(f.Check({"kind", "name", "title", "stage", "column", "y_label", "x_label", "log_y", "variants"}));
+    RETURN_IF_ERROR(
+        f.Check({"kind", "name", "title", "stage", "column", "y_label", "x_label", "log_y", "y_fit_from", "variants"}));
     ASSIGN_OR_RETURN(s.stage, f.String("stage"));
     ASSIGN_OR_RETURN(s.column, f.String("column"));
     ASSIGN_OR_RETURN(s.y_label, f.String("y_label", s.column));
     ASSIGN_OR_RETURN(s.x_label, f.String("x_label", s.x_label));
     ASSIGN_OR_RETURN(s.log_y, f.Bool("log_y", false));
+    if (j.contains("y_fit_from")) {
+      ASSIGN_OR_RETURN(const double from, f.Double("y_fit_from"));
+      s.y_fit_from = from;
+    }
   } else if (s.kind == "class_histogram") {
     RETURN_IF_ERROR(f.Check({"kind", "name", "title", "file"}));
     ASSIGN_OR_RETURN(s.file, f.String("file", s.file));

@@ -20,7 +20,8 @@
 // FigureSpec, by "kind":
 //   "curves": {"name", "title", "stage", "column" (reports/run_dir.h RowValue: a metrics.csv
 //     column, "1-<column>" or "<a>-<b>", e.g. val_loss-train_loss), "y_label", "x_label"? (default "epoch",
-//     the metrics.csv column on the x axis), "log_y"?, "variants"?}
+//     the metrics.csv column on the x axis), "log_y"?, "y_fit_from"? (the y axis fits the points
+//     from this x on: reports/figures.h CurvePlot), "variants"?}
 //     one line per variant: mean over seeds with a +-1 std band, from metrics.csv
 //   "class_histogram": {"name", "title", "file"?} action classes per split from
 //     the first finished run's <file> (default "splits.json", the shape of
@@ -31,6 +32,7 @@
 #define CARNET_REPORTS_EXPERIMENT_RECORD_H_
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -64,6 +66,7 @@ struct FigureSpec {
   std::string stage, column, y_label;  // curves
   std::string x_label = "epoch";       // curves
   bool log_y = false;
+  std::optional<double> y_fit_from;    // curves: CurvePlot::y_fit_from
   std::string file = "splits.json";    // class_histogram
   std::string samples;                 // strips
   int max_images = 8;

@@ -33,6 +33,11 @@ TEST(ExperimentRecordTest, ParsesAndRoundTrips) {
   json with_x = Minimal();
   with_x["figures"][0]["x_label"] = "agent steps";
   EXPECT_EQ(ParseExperimentRecord(with_x, "x")->figures[0].x_label, "agent steps");
+  EXPECT_FALSE(r->figures[0].y_fit_from.has_value());
+  with_x["figures"][0]["y_fit_from"] = 10;
+  EXPECT_EQ(ParseExperimentRecord(with_x, "x")->figures[0].y_fit_from, 10.0);
+  with_x["figures"][0]["y_fit_from"] = "10";
+  EXPECT_NE(ParseExperimentRecord(with_x, "x").status().message().find("figures[0].y_fit_from"), std::string::npos);
   EXPECT_EQ(r->figures[1].max_images, 4);
   const json again = ExperimentRecordJson(*r, Minimal()["tables"], Minimal()["figures"]);
   auto r2 = ParseExperimentRecord(again, "again");

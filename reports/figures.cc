@@ -5,6 +5,7 @@
 #include <cmath>
 #include <algorithm>
 #include <cstdio>
+#include <limits>
 #include <map>
 
 #include <opencv2/imgcodecs.hpp>
@@ -141,6 +142,21 @@ absl::Status PlotCurves(const CurvePlot& plot, const std::string& png, const Gnu
     if (!s.epoch.empty()) last_epoch = std::max(last_epoch, s.epoch.back());
   }
   if (last_epoch <= 20) absl::StrAppend(&script, "set xtics 1\n");  // whole epochs, not 1.5
+  if (plot.y_fit_from) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const CurveSeries& s : plot.series) {
+      for (size_t e = 0; e < s.epoch.size(); ++e) {
+        if (s.epoch[e] < *plot.y_fit_from) continue;
+        for (double v : {s.low[e], s.high[e]}) {
+          if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+        }
+      }
+    }
+    if (lo <= hi && (!plot.log_y || lo > 0)) {
+      const double pad = hi > lo ? 0.05 * (hi - lo) : std::max(0.05 * std::abs(hi), 1e-12);
+      absl::StrAppend(&script, absl::StrFormat("set yrange [%.9g:%.9g]\n", plot.log_y ? lo : lo - pad, hi + pad));
+    }
+  }
   absl::StrAppend(&script, "set xlabel ", GpString(plot.x_label), "\nset ylabel ", GpString(plot.y_label),
                   "\nset key outside bottom center vertical\n", plot.log_y ? "set logscale y\n" : "", "plot \\\n");
   const std::string dat = GpString(p.stem + ".dat");

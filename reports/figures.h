@@ -4,6 +4,7 @@
 #ifndef CARNET_REPORTS_FIGURES_H_
 #define CARNET_REPORTS_FIGURES_H_
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,10 @@ struct CurvePlot {
   std::string y_label;
   std::vector<CurveSeries> series;
   bool log_y = false;
+  // When set, the y axis fits the bands of the points at x >= y_fit_from
+  // (earlier ones may leave the plot; all points when none is that far), so
+  // a fast first fall does not flatten the rest of the curve.
+  std::optional<double> y_fit_from;
 };
 
 struct BarChart {

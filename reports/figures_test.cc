@@ -116,6 +116,28 @@ TEST(FiguresTest, PlotsCurvesWithBandsThroughGnuplot) {
   EXPECT_FALSE(ReadFile(png + ".tmp").ok());
 }
 
+// A gap curve that starts far below the rest: the y axis fits its points
+// from epoch 3 on (bands included, 5% of their span added each side).
+TEST(FiguresTest, TheYAxisFitsThePointsFromAnEpochOn) {
+  CurvePlot plot;
+  plot.title = "gap";
+  plot.series = {{"A", {1, 2, 3, 4}, {-4, -0.5, 0.1, 0.12}, {-4.5, -0.6, 0.08, 0.1}, {-3.5, -0.4, 0.12, 0.14},
+                  {2, 2, 2, 2}},
+                 {"B", {1, 2, 3}, {-3, -0.2, 0.05}, {-3, -0.2, 0.05}, {-3, -0.2, 0.05}, {1, 1, 1}}};
+  plot.y_fit_from = 3;
+  const std::string png = OutDir() + "/gap.png";
+  ASSERT_TRUE(PlotCurves(plot, png).ok()) << PlotCurves(plot, png);
+  auto script = ReadFile(OutDir() + "/gap.gp");
+  ASSERT_TRUE(script.ok());
+  EXPECT_NE(script->find("set yrange [0.0455:0.1445]\n"), std::string::npos) << *script;  // [0.05, 0.14] +- 0.0045
+  plot.y_fit_from = 10;  // no point that far: autoscale
+  ASSERT_TRUE(PlotCurves(plot, png).ok());
+  EXPECT_EQ(ReadFile(OutDir() + "/gap.gp")->find("set yrange"), std::string::npos);
+  plot.y_fit_from.reset();
+  ASSERT_TRUE(PlotCurves(plot, png).ok());
+  EXPECT_EQ(ReadFile(OutDir() + "/gap.gp")->find("set yrange"), std::string::npos);
+}
+
 TEST(FiguresTest, PlotsGroupedBars) {
   BarChart chart;
   chart.title = "Action classes per split";

@@ -135,6 +135,7 @@ absl::StatusOr<std::string> MakeFigure(const std::string& out_dir, const Experim
     plot.y_label = spec.y_label;
     plot.x_label = spec.x_label;
     plot.log_y = spec.log_y;
+    plot.y_fit_from = spec.y_fit_from;
     for (const VariantInfo* v : Selected(record, spec.variants)) {
       auto it = runs.find(v->id);
       if (it == runs.end()) continue;
