@@ -76,8 +76,8 @@ absl::StatusOr<FigureSpec> ParseFigureSpec(const json& j, const std::string& whe
   FigureSpec s;
   ASSIGN_OR_RETURN(s.kind, f.String("kind"));
   if (s.kind == "curves") {
-    RETURN_IF_ERROR(f.Check({"kind", "name", "title", "stage", "column", "y_label", "x_label", "log_y", "variants",
-                             "reference_rows", "reference_metric"}));
+    RETURN_IF_ERROR(f.Check({"kind", "name", "title", "stage", "column", "y_label", "x_label", "log_y", "y_fit_from",
+                             "variants", "reference_rows", "reference_metric"}));
     ASSIGN_OR_RETURN(s.stage, f.String("stage"));
     ASSIGN_OR_RETURN(s.column, f.String("column"));
     ASSIGN_OR_RETURN(s.y_label, f.String("y_label", s.column));
@@ -88,6 +88,10 @@ absl::StatusOr<FigureSpec> ParseFigureSpec(const json& j, const std::string& whe
     if (s.reference_rows.empty() != s.reference_metric.empty()) {
       return absl::InvalidArgumentError(
           absl::StrCat(f.Path("reference_rows"), ": reference_rows and reference_metric go together"));
+    }
+    if (j.contains("y_fit_from")) {
+      ASSIGN_OR_RETURN(const double from, f.Double("y_fit_from"));
+      s.y_fit_from = from;
     }
   } else if (s.kind == "class_histogram") {
     RETURN_IF_ERROR(f.Check({"kind", "name", "title", "file"}));

@@ -24,8 +24,10 @@
 //   rows of <run_dir>/<file> of every finished run of the table's variants,
 //   CONTRACTS.md "Reference rows"; a run without the file adds none)}
 // FigureSpec, by "kind":
-//   "curves": {"name", "title", "stage", "column", "y_label", "x_label"? (default "epoch",
-//     the metrics.csv column on the x axis), "log_y"?, "variants"?,
+//   "curves": {"name", "title", "stage", "column" (reports/run_dir.h RowValue: a metrics.csv
+//     column, "1-<column>" or "<a>-<b>", e.g. val_loss-train_loss), "y_label", "x_label"? (default "epoch",
+//     the metrics.csv column on the x axis), "log_y"?, "y_fit_from"? (the y axis fits the points
+//     from this x on: reports/figures.h CurvePlot), "variants"?,
 //     "reference_rows"?: "<file>", "reference_metric"? (with it: a dashed level
 //     per reference row, its mean of that metric)}
 //     one line per variant: mean over seeds with a +-1 std band, from metrics.csv
@@ -38,6 +40,7 @@
 #define CARNET_REPORTS_EXPERIMENT_RECORD_H_
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -73,6 +76,7 @@ struct FigureSpec {
   std::string x_label = "epoch";       // curves
   bool log_y = false;
   std::string reference_rows, reference_metric;  // curves; "" = none
+  std::optional<double> y_fit_from;    // curves: CurvePlot::y_fit_from
   std::string file = "splits.json";    // class_histogram
   std::string samples;                 // strips
   int max_images = 8;

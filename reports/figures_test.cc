@@ -70,6 +70,14 @@ TEST(FiguresTest, AggregateCurveAveragesSeedsPerEpoch) {
   EXPECT_EQ(curve->low[2], curve->high[2]);  // one seed: no band
   EXPECT_FALSE(AggregateCurve("x", runs, "dqn", "val_loss").ok());
   EXPECT_FALSE(AggregateCurve("x", runs, "joint", "no_such_column").ok());
+  // The over-fitting gap per epoch: val - train (1.0-0.9 and 0.8-0.8; 0.8-0.7 and 0.6-0.6; 0.7-0.5).
+  auto gap = AggregateCurve("CARNet", runs, "joint", "val_loss-train_loss");
+  ASSERT_TRUE(gap.ok()) << gap.status();
+  EXPECT_EQ(gap->n, (std::vector<int>{2, 2, 1}));
+  EXPECT_NEAR(gap->mean[0], 0.05, 1e-12);
+  EXPECT_NEAR(gap->mean[1], 0.05, 1e-12);
+  EXPECT_NEAR(gap->mean[2], 0.2, 1e-12);
+  EXPECT_NEAR(gap->high[0] - gap->low[0], 2 * std::sqrt(0.005), 1e-12);  // values 0.1 and 0: std 0.0707
 }
 
 TEST(FiguresTest, CurveDataIsOneBlockPerSeries) {
@@ -127,6 +135,28 @@ TEST(FiguresTest, PlotsReferenceLevelsBesideTheCurves) {
             std::string::npos)
       << gp;
   EXPECT_FALSE(cv::imread(png, cv::IMREAD_COLOR).empty());
+}
+
+// A gap curve that starts far below the rest: the y axis fits its points
+// from epoch 3 on (bands included, 5% of their span added each side).
+TEST(FiguresTest, TheYAxisFitsThePointsFromAnEpochOn) {
+  CurvePlot plot;
+  plot.title = "gap";
+  plot.series = {{"A", {1, 2, 3, 4}, {-4, -0.5, 0.1, 0.12}, {-4.5, -0.6, 0.08, 0.1}, {-3.5, -0.4, 0.12, 0.14},
+                  {2, 2, 2, 2}},
+                 {"B", {1, 2, 3}, {-3, -0.2, 0.05}, {-3, -0.2, 0.05}, {-3, -0.2, 0.05}, {1, 1, 1}}};
+  plot.y_fit_from = 3;
+  const std::string png = OutDir() + "/gap.png";
+  ASSERT_TRUE(PlotCurves(plot, png).ok()) << PlotCurves(plot, png);
+  auto script = ReadFile(OutDir() + "/gap.gp");
+  ASSERT_TRUE(script.ok());
+  EXPECT_NE(script->find("set yrange [0.0455:0.1445]\n"), std::string::npos) << *script;  // [0.05, 0.14] +- 0.0045
+  plot.y_fit_from = 10;  // no point that far: autoscale
+  ASSERT_TRUE(PlotCurves(plot, png).ok());
+  EXPECT_EQ(ReadFile(OutDir() + "/gap.gp")->find("set yrange"), std::string::npos);
+  plot.y_fit_from.reset();
+  ASSERT_TRUE(PlotCurves(plot, png).ok());
+  EXPECT_EQ(ReadFile(OutDir() + "/gap.gp")->find("set yrange"), std::string::npos);
 }
 
 TEST(FiguresTest, PlotsGroupedBars) {

@@ -31,8 +31,10 @@ using Json = nlohmann::json;
 // loader's order, the schedule, the BLAS): every stored stage is then
 // trained again. 2: GEMMs moved from the reference BLAS to OpenBLAS. 3: the
 // World Models VAE's reference loss, each stage's health checks, and the
-// chosen epoch's test pass over the whole split.
-inline constexpr int kStageCodeVersion = 3;
+// chosen epoch's test pass over the whole split. 4: the autoencoder's and the
+// joint stage's evaluations add the "sharpness" and "gradient_ratio" terms (a
+// stored stage's result would lack them).
+inline constexpr int kStageCodeVersion = 4;
 
 // The run spec's "model" fields the numerics of a stage kind read, where it
 // reads only some: the autoencoder (AePretrainStage) is built from the
