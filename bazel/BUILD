@@ -5,7 +5,14 @@ load("@libtorch//:pch.bzl", "TORCH_PCH_INCLUDE_ROOT")
 load(":defs.bzl", "CARNET_COPTS", "carnet_cc_test")
 load(":precompiled_header.bzl", "precompiled_header")
 
-exports_files(["run_args.sh"])
+exports_files(["fuzz_test.sh"])
+
+# --config=fuzz (.bazelrc): fuzz targets link libFuzzer (carnet_fuzz_target).
+config_setting(
+    name = "libfuzzer",
+    define_values = {"carnet_fuzz": "libfuzzer"},
+    visibility = ["//visibility:public"],
+)
 
 # What most translation units parse besides LibTorch (the 20-odd headers
 # included most often, measured with clang's -ftime-trace): abseil's

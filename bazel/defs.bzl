@@ -70,34 +70,55 @@ def carnet_cc_test(name, deps = [], copts = [], size = "small", data = [], tags 
         **kwargs
     )
 
-def carnet_fuzz_target(name, srcs, deps = [], iterations = 300, size = "medium", tags = [], ci_asan = True, **kwargs):
-    """A fuzz target of a reader of outside input (core/fuzzing.h).
+def carnet_fuzz_target(name, srcs, deps = [], runs = 1000, dict = None, timeout_s = 10, size = "medium", tags = [], ci_fuzz = True, torch_pch = None, **kwargs):
+    """A libFuzzer target of a reader of outside input (core/fuzz_target.h).
 
-    `name` is the binary (`bazel run --config=asan //pkg:name -- --seconds=600`);
-    `name_test` runs its seeds, the inputs of `fuzz_corpus/<name>/` (those
-    that once found a bug) and `iterations` mutated inputs, tagged "fuzz".
-    ci/fuzz runs the fuzz tests again under --config=asan, except those with
-    ci_asan = False (tagged "no_ci_asan"): targets whose dependencies would
-    make CI compile most of the tree a second time with sanitizers.
+    `name` is the binary: libFuzzer's under --config=fuzz (linked with
+    -fsanitize=fuzzer), else core/fuzz_replay_main.cc, which runs each input
+    it is given once. `name_test` (tag "fuzz") replays the seeds the binary
+    builds and `fuzz_corpus/<name>/` (inputs that once found a bug), then,
+    under --config=fuzz, runs `runs` libFuzzer inputs (or
+    $CARNET_FUZZ_SECONDS seconds, ci/fuzz) with the dictionary `dict` and
+    `timeout_s` seconds an input. ci_fuzz = False (tag "no_ci_fuzz") keeps a
+    target out of ci/fuzz's default set: one whose dependencies would make CI
+    compile most of the tree a second time with sanitizers.
     """
-    if not ci_asan:
-        tags = tags + ["no_ci_asan"]
-    carnet_cc_binary(
+    if not ci_fuzz:
+        tags = tags + ["no_ci_fuzz"]
+    deps, copts = _with_pch(deps + ["//core:fuzz_target"], CARNET_COPTS, torch_pch)
+    native.cc_binary(
         name = name,
         testonly = True,
         srcs = srcs,
-        deps = deps + ["//core:fuzzing"],
+        copts = copts,
+        deps = deps + select({
+            "//bazel:libfuzzer": [],
+            "//conditions:default": ["//core:fuzz_replay_main"],
+        }),
+        linkopts = select({
+            "//bazel:libfuzzer": ["-fsanitize=fuzzer"],
+            "//conditions:default": [],
+        }),
         **kwargs
     )
     corpus = native.glob(["fuzz_corpus/%s/*" % name])
-    args = ["$(location :%s)" % name, "--iterations=%d" % iterations]
+    args = [
+        "--binary=$(location :%s)" % name,
+        "--runs=%d" % runs,
+        "--timeout_s=%d" % timeout_s,
+        "--lsan_suppressions=$(location //ci/sanitizers:lsan.supp)",
+    ]
+    data = [":" + name, "//ci/sanitizers:lsan.supp"] + corpus
+    if dict:
+        args.append("--dict=$(location %s)" % dict)
+        data.append(dict)
     if corpus:
         args.append("--corpus=%s/fuzz_corpus/%s" % (native.package_name(), name))
     native.sh_test(
         name = name + "_test",
-        srcs = ["//bazel:run_args.sh"],
+        srcs = ["//bazel:fuzz_test.sh"],
         args = args,
-        data = [":" + name] + corpus,
+        data = data,
         size = size,
         tags = tags + ["fuzz"],
     )

@@ -9,8 +9,10 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 EXCEPTIONS = os.path.join(ROOT, "ci", "self_contained_exceptions")
 # Files that may name paths outside the checkout: DEVELOPERS.md (notes on
 # the development machine), and what runs recorded in committed results
-# (run directories and logs), which say where a run was made, as provenance.
-EXEMPT = [re.compile(p) for p in (r"^DEVELOPERS\.md$", r"^reports/results/.*/runs/", r"^reports/results/.*\.log$")]
+# (run directories and logs), which say where a run was made, as provenance;
+# and the exceptions file, which names the paths it lets through.
+EXEMPT = [re.compile(p) for p in (r"^DEVELOPERS\.md$", r"^reports/results/.*/runs/", r"^reports/results/.*\.log$",
+                                  r"^ci/self_contained_exceptions$")]
 # A relative path that climbs ('../'), not the tail of a longer path.
 CLIMB = re.compile(r"(?<![\w./$-])((?:\.\./)+[\w.-]*)")
 # Absolute paths of a development machine's work tree or home.

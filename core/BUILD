@@ -300,45 +300,42 @@ carnet_cc_test(
 # The flag tests' shell helper (tools/binary_flags_test.sh, benchmarks/flags_test.sh).
 exports_files(["expect_refusal.sh"])
 
-# The mutation fuzzer behind every carnet_fuzz_target (readers of outside input).
+# What every carnet_fuzz_target links (core/fuzz_target.h): libFuzzer's entry
+# points over bundles of files, the bundle mutator, the seeds.
 carnet_cc_library(
-    name = "fuzzing",
+    name = "fuzz_target",
     visibility = ["//visibility:public"],
     testonly = True,
-    srcs = ["fuzzing.cc"],
-    hdrs = ["fuzzing.h"],
+    srcs = ["fuzz_target.cc"],
+    hdrs = ["fuzz_target.h"],
     deps = [
         ":atomic_file",
-        ":flag_checks",
-        ":progress",
-        ":user_path",
         "@absl",
         "@nlohmann_json",
     ],
 )
 
 carnet_cc_test(
-    name = "fuzzing_test",
-    srcs = ["fuzzing_test.cc"],
-    deps = [":testing", ":fuzzing"],
-)
-
-carnet_cc_binary(
-    name = "fuzzing_selftest",
-    testonly = True,
-    srcs = ["fuzzing_selftest_main.cc"],
+    name = "fuzz_target_test",
+    srcs = ["fuzz_target_test.cc"],
     deps = [
-        ":fuzzing",
+        ":fuzz_target",
+        ":testing",
         "@absl",
+        "@nlohmann_json",
     ],
 )
 
-sh_test(
-    name = "fuzzing_selftest_test",
-    srcs = ["fuzzing_selftest.sh"],
-    args = ["$(location :fuzzing_selftest)"],
-    data = [":fuzzing_selftest"],
-    tags = ["fuzz"],
+# The main() of a fuzz target outside --config=fuzz: replays its inputs once.
+carnet_cc_library(
+    name = "fuzz_replay_main",
+    visibility = ["//visibility:public"],
+    testonly = True,
+    srcs = ["fuzz_replay_main.cc"],
+    deps = [
+        ":atomic_file",
+        "@absl",
+    ],
 )
 
 carnet_fuzz_target(
@@ -350,5 +347,6 @@ carnet_fuzz_target(
         "@absl",
         "@libtorch",
     ],
-    iterations = 1500,
+    dict = "pt_file_fuzz.dict",
+    runs = 3000,
 )

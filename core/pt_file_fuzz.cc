@@ -6,7 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/atomic_file.h"
-#include "core/fuzzing.h"
+#include "core/fuzz_target.h"
 #include "core/pt_file.h"
 
 namespace carnet {
@@ -48,13 +48,9 @@ absl::StatusOr<std::vector<fuzz::Bundle>> Seeds(const std::string& scratch) {
 }  // namespace
 }  // namespace carnet
 
-int main(int argc, char** argv) {
+carnet::fuzz::Target MakeTarget() {
   torch::set_num_threads(1);
-  carnet::fuzz::Target target;
-  target.name = "pt_file";
-  target.run = carnet::Run;
-  target.seeds = carnet::Seeds;
-  target.dictionary = {"PK", "data.pkl", "archive/", "torch._utils", "_rebuild_tensor_v2", "collections",
-                       "OrderedDict", "FloatStorage", "LongStorage", "cpu"};
-  return carnet::fuzz::FuzzMain(argc, argv, target);
+  return {carnet::Run, carnet::Seeds};
 }
+
+CARNET_FUZZ_TARGET(MakeTarget)

@@ -376,8 +376,8 @@ carnet_cc_test(
     ],
 )
 
-# Fuzz targets of the readers of outside input (core/fuzzing.h): each is a
-# binary and a test (`<name>_test`, tagged "fuzz").
+# libFuzzer targets of the readers of outside input (core/fuzz_target.h):
+# each is a binary and a test (`<name>_test`, tagged "fuzz").
 carnet_fuzz_target(
     name = "ros_message_fuzz",
     srcs = ["ros_message_fuzz.cc"],
@@ -386,7 +386,8 @@ carnet_fuzz_target(
         ":udacity_bag_testing",
         "@absl",
     ],
-    iterations = 20000,
+    dict = "ros_message_fuzz.dict",
+    runs = 50000,
     size = "small",
 )
 
@@ -400,7 +401,8 @@ carnet_fuzz_target(
         "@nlohmann_json",
         "@xxhash",
     ],
-    iterations = 3000,
+    dict = "dataset_fuzz.dict",
+    runs = 5000,
 )
 
 carnet_fuzz_target(
@@ -413,7 +415,11 @@ carnet_fuzz_target(
         ":udacity_common",
         "@absl",
     ],
-    iterations = 1500,
+    dict = "udacity_bag_fuzz.dict",
+    runs = 600,
+    # rosbag_storage allocates and fills a chunk's declared size before it
+    # reads it: a corrupt size costs seconds (more under ASan), not forever.
+    timeout_s = 60,
 )
 
 carnet_fuzz_target(
@@ -426,5 +432,6 @@ carnet_fuzz_target(
         "@absl",
         "@opencv",
     ],
-    iterations = 1500,
+    dict = "udacity_csv_fuzz.dict",
+    runs = 5000,
 )

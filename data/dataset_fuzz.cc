@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "core/fuzzing.h"
+#include "core/fuzz_target.h"
 #include "data/dataset.h"
 #include "data/dataset_writer.h"
 #include "nlohmann/json.hpp"
@@ -124,15 +124,6 @@ absl::StatusOr<std::vector<fuzz::Bundle>> Seeds(const std::string& scratch) {
 }  // namespace
 }  // namespace carnet::data
 
-int main(int argc, char** argv) {
-  carnet::fuzz::Target target;
-  target.name = "dataset";
-  target.run = carnet::data::Run;
-  target.seeds = carnet::data::Seeds;
-  target.text_members = {carnet::data::kManifestName};
-  target.dictionary = {"\"logs\"", "\"shards\"", "\"file\"", "\"num_steps\"", "\"first_step\"", "\"bytes\"",
-                       "\"xxh3_64\"", "\"schema\"", "\"width\"", "\"height\"", "\"cameras\"", "\"sensors\"",
-                       "\"rgb\"", "\"segmentation\"", "\"record_bytes\"", "\"total_steps\"", "true", "null",
-                       "\"../manifest.json\"", "\"/etc/passwd\"", "\"shard_000000.bin\"", "[]", "{}"};
-  return carnet::fuzz::FuzzMain(argc, argv, target);
-}
+carnet::fuzz::Target MakeTarget() { return {carnet::data::Run, carnet::data::Seeds}; }
+
+CARNET_FUZZ_TARGET(MakeTarget)

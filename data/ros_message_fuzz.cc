@@ -1,7 +1,7 @@
 // Fuzz target: the definition-driven ROS1 message decoder (data/ros_message.h)
 // on a mutated definition and message. Input members: "datatype",
 // "definition" (text), "message" (bytes).
-#include "core/fuzzing.h"
+#include "core/fuzz_target.h"
 #include "data/ros_message.h"
 #include "data/udacity_bag_testing.h"
 
@@ -88,16 +88,11 @@ absl::Status Run(const fuzz::Bundle& input) {
 }  // namespace
 }  // namespace carnet::data
 
-int main(int argc, char** argv) {
-  carnet::fuzz::Target target;
-  target.name = "ros_message";
-  target.run = [](const carnet::fuzz::Bundle& input, const std::string&) { return carnet::data::Run(input); };
-  target.seeds = [](const std::string&) -> absl::StatusOr<std::vector<carnet::fuzz::Bundle>> {
-    return carnet::data::Seeds();
-  };
-  target.text_members = {"datatype", "definition"};
-  target.dictionary = {"\n", "[]", "[0]", "[4294967295]", "MSG: ", "Header", "string", "uint8[]", "time", "duration",
-                       "=", "#", "/", "std_msgs/Header", "float64", "bool", "char", "byte",
-                       "================================================================================\n"};
-  return carnet::fuzz::FuzzMain(argc, argv, target);
+carnet::fuzz::Target MakeTarget() {
+  return {[](const carnet::fuzz::Bundle& input, const std::string&) { return carnet::data::Run(input); },
+          [](const std::string&) -> absl::StatusOr<std::vector<carnet::fuzz::Bundle>> {
+            return carnet::data::Seeds();
+          }};
 }
+
+CARNET_FUZZ_TARGET(MakeTarget)

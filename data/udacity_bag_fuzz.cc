@@ -2,7 +2,7 @@
 // rosbag_storage reading the bag's records and chunks, our message decoder,
 // image decoding and the stamp alignment. Input member: "in.bag".
 #include "absl/strings/str_cat.h"
-#include "core/fuzzing.h"
+#include "core/fuzz_target.h"
 #include "data/dataset_writer.h"
 #include "data/udacity_bag.h"
 #include "data/udacity_bag_testing.h"
@@ -41,18 +41,6 @@ absl::StatusOr<std::vector<fuzz::Bundle>> Seeds(const std::string& scratch) {
 }  // namespace
 }  // namespace carnet::data
 
-int main(int argc, char** argv) {
-  carnet::fuzz::Target target;
-  target.name = "udacity_bag";
-  target.run = carnet::data::Run;
-  target.seeds = carnet::data::Seeds;
-  target.dictionary = {"op=", "conn=", "topic=", "type=", "message_definition=", "chunk_pos=", "size=",
-                       "compression=", "none", "bz2", "lz4", "index_pos=", "conn_count=", "chunk_count="};
-  // Bags are binary, but their record headers are "name=value" fields:
-  // the dictionary is spliced into it as if it were text.
-  target.text_members = {"in.bag"};
-  // rosbag_storage allocates and fills a chunk's declared size before it
-  // reads it: a corrupt size costs seconds (more under ASan), not forever.
-  target.timeout_s = 60;
-  return carnet::fuzz::FuzzMain(argc, argv, target);
-}
+carnet::fuzz::Target MakeTarget() { return {carnet::data::Run, carnet::data::Seeds}; }
+
+CARNET_FUZZ_TARGET(MakeTarget)

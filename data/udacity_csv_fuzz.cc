@@ -3,7 +3,7 @@
 // members: the files of one extracted recording (CSVs and PNG/JPEG images,
 // which OpenCV decodes).
 #include "absl/strings/str_cat.h"
-#include "core/fuzzing.h"
+#include "core/fuzz_target.h"
 #include "data/dataset_writer.h"
 #include "data/udacity_csv.h"
 #include "opencv2/imgcodecs.hpp"
@@ -63,15 +63,6 @@ absl::StatusOr<std::vector<fuzz::Bundle>> Seeds(const std::string&) {
 }  // namespace
 }  // namespace carnet::data
 
-int main(int argc, char** argv) {
-  carnet::fuzz::Target target;
-  target.name = "udacity_csv";
-  target.run = carnet::data::Run;
-  target.seeds = carnet::data::Seeds;
-  target.text_members = {"steering_report.csv", "throttle_report.csv", "brake_report.csv", "interpolated.csv"};
-  target.dictionary = {",",        "\n",         "\r\n",           "%time",         "field.pedal_output",
-                       "field.speed", "field.steering_wheel_angle", "center_camera", "left_camera",
-                       "center/",  "../",        "\"",             "nan",           "inf",
-                       "1e400",    "-",          "0x10",           " "};
-  return carnet::fuzz::FuzzMain(argc, argv, target);
-}
+carnet::fuzz::Target MakeTarget() { return {carnet::data::Run, carnet::data::Seeds}; }
+
+CARNET_FUZZ_TARGET(MakeTarget)

@@ -229,7 +229,7 @@ carnet_cc_binary(
     ],
 )
 
-# Fuzz target of the town and appearance readers (core/fuzzing.h).
+# libFuzzer target of the town and appearance readers (core/fuzz_target.h).
 carnet_fuzz_target(
     name = "town_fuzz",
     srcs = ["town_fuzz.cc"],
@@ -240,5 +240,6 @@ carnet_fuzz_target(
         "//core:atomic_file",
         "@absl",
     ],
-    iterations = 300,
+    dict = "town_fuzz.dict",
+    runs = 5000,
 )

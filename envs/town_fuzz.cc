@@ -7,7 +7,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/atomic_file.h"
-#include "core/fuzzing.h"
+#include "core/fuzz_target.h"
 #include "envs/town.h"
 #include "envs/world.h"
 
@@ -46,15 +46,6 @@ absl::StatusOr<std::vector<fuzz::Bundle>> Seeds(const std::string&) {
 }  // namespace
 }  // namespace carnet::envs
 
-int main(int argc, char** argv) {
-  carnet::fuzz::Target target;
-  target.name = "town";
-  target.run = carnet::envs::Run;
-  target.seeds = carnet::envs::Seeds;
-  target.text_members = {"town.json", "appearance.json"};
-  target.dictionary = {"\"cols\"", "\"rows\"", "\"block\"", "\"lane_width\"", "\"curved\"", "\"removed\"",
-                       "\"buildings\"", "\"trees\"", "\"traffic_vehicles\"", "\"bend\"", "\"sky_top\"",
-                       "\"vehicles\"", "\"haze_start\"", "\"haze_end\"", "\"blur_sigma\"", "[0, 0, 1, 0]",
-                       "[1e9, 0, 0]", "null", "true", "[]", "{}", "-1", "0", "1e308", "100000"};
-  return carnet::fuzz::FuzzMain(argc, argv, target);
-}
+carnet::fuzz::Target MakeTarget() { return {carnet::envs::Run, carnet::envs::Seeds}; }
+
+CARNET_FUZZ_TARGET(MakeTarget)

@@ -251,7 +251,7 @@ sh_binary(
     data = ["//tools:param_count"],
 )
 
-# Fuzz target of the spec readers (core/fuzzing.h): experiment specs and the
+# libFuzzer target of the spec readers (core/fuzz_target.h): experiment specs and the
 # run specs they plan, and run specs as //train:run reads them.
 carnet_fuzz_target(
     name = "spec_fuzz",
@@ -265,11 +265,16 @@ carnet_fuzz_target(
         "//train:spec",
         "@absl",
     ],
+    dict = "spec_fuzz.dict",
     # Planning a mutated spec for three profiles and parsing every run it
-    # plans costs 13-33 ms an input here (more once inputs with many runs
-    # join the pool): 600 keep this test short; longer runs with --seconds.
-    iterations = 600,
+    # plans costs 13-33 ms an input here: 600 keep this test short.
+    runs = 600,
+    # Planning every profile and parsing every planned run copies JSON
+    # thousands of times: under AddressSanitizer's allocator an input that
+    # takes 0.7 s takes 15 s (fuzz_corpus/spec_fuzz/many_runs_slow_under_asan).
+    timeout_s = 60,
     # Its deps are the trainer's stages (most of the tree, LibTorch models):
-    # under ASan in `bazel test --config=asan //...`, not in CI's fuzz pass.
-    ci_asan = False,
+    # under --config=fuzz in `bazel test --config=fuzz //...` and
+    # `ci/fuzz //experiments:spec_fuzz`, not in CI's default fuzz pass.
+    ci_fuzz = False,
 )

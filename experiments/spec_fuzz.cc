@@ -8,7 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/atomic_file.h"
-#include "core/fuzzing.h"
+#include "core/fuzz_target.h"
 #include "experiments/planner.h"
 #include "train/builtin_stages.h"
 #include "train/spec.h"
@@ -72,19 +72,6 @@ absl::StatusOr<std::vector<fuzz::Bundle>> Seeds(const std::string& scratch) {
 }  // namespace
 }  // namespace carnet::experiments
 
-int main(int argc, char** argv) {
-  carnet::fuzz::Target target;
-  target.name = "spec";
-  target.run = carnet::experiments::Run;
-  target.seeds = carnet::experiments::Seeds;
-  target.text_members = {"spec.json", "_common.json", "run.json"};
-  // Planning every profile and parsing every planned run copies JSON
-  // thousands of times: under AddressSanitizer's allocator an input that
-  // takes 0.7 s takes 15 s (fuzz_corpus/spec_fuzz/many_runs_slow_under_asan).
-  target.timeout_s = 60;
-  target.dictionary = {"\"include\"", "\"pipelines\"", "\"variants\"", "\"profiles\"", "\"stages\"", "\"kind\"",
-                       "\"epochs\"", "\"batch_size\"", "\"init_from\"", "\"options\"", "\"model\"", "\"data\"",
-                       "\"seeds\"", "\"claims\"", "\"tables\"", "\"datasets\"", "\"recipe\"", "null", "true",
-                       "[]", "{}", "\"../../etc/passwd\"", "\"_common.json\"", "-1", "1e300", "\"$array_of\""};
-  return carnet::fuzz::FuzzMain(argc, argv, target);
-}
+carnet::fuzz::Target MakeTarget() { return {carnet::experiments::Run, carnet::experiments::Seeds}; }
+
+CARNET_FUZZ_TARGET(MakeTarget)
