@@ -482,14 +482,23 @@ struct FinishedStage {
 // `owners`: the run's spec hash and the stage's key (a shared stage's final.pt).
 absl::StatusOr<FinishedStage> LoadFinal(const std::string& path, const std::vector<std::string>& owners) {
   ASSIGN_OR_RETURN(auto archive, OpenArchive(path, c10::Device(c10::DeviceType::CPU)));
-  const std::string owner = ReadString(archive, "spec_hash");
-  if (std::find(owners.begin(), owners.end(), owner) == owners.end()) {
-    return absl::FailedPreconditionError(absl::StrCat(path, ": written by another spec"));
-  }
   FinishedStage f;
-  f.result = Json::parse(ReadString(archive, "result"));
-  f.best = ReadDict(archive, "best");
-  f.rows = Json::parse(ReadString(archive, "rows")).get<std::vector<Json>>();
+  // A readable archive with a missing or damaged record is damage too, not an exception.
+  try {
+    const std::string owner = ReadString(archive, "spec_hash");
+    if (std::find(owners.begin(), owners.end(), owner) == owners.end()) {
+      return absl::FailedPreconditionError(absl::StrCat(path, ": written by another spec"));
+    }
+    f.result = Json::parse(ReadString(archive, "result"), nullptr, /*allow_exceptions=*/false);
+    const Json rows = Json::parse(ReadString(archive, "rows"), nullptr, /*allow_exceptions=*/false);
+    if (!f.result.is_object() || !rows.is_array()) {
+      return absl::DataLossError(absl::StrCat(path, ": damaged: \"result\" or \"rows\" is not JSON of its shape"));
+    }
+    f.rows = rows.get<std::vector<Json>>();
+    f.best = ReadDict(archive, "best");
+  } catch (const std::exception& e) {
+    return absl::DataLossError(absl::StrCat(path, ": damaged: ", e.what()));
+  }
   return f;
 }
 
@@ -563,8 +572,30 @@ absl::StatusOr<TensorDict> LoadFinishedStageWeights(const std::string& run_dir, 
     }
     if (stages[i]["name"] != stage_name) continue;
     const std::string path = absl::StrCat(run_dir, "/checkpoints/", i, "_", stage_name, ".final.pt");
-    ASSIGN_OR_RETURN(auto archive, OpenArchive(path, c10::Device(c10::DeviceType::CPU)));
-    return ReadDict(archive, "best");
+    absl::StatusOr<torch::serialize::InputArchive> archive = OpenArchive(path, c10::Device(c10::DeviceType::CPU));
+    absl::StatusOr<TensorDict> best = absl::UnknownError("unread");
+    if (!archive.ok()) {
+      best = archive.status();
+    } else {
+      try {
+        best = ReadDict(*archive, "best");
+      } catch (const std::exception& e) {
+        best = absl::DataLossError(absl::StrCat(path, ": damaged: ", e.what()));
+      }
+    }
+    if (best.ok() || best.status().code() != absl::StatusCode::kDataLoss) return best;
+    // A shared stage: run.json names the store entry the file is a link of.
+    absl::StatusOr<std::string> record_text = ReadFile(run_dir + "/run.json");
+    const Json record = record_text.ok() ? Json::parse(*record_text, nullptr, /*allow_exceptions=*/false) : Json();
+    const Json* entry = record.is_object() ? &record : nullptr;
+    for (const char* key : {"shared_stages", stage_name.c_str(), "entry"}) {
+      entry = entry != nullptr && entry->is_object() && entry->contains(key) ? &(*entry)[key] : nullptr;
+    }
+    if (entry != nullptr && entry->is_string() &&
+        SameFile(entry->get<std::string>() + "/checkpoints/final.pt", path)) {
+      return DamagedStoredStage(entry->get<std::string>(), stage_name, path, best.status());
+    }
+    return best;
   }
   return absl::NotFoundError(absl::StrCat(run_dir, "/spec.json has no stage \"", stage_name, "\""));
 }
@@ -633,6 +664,7 @@ absl::StatusOr<RunOutcome> RunTraining(const RunSpec& spec, const StageRegistry&
     const StageSpec& s = spec.stages[i];
     Stage& stage = *stages[i];
     const StageFiles files = RunStageFiles(spec, *dir, i, s);
+    bool linked_now = false;  // from the store by this process (a link, or a copy across filesystems)
     if (FileExists(files.final)) {
       std::remove(files.last.c_str());  // a kill between final.pt and this removal
     } else {
@@ -651,12 +683,22 @@ absl::StatusOr<RunOutcome> RunTraining(const RunSpec& spec, const StageRegistry&
         ASSIGN_OR_RETURN(trained, TrainShared(entry, key_documents[i], s, stage, torch_seed, device, *dir,
                                               options, rows, files.final));
         RETURN_IF_ERROR(RecordSharedStage(*dir, s.name, entry, trained));
+        linked_now = true;
       }
       if (trained) RETURN_IF_ERROR(dir->RecordPeakRss(s.name));
     }
     // Read back what was written, so resumed, reused and uninterrupted runs
     // assemble result.json from the same bytes.
-    ASSIGN_OR_RETURN(FinishedStage f, LoadFinal(files.final, {spec.Hash(), keys[i]}));
+    absl::StatusOr<FinishedStage> loaded = LoadFinal(files.final, {spec.Hash(), keys[i]});
+    if (!loaded.ok() && loaded.status().code() == absl::StatusCode::kDataLoss && !options.stage_store.empty()) {
+      // Damage in a shared stage is the store entry's: the run's file is its hard link.
+      const StageEntry entry(options.stage_store, s.kind, keys[i]);
+      if (linked_now || entry.IsLinkedAs(files.final)) {
+        return DamagedStoredStage(entry.path(), s.name, files.final, loaded.status());
+      }
+    }
+    if (!loaded.ok()) return loaded.status();
+    FinishedStage f = *std::move(loaded);
     RETURN_IF_ERROR(LoadModuleState(*stage.model(), f.best, "", files.final));
     finished_weights[s.name] = std::move(f.best);
     rows.insert(rows.end(), f.rows.begin(), f.rows.end());

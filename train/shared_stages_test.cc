@@ -2,6 +2,7 @@
 // that share a stage prefix train it once and report the same numbers as if
 // each had trained it; any change to a key retrains; a trainer killed with
 // SIGKILL inside a shared stage is resumed by the next run that needs it.
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -108,6 +109,50 @@ TEST(SharedStagesTest, ChangingAPartOfTheKeyRetrains) {
   }
   // Only the name changed: reused.
   EXPECT_FALSE(Train(Spec("renamed", 21, 2), out, store)["shared_stages"]["fit"]["trained"]);
+}
+
+// Cuts (or empties) a file in place, as a full disk or a bad copy would: the
+// inode stays, so every hard link of it is damaged too.
+void Damage(const std::string& path, bool empty) {
+  std::filesystem::resize_file(path, empty ? 0 : std::filesystem::file_size(path) / 2);
+}
+
+TEST(SharedStagesTest, ADamagedStoredFinalIsRefusedNamingTheEntryAndRetrainsOnceRemoved) {
+  for (const bool empty : {false, true}) {
+    const std::string root = absl::StrCat("damaged_", empty ? "emptied" : "cut");
+    const std::string store = TestTempDir(root + "/store"), out = TestTempDir(root + "/runs");
+    const RunSpec a = Spec("damaged-a", 41, 2);
+    const Json run_a = Train(a, out, store);
+    const std::string entry = run_a["shared_stages"]["fit"]["entry"];
+    const std::string entry_final = entry + "/checkpoints/final.pt";
+    Damage(entry_final, empty);
+    // Another run sharing "fit" links the damaged file: refused, naming the
+    // entry's final.pt and the remedy, not only the run's link.
+    const RunSpec b = Spec("damaged-b", 41, 3);
+    EngineOptions options;
+    options.out_dir = out;
+    options.stage_store = store;
+    const auto outcome = RunTraining(b, testing::ToyStages(), options);
+    ASSERT_EQ(outcome.status().code(), absl::StatusCode::kDataLoss) << root << ": " << outcome.status();
+    const std::string message(outcome.status().message());
+    const std::string link = RunDir(b, out) + "/checkpoints/0_fit.final.pt";
+    EXPECT_TRUE(absl::StartsWith(message, entry_final + ": the stored stage \"fit\" is damaged (")) << message;
+    EXPECT_TRUE(absl::StrContains(message, "rm -r " + entry + " " + link)) << message;
+    // Run a's own link is the same damaged inode: LoadFinishedStageWeights
+    // (what rl/ reads) names the entry too, from run.json's shared_stages.
+    const auto weights = LoadFinishedStageWeights(RunDir(a, out), "fit");
+    ASSERT_EQ(weights.status().code(), absl::StatusCode::kDataLoss) << weights.status();
+    EXPECT_TRUE(absl::StartsWith(weights.status().message(), entry_final + ": the stored stage \"fit\""))
+        << weights.status();
+    // Doing what the message says trains the stage again, once, to the same numbers.
+    std::filesystem::remove_all(entry);
+    std::filesystem::remove(link);
+    const auto again = RunTraining(b, testing::ToyStages(), options);
+    ASSERT_TRUE(again.ok()) << again.status();
+    const Json record = Json::parse(*ReadFile(RunDir(b, out) + "/run.json"));
+    EXPECT_TRUE(record["shared_stages"]["fit"]["trained"]);
+    EXPECT_EQ(Result(b, out)["stages"][0], Result(a, out)["stages"][0]);
+  }
 }
 
 // //train:run as a child, so it can be killed with SIGKILL.

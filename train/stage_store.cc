@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -162,6 +163,26 @@ absl::Status StageEntry::CopyArtifactsTo(const std::string& run_dir) const {
   }
   if (ec) return absl::InternalError(absl::StrCat("cannot list ", from.string(), ": ", ec.message()));
   return absl::OkStatus();
+}
+
+bool SameFile(const std::string& a, const std::string& b) {
+  struct stat sa, sb;
+  return ::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0 && sa.st_dev == sb.st_dev &&
+         sa.st_ino == sb.st_ino;
+}
+
+bool StageEntry::IsLinkedAs(const std::string& path) const { return SameFile(final_path(), path); }
+
+absl::Status DamagedStoredStage(const std::string& entry_path, const std::string& stage, const std::string& link,
+                                const absl::Status& cause) {
+  const std::string final_pt = entry_path + "/checkpoints/final.pt";
+  std::string why(cause.message());
+  // The cause names the file it read, the run's link: say it once, as the entry's.
+  if (absl::StartsWith(why, link + ": ")) why = why.substr(link.size() + 2);
+  return absl::DataLossError(absl::StrCat(
+      final_pt, ": the stored stage \"", stage, "\" is damaged (", why, "); this run reads it through its hard link ",
+      link, ". To train the stage again, remove the store entry and the link (rm -r ", entry_path, " ", link,
+      ") and run again: the next run that needs the stage retrains it"));
 }
 
 absl::Status StageEntry::LinkFinalTo(const std::string& target) const {

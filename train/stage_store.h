@@ -95,10 +95,22 @@ class StageEntry {
   absl::Status CopyArtifactsTo(const std::string& run_dir) const;
   // Makes `target` a hard link to final.pt (a copy across filesystems).
   absl::Status LinkFinalTo(const std::string& target) const;
+  // Whether `path` is final.pt itself (LinkFinalTo's hard link, not a copy).
+  bool IsLinkedAs(const std::string& path) const;
 
  private:
   std::string key_, path_;
 };
+
+// The error for a stored stage whose final.pt (`cause`: its reader's error)
+// is damaged, read through a run's hard link `link`: it names the entry's
+// file, not the link, and how to train the stage again (the entry and the
+// link removed; the next run that needs the stage retrains it).
+absl::Status DamagedStoredStage(const std::string& entry_path, const std::string& stage, const std::string& link,
+                                const absl::Status& cause);
+// Whether `a` and `b` are one file (hard links of one inode).
+bool SameFile(const std::string& a, const std::string& b);
+
 
 }  // namespace carnet::train
 

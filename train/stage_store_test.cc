@@ -161,6 +161,21 @@ TEST(StageStoreTest, ArtifactsAreCopiedAndFinalIsLinked) {
   ASSERT_TRUE(entry.LinkFinalTo(run + "/checkpoints/0_ae.final.pt").ok());
   EXPECT_EQ(*ReadFile(run + "/checkpoints/0_ae.final.pt"), "weights");
   EXPECT_EQ(std::filesystem::hard_link_count(entry.final_path()), 2u);
+  EXPECT_TRUE(entry.IsLinkedAs(run + "/checkpoints/0_ae.final.pt"));
+  ASSERT_TRUE(WriteFileAtomically(run + "/copy.pt", "weights").ok());
+  EXPECT_FALSE(entry.IsLinkedAs(run + "/copy.pt"));  // same bytes, another file
+  EXPECT_FALSE(entry.IsLinkedAs(run + "/missing.pt"));
+}
+
+TEST(StageStoreTest, ADamagedEntryIsNamedWithItsRemedy) {
+  const absl::Status st = DamagedStoredStage("/s/ae-00aa", "ae", "/r/checkpoints/0_ae.final.pt",
+                                             absl::DataLossError("/r/checkpoints/0_ae.final.pt: unreadable checkpoint: x"));
+  EXPECT_EQ(st.code(), absl::StatusCode::kDataLoss);
+  EXPECT_EQ(st.message(),
+            "/s/ae-00aa/checkpoints/final.pt: the stored stage \"ae\" is damaged (unreadable checkpoint: x); this run "
+            "reads it through its hard link /r/checkpoints/0_ae.final.pt. To train the stage again, remove the store "
+            "entry and the link (rm -r /s/ae-00aa /r/checkpoints/0_ae.final.pt) and run again: the next run that "
+            "needs the stage retrains it");
 }
 
 }  // namespace
