@@ -1,8 +1,9 @@
 // The reference implementation reproduces the fixture's computation op for
 // op (pytorch_msssim's sequence of torch ops), so it meets the golden
-// README's tolerances for values (1e-5) and gradients (1e-5 of the scale;
-// the convolutions' summation order follows the CPU's instruction set,
-// which moves the gradient by up to 3.9e-6 of its scale between machines).
+// README's tolerances for values (1e-5) and gradients (1e-5 of the scale,
+// the README's bound, not a measurement: the convolutions' summation order
+// follows the CPU's instruction set, 3.9e-6 of the scale between two
+// machines, 4.4e-6 on fixtures of another seed under the AVX and SSE4.1 caps).
 #include <torch/types.h>
 
 #include <cstdio>
