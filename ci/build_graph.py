@@ -91,3 +91,20 @@ def includes_of(rule):
 
 def is_project_file(path):
     return os.path.isfile(os.path.join(ROOT, path))
+
+
+def read_exceptions(path, pattern, form):
+    """{(first, second): reason} from a list of known exceptions: a line per
+    exception matching `pattern` (two groups, then the reason after '#'),
+    blank lines and '#' comments skipped. A line without its reason, or of
+    another shape, stops the check naming the line and the `form` expected."""
+    exceptions = {}
+    with open(path, encoding="utf-8") as f:
+        for number, text in enumerate(f, start=1):
+            if not text.strip() or text.lstrip().startswith("#"):
+                continue
+            m = re.match(pattern + r"\s*#\s*(\S.*)$", text)
+            if m is None:
+                sys.exit(f"{path}:{number}: expected '{form}  # reason', got: {text.rstrip()}")
+            exceptions[(m.group(1), m.group(2))] = m.group(3)
+    return exceptions

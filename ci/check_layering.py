@@ -29,16 +29,7 @@ def read_layers():
 
 def read_exceptions():
     """{(from label, to label): reason}; every line must give its reason."""
-    exceptions = {}
-    with open(EXCEPTIONS, encoding="utf-8") as f:
-        for number, text in enumerate(f, start=1):
-            if not text.strip() or text.lstrip().startswith("#"):
-                continue
-            m = re.match(r"^\s*(//\S+)\s*->\s*(//\S+)\s*#\s*(\S.*)$", text)
-            if m is None:
-                sys.exit(f"{EXCEPTIONS}:{number}: expected '//a:x -> //b:y  # reason', got: {text.rstrip()}")
-            exceptions[(m.group(1), m.group(2))] = m.group(3)
-    return exceptions
+    return build_graph.read_exceptions(EXCEPTIONS, r"^\s*(//\S+)\s*->\s*(//\S+)", "//a:x -> //b:y")
 
 
 def main():

@@ -5,6 +5,8 @@ import re
 import subprocess
 import sys
 
+import build_graph
+
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 EXCEPTIONS = os.path.join(ROOT, "ci", "self_contained_exceptions")
 # Files that may name paths outside the checkout: DEVELOPERS.md (notes on
@@ -21,16 +23,7 @@ MACHINE = re.compile(r"(?<![\w.-])(/(?:work|root|home)/[\w.-]+)")
 
 def read_exceptions():
     """{(file, path): reason}; every line must give its reason."""
-    exceptions = {}
-    with open(EXCEPTIONS, encoding="utf-8") as f:
-        for number, text in enumerate(f, start=1):
-            if not text.strip() or text.lstrip().startswith("#"):
-                continue
-            m = re.match(r"^\s*(\S+)\s+(\S+)\s*#\s*(\S.*)$", text)
-            if m is None:
-                sys.exit(f"{EXCEPTIONS}:{number}: expected 'FILE PATH  # reason', got: {text.rstrip()}")
-            exceptions[(m.group(1), m.group(2))] = m.group(3)
-    return exceptions
+    return build_graph.read_exceptions(EXCEPTIONS, r"^\s*(\S+)\s+(\S+)", "FILE PATH")
 
 
 def main():
