@@ -302,20 +302,12 @@ std::string HealthSection(const ExperimentRecord& record, const RunsByVariant& r
     auto it = runs.find(v.id);
     if (it == runs.end()) continue;
     for (const FinishedRun& run : it->second) {
-      const nlohmann::json& result = TrainingRun(run).result;
-      if (!result.contains("stages") || !result["stages"].is_array()) continue;
-      for (const nlohmann::json& stage : result["stages"]) {
-        if (!stage.is_object() || !stage.contains("health") || !stage["health"].is_object()) continue;
-        for (const auto& [name, check] : stage["health"].items()) {
-          const bool ok = check.value("ok", true);
-          failed += ok ? 0 : 1;
-          what.emplace(name, check.value("what", ""));
-          absl::StrAppend(&rows, "| ", v.model, " | s", run.repeat, " | ", stage.value("name", "?"), " | `", name,
-                          "` | ", absl::StrFormat("%.4g", check.value("value", 0.0)), " | ",
-                          check.value("at_least", true) ? ">= " : "<= ",
-                          absl::StrFormat("%.4g", check.value("bound", 0.0)), " | ", ok ? "ok" : "**fails** †",
-                          " |\n");
-        }
+      for (const RecordedHealthCheck& c : HealthChecks(TrainingRun(run).result)) {
+        failed += c.ok ? 0 : 1;
+        what.emplace(c.name, c.what);
+        absl::StrAppend(&rows, "| ", v.model, " | s", run.repeat, " | ", c.stage, " | `", c.name, "` | ",
+                        absl::StrFormat("%.4g", c.value), " | ", c.at_least ? ">= " : "<= ",
+                        absl::StrFormat("%.4g", c.bound), " | ", c.ok ? "ok" : "**fails** †", " |\n");
       }
     }
   }

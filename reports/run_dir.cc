@@ -107,17 +107,25 @@ absl::StatusOr<RunRecord> LoadRun(const std::string& dir) {
   return run;
 }
 
-std::string FailedHealthChecks(const nlohmann::json& result) {
-  std::vector<std::string> failed;
-  if (!result.contains("stages") || !result["stages"].is_array()) return "";
+std::vector<RecordedHealthCheck> HealthChecks(const nlohmann::json& result) {
+  std::vector<RecordedHealthCheck> checks;
+  if (!result.contains("stages") || !result["stages"].is_array()) return checks;
   for (const nlohmann::json& stage : result["stages"]) {
     if (!stage.is_object() || !stage.contains("health") || !stage["health"].is_object()) continue;
     for (const auto& [name, check] : stage["health"].items()) {
-      if (!check.is_object() || check.value("ok", true)) continue;
-      const bool at_least = check.value("at_least", true);
-      failed.push_back(absl::StrFormat("%s %s %.4g %s %.4g", stage.value("name", "?"), name,
-                                       check.value("value", 0.0), at_least ? "<" : ">", check.value("bound", 0.0)));
+      if (!check.is_object()) continue;
+      checks.push_back({stage.value("name", "?"), name, check.value("what", ""), check.value("value", 0.0),
+                        check.value("bound", 0.0), check.value("at_least", true), check.value("ok", true)});
     }
+  }
+  return checks;
+}
+
+std::string FailedHealthChecks(const nlohmann::json& result) {
+  std::vector<std::string> failed;
+  for (const RecordedHealthCheck& c : HealthChecks(result)) {
+    if (c.ok) continue;
+    failed.push_back(absl::StrFormat("%s %s %.4g %s %.4g", c.stage, c.name, c.value, c.at_least ? "<" : ">", c.bound));
   }
   return absl::StrJoin(failed, "; ");
 }

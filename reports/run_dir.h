@@ -53,10 +53,19 @@ absl::StatusOr<RunRecord> LoadRun(const std::string& dir);
 // Errors name the run directory and the missing key.
 absl::StatusOr<double> ExtractMetric(const RunRecord& run, const std::string& metric);
 
-// The health checks (train/health.h) a run's stages failed, from result.json
-// "stages"[i]["health"], as one line ("" when all passed or none were
+// One health check (train/health.h) a run's stage recorded in result.json
+// "stages"[i]["health"].
+struct RecordedHealthCheck {
+  std::string stage, name, what;
+  double value = 0, bound = 0;
+  bool at_least = true, ok = true;
+};
+// Every check of every stage, in stage order (none when none were recorded).
+std::vector<RecordedHealthCheck> HealthChecks(const nlohmann::json& result);
+
+// The checks that failed as one line ("" when all passed or none were
 // recorded), e.g. "vae kl_per_dim 0.0001 < 0.05; imitation
-// accuracy_over_majority 0.00 < 1".
+// accuracy_over_majority 0 < 1".
 std::string FailedHealthChecks(const nlohmann::json& result);
 
 // The rows of `stage`, in epoch order.

@@ -275,10 +275,11 @@ double MinimalDetectableEffect(double se, double df, double power, double alpha)
   return (lo + hi) / 2;
 }
 
-int SeedsForPower(double effect, double sd, double power, double alpha, int max_n) {
+int SeedsForPower(double effect, double sd, double power, double alpha, int max_n, bool two_samples) {
   if (!(sd > 0)) return 2;
   for (int n = 2; n <= max_n; ++n) {
-    if (TTestPower(effect, sd / std::sqrt(static_cast<double>(n)), n - 1, alpha) >= power) return n;
+    const double df = two_samples ? 2.0 * (n - 1) : n - 1;
+    if (TTestPower(effect, sd / std::sqrt(static_cast<double>(n)), df, alpha) >= power) return n;
   }
   return max_n + 1;
 }

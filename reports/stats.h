@@ -109,10 +109,13 @@ double TTestPower(double effect, double se, double df, double alpha = 0.05);
 // TTestPower): the exact minimal detectable effect.
 double MinimalDetectableEffect(double se, double df, double power = 0.80, double alpha = 0.05);
 
-// The smallest number of seeds n >= 2 at which a paired t-test of per-seed
-// differences with standard deviation `sd` reaches `power` at `effect`
-// (se = sd / sqrt(n), df = n - 1); `max_n` + 1 when even max_n does not.
-int SeedsForPower(double effect, double sd, double power = 0.80, double alpha = 0.05, int max_n = 1000);
+// The smallest number of seeds n >= 2 at which a t-test reaches `power` at
+// `effect` when its standard error is sd / sqrt(n): paired (per-seed
+// differences with standard deviation `sd`, df = n - 1), or with
+// `two_samples` two independent samples of n each (df = 2 (n - 1));
+// `max_n` + 1 when even max_n does not.
+int SeedsForPower(double effect, double sd, double power = 0.80, double alpha = 0.05, int max_n = 1000,
+                  bool two_samples = false);
 
 // Holm's step-down adjustment of a family of p-values, in the input's order:
 // sort ascending, p_(i) * (k - i + 1) (1-based i), running maximum, capped at 1.

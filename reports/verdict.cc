@@ -121,19 +121,9 @@ PowerAt PowerAtEffect(const Comparison& c, double effect) {
   p.effect = effect;
   if (!c.tested || std::isnan(effect) || !(c.test.se > 0)) return p;
   p.power = TTestPower(effect, c.test.se, c.test.df, c.alpha);
-  // The same spread at n seeds: se scales as 1 / sqrt(n); df is n - 1
-  // paired, 2 (n - 1) for two independent samples of n.
+  // The same spread at n seeds: se scales as 1 / sqrt(n).
   const double n_now = static_cast<double>(c.paired ? c.a.size() : std::min(c.a.size(), c.b.size()));
-  constexpr int kMaxSeeds = 1000;
-  p.seeds_for_80 = kMaxSeeds + 1;
-  for (int n = 2; n <= kMaxSeeds; ++n) {
-    const double se = c.test.se * std::sqrt(n_now / n);
-    const double df = c.paired ? n - 1 : 2.0 * (n - 1);
-    if (TTestPower(effect, se, df, c.alpha) >= 0.80) {
-      p.seeds_for_80 = n;
-      break;
-    }
-  }
+  p.seeds_for_80 = SeedsForPower(effect, c.test.se * std::sqrt(n_now), 0.80, c.alpha, 1000, !c.paired);
   return p;
 }
 

@@ -4,7 +4,6 @@
 #include <torch/torch.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -384,14 +383,14 @@ absl::Status StageTrainer::Run() {
   while (!schedule_.stopped && schedule_.next_epoch < spec_.epochs) {
     const int epoch = schedule_.next_epoch;
     if (StopRequested()) return Stopped(epoch, 0);
-    const auto start = std::chrono::steady_clock::now();
+    const double start = MonotonicSeconds();
     std::unique_ptr<Progress> progress;
     double step_seconds = 0;
     ASSIGN_OR_RETURN(PassMetrics train, TrainEpoch(epoch, &progress, &step_seconds));
     const double eval_start = MonotonicSeconds();
     ASSIGN_OR_RETURN(PassMetrics val, Evaluate(Split::kValidation, epoch + 1));
     const double eval_seconds = MonotonicSeconds() - eval_start;
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double seconds = MonotonicSeconds() - start;
     if (by_accuracy && !val.accuracy) {
       return absl::InternalError(absl::StrCat("stage \"", spec_.name, "\" selects by accuracy but reports none"));
     }
