@@ -62,15 +62,20 @@ absl::StatusOr<std::vector<StageEnd>> RepresentationStageEnds(const RunRecord& r
     if (rows.empty()) {
       return absl::NotFoundError(absl::StrCat(run.dir, "/metrics.csv: no rows for stage '", end.stage, "'"));
     }
-    std::vector<double> best_so_far;  // epochs without a validation loss (NaN) are left out
+    std::vector<double> val_losses, best_so_far;  // epochs without a validation loss (NaN) are left out
     for (const EpochRow& r : rows) {
       if (std::isnan(r.val_loss)) continue;
+      val_losses.push_back(r.val_loss);
       best_so_far.push_back(best_so_far.empty() ? r.val_loss : std::min(best_so_far.back(), r.val_loss));
     }
     if (best_so_far.empty()) {
       return absl::DataLossError(absl::StrCat(run.dir, "/metrics.csv: stage '", end.stage, "' has no val_loss"));
     }
     end.best_val_loss = best_so_far.back();
+    const auto near = std::find_if(val_losses.begin(), val_losses.end(), [&](double v) {
+      return v - end.best_val_loss <= kNearBestFraction * std::abs(end.best_val_loss);
+    });
+    end.epochs_near_best = static_cast<int>(val_losses.end() - near) - 1;
     end.final_lr = rows.back().lr;
     const int n = static_cast<int>(best_so_far.size());
     if (end.patience > 0 && n > end.patience) {
@@ -84,11 +89,13 @@ absl::StatusOr<std::vector<StageEnd>> RepresentationStageEnds(const RunRecord& r
 
 std::string StageEndsMarkdown(const std::vector<LabelledStageEnds>& runs) {
   std::string rows;
-  int total = 0, patient = 0, capped_with_fall = 0;
+  int total = 0, patient = 0, capped_with_fall = 0, epochs = 0, near_best = 0;
   double fall_low = 0, fall_high = 0;
   for (const LabelledStageEnds& run : runs) {
     for (const StageEnd& e : run.ends) {
       ++total;
+      epochs += e.epochs_run;
+      near_best += e.epochs_near_best;
       std::string fall = "-";
       if (e.stopped_early) {
         ++patient;
@@ -102,7 +109,7 @@ std::string StageEndsMarkdown(const std::vector<LabelledStageEnds>& runs) {
                       e.epoch_cap > 0 ? absl::StrCat(e.epoch_cap) : "?", " | ",
                       e.stopped_early ? "patience" : "**cap**", " | ", e.best_epoch, " | ",
                       absl::StrFormat("%.4f", e.best_val_loss), " | ", fall, " | ",
-                      absl::StrFormat("%.2g", e.final_lr), " |\n");
+                      absl::StrFormat("%.2g", e.final_lr), " | ", e.epochs_near_best, " |\n");
     }
   }
   if (total == 0) return "";
@@ -116,15 +123,20 @@ std::string StageEndsMarkdown(const std::vector<LabelledStageEnds>& runs) {
                                               100 * fall_low, 100 * fall_high));
   }
   if (patient < total) absl::StrAppend(&summary, ".");
+  absl::StrAppend(&summary, absl::StrFormat(" Of their %d epochs, %d (%.1f%%) came after the stage's validation loss "
+                                            "was within 0.2%% of its final best.",
+                                            epochs, near_best, epochs > 0 ? 100.0 * near_best / epochs : 0.0));
   return absl::StrCat(
       "## Representation stages: plateau or cap\n\n",
       "A stage stops on its patience when for `patience_es` epochs no epoch has beaten its best validation loss "
       "by more than the fraction `min_improvement` (its spec): a plateau. Otherwise it runs to its epoch cap; "
       "\"Fall\" is then how much its best validation loss fell over its last `patience_es` epochs. A stage two "
-      "runs share (the stage store) appears under each.\n\n",
+      "runs share (the stage store) appears under each. \"After 0.2%\" counts the epochs run after the first "
+      "epoch whose validation loss was within 0.2% of the stage's final best: the schedule's cost of its last "
+      "gains.\n\n",
       summary, "\n\n",
-      "| Model | Repeat | Stage | Epochs / cap | Stopped by | Best epoch | Best val loss | Fall (epochs) | LR at end |\n"
-      "|:--|:--|:--|--:|:--|--:|--:|--:|--:|\n",
+      "| Model | Repeat | Stage | Epochs / cap | Stopped by | Best epoch | Best val loss | Fall (epochs) | LR at end | After 0.2% |\n"
+      "|:--|:--|:--|--:|:--|--:|--:|--:|--:|--:|\n",
       rows, "\n");
 }
 

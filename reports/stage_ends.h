@@ -36,7 +36,16 @@ struct StageEnd {
   // `patience` epochs (0.01: by 1%); NaN when it ran `patience` epochs or fewer.
   double recent_fall = std::numeric_limits<double>::quiet_NaN();
   double final_lr = std::numeric_limits<double>::quiet_NaN();
+  // Epochs (with a validation loss) run after the first one whose validation
+  // loss came within kNearBestFraction of the stage's final best: what the
+  // stop rule spent on the last 0.2 % (the suite-cost issue's measure of
+  // epochs a schedule wastes).
+  int epochs_near_best = 0;
 };
+
+// 0.2 %: an epoch within this fraction of the final best validation loss has
+// bought nearly all a stage will learn.
+inline constexpr double kNearBestFraction = 0.002;
 
 // The representation stages of `run`, in training order. A stage reused
 // from the stage store carries its metrics rows like one trained here.
@@ -52,7 +61,8 @@ struct LabelledStageEnds {
 
 // The README section: every representation stage of every run (epochs and
 // cap, how it stopped, best epoch and loss, a capped stage's recent fall, the
-// final LR) and a summary line. "" when no run has such a stage.
+// final LR, the epochs after it came within 0.2 % of its best) and a summary
+// line. "" when no run has such a stage.
 std::string StageEndsMarkdown(const std::vector<LabelledStageEnds>& runs);
 
 }  // namespace carnet::reports

@@ -58,6 +58,8 @@ TEST(StageEndsTest, CappedAndPatientStagesWithTheirRecentGain) {
   EXPECT_DOUBLE_EQ(ae.min_improvement, 0.01);
   EXPECT_NEAR(ae.recent_fall, (0.65 - 0.45) / 0.65, 1e-12);
   EXPECT_DOUBLE_EQ(ae.final_lr, 0.001);
+  // Its best came in its last epoch: no epoch after it.
+  EXPECT_EQ(ae.epochs_near_best, 0);
 
   const StageEnd& joint = (*ends)[1];
   EXPECT_EQ(joint.stage, "joint");
@@ -68,6 +70,8 @@ TEST(StageEndsTest, CappedAndPatientStagesWithTheirRecentGain) {
   // 4 epochs with a validation loss: not more than its patience (4), so no fall.
   EXPECT_TRUE(std::isnan(joint.recent_fall));
   EXPECT_DOUBLE_EQ(joint.final_lr, 0.00025);
+  // Within 0.2 % of 0.3 first at epoch 2; epochs 3 and 5 have a validation loss after it (4 has none).
+  EXPECT_EQ(joint.epochs_near_best, 2);
 }
 
 TEST(StageEndsTest, WithoutSpecTheCapIsUnknown) {
@@ -110,20 +114,21 @@ TEST(StageEndsTest, AStageWithoutMetricsRowsIsAnErrorNamingIt) {
 }
 
 TEST(StageEndsTest, MarkdownListsEveryStageAndSummarisesTheCapped) {
-  StageEnd capped{"ae", "ae_pretrain", 150, 150, false, 148, 0.1264, 6, 0.002, 0.0086, 3.125e-05};
-  StageEnd patient{"joint", "carnet_joint", 71, 80, true, 65, 0.168, 6, 0.002, 0.0001, 3.9e-06};
+  StageEnd capped{"ae", "ae_pretrain", 150, 150, false, 148, 0.1264, 6, 0.002, 0.0086, 3.125e-05, 1};
+  StageEnd patient{"joint", "carnet_joint", 71, 80, true, 65, 0.168, 6, 0.002, 0.0001, 3.9e-06, 9};
   const std::string md = StageEndsMarkdown({{"CARNet (latent size = 128)", 0, {capped, patient}}});
   EXPECT_NE(md.find("## Representation stages: plateau or cap"), std::string::npos) << md;
   EXPECT_NE(md.find("1 of 2 representation stages stopped on their patience; 1 reached their epoch cap, their best "
-                    "validation loss still falling by 0.86% to 0.86% over their last patience_es epochs."),
+                    "validation loss still falling by 0.86% to 0.86% over their last patience_es epochs. Of their 221 epochs, 10 "
+                    "(4.5%) came after the stage's validation loss was within 0.2% of its final best."),
             std::string::npos)
       << md;
   EXPECT_NE(md.find("| CARNet (latent size = 128) | s0 | ae | 150 / 150 | **cap** | 148 | 0.1264 | 0.86% in 6 | "
-                    "3.1e-05 |"),
+                    "3.1e-05 | 1 |"),
             std::string::npos)
       << md;
   // A stage that stopped on its patience shows no fall.
-  EXPECT_NE(md.find("| CARNet (latent size = 128) | s0 | joint | 71 / 80 | patience | 65 | 0.1680 | - | 3.9e-06 |"),
+  EXPECT_NE(md.find("| CARNet (latent size = 128) | s0 | joint | 71 / 80 | patience | 65 | 0.1680 | - | 3.9e-06 | 9 |"),
             std::string::npos)
       << md;
   EXPECT_NE(StageEndsMarkdown({{"m", 0, {patient}}}).find("All 1 representation stages stopped on their patience."),
