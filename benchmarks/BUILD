@@ -181,3 +181,15 @@ sh_test(
     srcs = ["sitting_test.sh"],
     data = ["sitting.sh"],
 )
+
+# benchmarks/pipeline.sh: its flags, and one epoch per stage through
+# --train (as an old build's binary is timed) giving each stage's figures.
+sh_test(
+    name = "pipeline_test",
+    size = "small",
+    srcs = ["pipeline_test.sh"],
+    data = [
+        ":pipeline",
+        "//train:run",
+    ],
+)
