@@ -53,6 +53,48 @@ std::string Effect(const ClaimResult& r) {
   return absl::StrFormat("%s, %s CI [%+.*f, %+.*f]", out, no_gain ? "90%" : "95%", d, ci.low, d, ci.high);
 }
 
+// The paper's effect on our scale: its difference, or for a relative claim
+// its relative difference times our mean of B (the paper's own in brackets).
+std::string PaperEffect(const ClaimResult& r) {
+  const int d = r.decimals;
+  // "No noticeable gain": the paper's effect is none; the verdict rests on the equivalence margin.
+  if (r.test.kind == ClaimKind::kNoGain) {
+    return absl::StrFormat("none (margin +-%.*f%s%s)", d, r.test.margin, r.unit.empty() ? "" : " ", r.unit);
+  }
+  if (!r.has_paper_diff || std::isnan(r.power.effect)) return "-";
+  std::string out = absl::StrFormat("%+.*f", d, r.power.effect);
+  if (!r.unit.empty()) absl::StrAppend(&out, " ", r.unit);
+  if (r.test.relative) {
+    absl::StrAppend(&out, absl::StrFormat(" (paper %+.*f, %+.1f%% of B)", d, r.paper_diff,
+                                          r.paper_b != 0 ? 100 * r.paper_diff / r.paper_b : std::nan("")));
+  }
+  return out;
+}
+
+// What this comparison's runs could see of the paper's effect: the power of
+// its test there, and the seeds 80 % power would need.
+std::string PowerCell(const ClaimResult& r) {
+  // No paper effect (a claim without a number): the smallest effect this test had 80 % power to see.
+  if (std::isnan(r.power.power)) {
+    if (r.test.kind == ClaimKind::kNoGain || !std::isfinite(r.comparison.mde80)) return "-";
+    return absl::StrFormat("80%% at +-%.*f", r.decimals, r.comparison.mde80);
+  }
+  std::string out = absl::StrFormat("%.2f", r.power.power);
+  if (r.power.seeds_for_80 > 0) {
+    absl::StrAppend(&out, " (80%: ", r.power.seeds_for_80 > 1000 ? std::string("> 1000") : absl::StrCat(r.power.seeds_for_80),
+                    " seeds)");
+  }
+  return out;
+}
+
+// The runs of each side that failed a health check (train/health.h), "none" when none did.
+std::string FlagsCell(const ClaimResult& r) {
+  std::vector<std::string> sides;
+  if (r.a_flagged > 0) sides.push_back(absl::StrCat(r.a_model, ": ", r.a_flagged, " of ", r.comparison.a.size(), " †"));
+  if (r.b_flagged > 0) sides.push_back(absl::StrCat(r.b_model, ": ", r.b_flagged, " of ", r.comparison.b.size(), " †"));
+  return sides.empty() ? "none" : absl::StrJoin(sides, ", ");
+}
+
 }  // namespace
 
 std::string ClaimsIndexMarkdown(const std::vector<std::string>& claims, const std::vector<SummaryEntry>& entries,
@@ -60,11 +102,16 @@ std::string ClaimsIndexMarkdown(const std::vector<std::string>& claims, const st
   std::string md = absl::StrCat(
       "## The paper's claims\n\n", "One line per claim of `published.json`. A claim tested by several tables shows "
       "the first test of each of its parts; the summary below has every test. Effects are A - B of the claim; the "
-      "interval is the one the verdict rests on (95% t, or TOST's 90% for \"no noticeable gain\").\n\n",
-      "| # | Claim | Tested in | Our effect | Verdict |\n|--:|:--|:--|:--|:--|\n");
+      "interval is the one the verdict rests on (95% t, or TOST's 90% for \"no noticeable gain\"). The paper's "
+      "effect is on our scale (a relative claim: the paper's relative difference times our mean of B); the power is "
+      "that of our test at the paper's effect, with the seeds 80% power there would need (where the paper gives no "
+      "number: the smallest effect our test had 80% power to see); flagged runs failed a "
+      "health check (†, see the experiment's Health section) and are in the test, not dropped.\n\n",
+      "| # | Claim | Tested in | Our effect | Paper's effect | Power at it | Flagged runs | Verdict |\n"
+      "|--:|:--|:--|:--|:--|:--|:--|:--|\n");
   for (size_t i = 0; i < claims.size(); ++i) {
     const std::string& claim = claims[i];
-    std::vector<std::string> where, effect, verdict;
+    std::vector<std::string> where, effect, paper, power, flags, verdict;
     std::map<std::string, int> parts;  // part -> tests seen
     int more = 0;
     for (const SummaryEntry& e : entries) {
@@ -74,26 +121,39 @@ std::string ClaimsIndexMarkdown(const std::vector<std::string>& claims, const st
         ++more;
         continue;
       }
-      const std::string prefix = r.test.part.empty() ? "" : absl::StrCat(r.test.part, ": ");
-      where.push_back(absl::StrCat(prefix, "[", e.experiment, " / ", r.table, "](", e.experiment, "/tables/",
-                                   r.table, ".md)"));
+      // A claim of several parts names each in "Tested in" as "(1) part: ..."; the other cells say "(1) ...".
+      const std::string number = r.test.part.empty() ? "" : absl::StrCat("(", parts.size(), ") ");
+      const std::string prefix = number;
+      where.push_back(absl::StrCat(number, r.test.part, r.test.part.empty() ? "" : ": ", "[", e.experiment, " / ",
+                                   r.table, "](", e.experiment, "/tables/", r.table, ".md)"));
       effect.push_back(absl::StrCat(prefix, r.a_model, " - ", r.b_model, " = ", Effect(r)));
+      paper.push_back(absl::StrCat(prefix, PaperEffect(r)));
+      power.push_back(absl::StrCat(prefix, PowerCell(r)));
+      flags.push_back(absl::StrCat(prefix, FlagsCell(r)));
       verdict.push_back(absl::StrCat(prefix, r.label));
     }
     for (const OutsideClaim& o : outside) {
       if (o.claim != claim) continue;
       where.push_back(absl::StrCat("[", o.where, "](", o.link, ")"));
       effect.push_back(o.effect);
+      paper.push_back("");
+      power.push_back("");
+      flags.push_back("");
       verdict.push_back(o.verdict);
     }
-    if (where.empty()) {
-      where.push_back("not tested by these experiments");
-      effect.push_back("");
-      verdict.push_back("untested");
-    }
+    if (where.empty()) where.push_back("not tested by these experiments");
+    if (verdict.empty()) verdict.push_back("untested");
     if (more > 0) where.back() += absl::StrCat(" (and ", more, " more test", more > 1 ? "s" : "", " below)");
-    absl::StrAppend(&md, "| ", i + 1, " | ", Cell(claim), " | ", Cell(absl::StrJoin(where, "; ")), " | ",
-                    Cell(absl::StrJoin(effect, "; ")), " | ", Cell(absl::StrJoin(verdict, "; ")), " |\n");
+    // Empty cells (an outside claim's) are left out of the joins.
+    const auto join = [](const std::vector<std::string>& cells) {
+      std::vector<std::string> kept;
+      for (const std::string& c : cells) {
+        if (!c.empty()) kept.push_back(c);
+      }
+      return Cell(absl::StrJoin(kept, "; "));
+    };
+    absl::StrAppend(&md, "| ", i + 1, " | ", Cell(claim), " | ", Cell(absl::StrJoin(where, "; ")), " | ", join(effect),
+                    " | ", join(paper), " | ", join(power), " | ", join(flags), " | ", join(verdict), " |\n");
   }
   return md + "\n";
 }

@@ -47,12 +47,52 @@ TEST(ClaimsIndexTest, OneLinePerClaimInThePapersOrder) {
   }();
   ASSERT_EQ(lines.size(), 4u) << md;
   EXPECT_EQ(lines[0], "| 1 | c1 | [ablation_latent / lat](ablation_latent/tables/lat.md) | A - B = -0.25 points, "
-                      "95% CI [-1.25, +0.75] | not reproduced |");
+                      "95% CI [-1.25, +0.75] | - | - | none | not reproduced |");
   EXPECT_THAT(lines[1], HasSubstr("[imitation_sim / t_val](imitation_sim/tables/t_val.md) (and 1 more test below)"));
-  EXPECT_THAT(lines[2], HasSubstr("| 3 | c3 | [params](params/tables/params.md) | 2.61x | reproduced |"));
-  EXPECT_THAT(lines[3], HasSubstr("GRU: [ablation_rnn / rnn]"));
-  EXPECT_THAT(lines[3], HasSubstr("MS-SSIM: A - B = +4.00 points"));
-  EXPECT_THAT(ClaimsIndexMarkdown({"c9"}, {}, {}), HasSubstr("| 1 | c9 | not tested by these experiments |  | untested |"));
+  EXPECT_THAT(lines[2], HasSubstr("| 3 | c3 | [params](params/tables/params.md) | 2.61x |  |  |  | reproduced |"));
+  EXPECT_THAT(lines[3], HasSubstr("(1) GRU: [ablation_rnn / rnn]"));
+  EXPECT_THAT(lines[3], HasSubstr("(2) MS-SSIM: [ablation_loss / loss]"));
+  EXPECT_THAT(lines[3], HasSubstr("(2) A - B = +4.00 points"));
+  EXPECT_THAT(ClaimsIndexMarkdown({"c9"}, {}, {}), HasSubstr("| 1 | c9 | not tested by these experiments |  |  |  |  | untested |"));
+}
+
+TEST(ClaimsIndexTest, ThePapersEffectThePowerAtItAndTheFlaggedRuns) {
+  SummaryEntry e = Entry("c1", "", "imitation_sim", "t_test", 6.5);
+  e.result.a_model = "CARNet";
+  e.result.b_model = "World Models";
+  e.result.comparison.a = {70, 71, 72, 73, 74};
+  e.result.comparison.b = {60, 64, 66, 42, 68};
+  e.result.has_paper_diff = true;
+  e.result.paper_diff = 5.71;
+  e.result.paper_b = 71.37;
+  e.result.power = {5.71, 0.62, 9};
+  e.result.b_flagged = 1;
+  std::string md = ClaimsIndexMarkdown({"c1"}, {e}, {});
+  EXPECT_THAT(md, HasSubstr("| CARNet - World Models = +6.50 points, 95% CI [+5.50, +7.50] | +5.71 points | "
+                            "0.62 (80%: 9 seeds) | World Models: 1 of 5 † | not reproduced |"))
+      << md;
+  // A relative claim: the paper's relative difference on our mean of B, here +8.0% of 2500 = +200.
+  e.result.test.relative = true;
+  e.result.paper_diff = 200;
+  e.result.paper_b = 2500;
+  e.result.power = {180, 0.3, 1200};
+  e.result.a_flagged = 2;
+  e.result.b_flagged = 0;
+  md = ClaimsIndexMarkdown({"c1"}, {e}, {});
+  EXPECT_THAT(md, HasSubstr("| +180.00 points (paper +200.00, +8.0% of B) | 0.30 (80%: > 1000 seeds) | CARNet: 2 of 5 † |"))
+      << md;
+  // "No noticeable gain": no effect to have power at; the margin instead.
+  e.result.test.kind = ClaimKind::kNoGain;
+  e.result.test.margin = 2;
+  e.result.power = {};
+  md = ClaimsIndexMarkdown({"c1"}, {e}, {});
+  EXPECT_THAT(md, HasSubstr("| none (margin +-2.00 points) | - |")) << md;
+  // A claim the paper gives no number for: the smallest effect the test could see.
+  e.result.test.kind = ClaimKind::kGreater;
+  e.result.has_paper_diff = false;
+  e.result.comparison.mde80 = 3.25;
+  md = ClaimsIndexMarkdown({"c1"}, {e}, {});
+  EXPECT_THAT(md, HasSubstr("| - | 80% at +-3.25 |")) << md;
 }
 
 TEST(ClaimsIndexTest, ReadsTheParameterClaim) {
