@@ -143,6 +143,7 @@ carnet_cc_test(
         "//core:testing",
         ":runner_lib",
         "//core:atomic_file",
+        "@absl",
     ],
 )
 

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <deque>
 #include <filesystem>
@@ -423,23 +424,39 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
     for (const auto& [pid, job] : running) busy += now - job.started;
     return now > pool_start ? busy / ((now - pool_start) * jobs) : 0.0;
   };
-  // Ends the sitting's record, also when a signal stops the pool.
-  auto record_sitting = [&]() -> absl::Status {
-    summary.wall_seconds = MonotonicSeconds() - pool_start;
+  // The sitting's record: rewritten every sitting_record_interval_s while it runs
+  // ("ended": false, the running processes' seconds so far counted), so a
+  // sitting killed outright (SIGKILL, a machine taken away) still leaves
+  // its time; ended (also by a signal) once the pool stops.
+  const std::string earlier_sittings =
+      common.sittings_log.empty() ? "" : ReadFile(common.sittings_log).value_or("");
+  auto record_sitting = [&](bool ended) -> absl::Status {
+    const double now = MonotonicSeconds();
+    summary.wall_seconds = now - pool_start;
     if (common.sittings_log.empty()) return absl::OkStatus();
+    double job_seconds = summary.job_seconds;
+    for (const auto& [pid, job] : running) job_seconds += now - job.started;
     const Json line{{"label", label},
                     {"jobs", jobs},
                     {"wall_seconds", summary.wall_seconds},
-                    {"job_seconds", summary.job_seconds},
-                    {"utilisation", summary.Utilisation()},
+                    {"job_seconds", job_seconds},
+                    {"utilisation", summary.wall_seconds > 0 ? job_seconds / (summary.wall_seconds * jobs) : 0.0},
                     {"longest_run", summary.longest_run},
                     {"longest_run_seconds", summary.longest_run_seconds},
                     {"trained", summary.trained},
                     {"reused", summary.reused},
                     {"failed", summary.failures.size()},
-                    {"stopped", local_stop.load()}};
-    const std::string before = ReadFile(common.sittings_log).value_or("");
-    return WriteFileAtomically(common.sittings_log, before + line.dump() + "\n");
+                    {"stopped", local_stop.load()},
+                    {"ended", ended}};
+    return WriteFileAtomically(common.sittings_log, earlier_sittings + line.dump() + "\n");
+  };
+  double last_record = pool_start;
+  auto record_sitting_now_and_then = [&] {
+    if (MonotonicSeconds() - last_record < common.sitting_record_interval_s) return;
+    last_record = MonotonicSeconds();
+    if (absl::Status s = record_sitting(/*ended=*/false); !s.ok()) {
+      std::fprintf(stderr, "runner: the sitting's record: %s\n", s.ToString().c_str());
+    }
   };
   StopChildrenOnSignals();
   while ((!pending.empty() && !local_stop.load()) || !running.empty()) {
@@ -475,7 +492,10 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
     };
     int status = 0;
     // The tail reads every running run's log: built only for the lines printed.
-    const pid_t pid = WaitCallingMeanwhile(&status, [&] { progress.Update(done, running_tail); });
+    const pid_t pid = WaitCallingMeanwhile(&status, [&] {
+      progress.Update(done, running_tail);
+      record_sitting_now_and_then();
+    });
     if (pid < 0) return absl::InternalError("wait() failed with runs outstanding");
     ForgetLocalChild(pid);
     auto it = running.find(pid);
@@ -532,7 +552,7 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
     ++done;
     progress.Update(done, absl::StrCat(summary.failures.size(), " failed"));
   }
-  RETURN_IF_ERROR(record_sitting());
+  RETURN_IF_ERROR(record_sitting(/*ended=*/true));
   if (local_stop.load()) {
     return absl::CancelledError(absl::StrCat("stopped by a signal: ", interrupted,
                                              " run(s) stopped at their checkpoints, ", pending.size(),

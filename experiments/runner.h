@@ -44,8 +44,11 @@ struct RunnerOptions {
   double progress_interval_s = 30;
   // Non-empty: ExecuteWork appends one JSON line per sitting here (also when
   // stopped by a signal): its wall time, job-seconds, utilisation and
-  // longest run, so that a long suite's time explains itself.
+  // longest run, so that a long suite's time explains itself. While the
+  // sitting runs its line is rewritten every sitting_record_interval_s
+  // ("ended": false), so a sitting killed outright still leaves its time.
   std::string sittings_log;
+  double sitting_record_interval_s = 60;
 };
 
 // The command line a data tool gets: --out=<dir> then --<key>=<value> for

@@ -4,6 +4,8 @@
 
 #include <cstdlib>
 
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
 #include "core/atomic_file.h"
 #include "core/testing.h"
 #include "gtest/gtest.h"
@@ -103,6 +105,7 @@ mkdir -p $o && echo "$@" > $o/args.txt && echo '{"status": "finished"}' > $o/res
   EXPECT_LE(summary->longest_run_seconds, summary->wall_seconds);
   EXPECT_EQ(summary->longest_run.empty(), false);
   const Json sitting = Json::parse(*ReadFile(out + "/sittings.jsonl"));
+  EXPECT_EQ(sitting.at("ended"), true);
   EXPECT_EQ(sitting.at("jobs"), 2);
   EXPECT_EQ(sitting.at("trained"), 2);
   EXPECT_DOUBLE_EQ(sitting.at("job_seconds").get<double>(), summary->job_seconds);
@@ -120,6 +123,46 @@ mkdir -p $o && echo "$@" > $o/args.txt && echo '{"status": "finished"}' > $o/res
   ASSERT_TRUE(again.ok());
   EXPECT_EQ(again->reused, 2);
   EXPECT_EQ(again->trained, 0);
+}
+
+// A sitting killed outright (SIGKILL, the machine taken away) writes no
+// final record: its line is rewritten while it runs, so its time so far
+// stays. The stand-in training copies the record it sees mid-run.
+TEST(RunnerTest, ASittingsRecordIsKeptUpToDateWhileItRuns) {
+  const std::string out = TestTempDir("sitting_record");
+  ASSERT_TRUE(MakeDirs(out).ok());
+  ASSERT_TRUE(WriteFileAtomically(out + "/sittings.jsonl", "{\"label\": \"an earlier sitting\"}\n").ok());
+  Script(out + "/train", absl::StrCat(R"(for a; do case $a in --out=*) o=${a#--out=};; esac; done
+sleep 1.5 && cp )", out, R"(/sittings.jsonl $o.seen
+mkdir -p $o/r && echo '{"status": "finished"}' > $o/r/result.json && echo "finished: $o/r"
+)"));
+  Plan plan;
+  PlannedRun run;
+  run.variant = "a";
+  run.dir = "runs/a/s0-00000000";
+  plan.runs = {run};
+  RunnerOptions options;
+  options.out_dir = out;
+  options.train_binary = out + "/train";
+  options.sittings_log = out + "/sittings.jsonl";
+  options.sitting_record_interval_s = 0.4;
+  ASSERT_TRUE(ExecuteRuns(plan, options).ok());
+  auto seen = ReadFile(out + "/" + run.dir + ".seen");
+  ASSERT_TRUE(seen.ok()) << seen.status();
+  const std::vector<std::string> mid = absl::StrSplit(*seen, '\n', absl::SkipEmpty());
+  ASSERT_EQ(mid.size(), 2u) << *seen;  // the earlier sitting's line, then this one's so far
+  EXPECT_EQ(Json::parse(mid[0]).at("label"), "an earlier sitting");
+  const Json so_far = Json::parse(mid[1]);
+  EXPECT_EQ(so_far.at("ended"), false);
+  EXPECT_EQ(so_far.at("trained"), 0);
+  // The running training's seconds are counted: at least the 0.4 s before the first record.
+  EXPECT_GE(so_far.at("job_seconds").get<double>(), 0.4);
+  EXPECT_LE(so_far.at("job_seconds").get<double>(), so_far.at("wall_seconds").get<double>() + 1e-6);
+  // Once the sitting ends, its line is replaced by the final one.
+  const std::vector<std::string> after = absl::StrSplit(*ReadFile(out + "/sittings.jsonl"), '\n', absl::SkipEmpty());
+  ASSERT_EQ(after.size(), 2u);
+  EXPECT_EQ(Json::parse(after[1]).at("ended"), true);
+  EXPECT_EQ(Json::parse(after[1]).at("trained"), 1);
 }
 
 // A run can train for an hour between two finished runs: meanwhile the
