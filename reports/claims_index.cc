@@ -122,9 +122,8 @@ std::string ClaimsIndexMarkdown(const std::vector<std::string>& claims, const st
         continue;
       }
       // A claim of several parts names each in "Tested in" as "(1) part: ..."; the other cells say "(1) ...".
-      const std::string number = r.test.part.empty() ? "" : absl::StrCat("(", parts.size(), ") ");
-      const std::string prefix = number;
-      where.push_back(absl::StrCat(number, r.test.part, r.test.part.empty() ? "" : ": ", "[", e.experiment, " / ",
+      const std::string prefix = r.test.part.empty() ? "" : absl::StrCat("(", parts.size(), ") ");
+      where.push_back(absl::StrCat(prefix, r.test.part, r.test.part.empty() ? "" : ": ", "[", e.experiment, " / ",
                                    r.table, "](", e.experiment, "/tables/", r.table, ".md)"));
       effect.push_back(absl::StrCat(prefix, r.a_model, " - ", r.b_model, " = ", Effect(r)));
       paper.push_back(absl::StrCat(prefix, PaperEffect(r)));
