@@ -342,3 +342,40 @@ sh_test(
     srcs = ["publish_results_test.sh"],
     data = ["publish_results.sh"],
 )
+
+# Where a suite's time went, from its run records and sittings.jsonl.
+carnet_cc_library(
+    name = "suite_time_lib",
+    srcs = ["suite_time.cc"],
+    hdrs = ["suite_time.h"],
+    deps = [
+        ":experiment_record",
+        ":run_dir",
+        "//core:atomic_file",
+        "//core:status_macros",
+        "@absl",
+        "@nlohmann_json",
+    ],
+)
+
+carnet_cc_test(
+    name = "suite_time_test",
+    srcs = ["suite_time_test.cc"],
+    deps = [
+        ":suite_time_lib",
+        "//core:atomic_file",
+        "//core:testing",
+        "@absl",
+    ],
+)
+
+#   bazel run //reports:suite_time -- --tree=reports/results/cpu
+carnet_cc_binary(
+    name = "suite_time",
+    srcs = ["suite_time_main.cc"],
+    deps = [
+        ":suite_time_lib",
+        "//core:user_path",
+        "@absl",
+    ],
+)

@@ -1,5 +1,9 @@
 #include "reports/experiment_record.h"
 
+#include <dirent.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <set>
 
 #include "absl/strings/str_cat.h"
@@ -178,6 +182,35 @@ json ExperimentRecordJson(const ExperimentRecord& record, const json& tables, co
   return {{"experiment", record.experiment}, {"title", record.title}, {"profile", record.profile},
           {"context", record.context}, {"variants", variants}, {"runs", runs}, {"tables", tables},
           {"figures", figures}};
+}
+
+namespace {
+
+void FindExperiments(const std::string& root, const std::string& rel, std::vector<std::string>* out) {
+  const std::string dir = rel.empty() ? root : absl::StrCat(root, "/", rel);
+  if (access(absl::StrCat(dir, "/", kExperimentRecordFile).c_str(), F_OK) == 0) {
+    out->push_back(rel.empty() ? "." : rel);
+    return;
+  }
+  DIR* d = opendir(dir.c_str());
+  if (d == nullptr) return;
+  std::vector<std::string> children;
+  while (dirent* e = readdir(d)) {
+    const std::string name = e->d_name;
+    if (name == "." || name == ".." || e->d_type != DT_DIR) continue;
+    children.push_back(name);
+  }
+  closedir(d);
+  std::sort(children.begin(), children.end());
+  for (const std::string& c : children) FindExperiments(root, rel.empty() ? c : absl::StrCat(rel, "/", c), out);
+}
+
+}  // namespace
+
+std::vector<std::string> ExperimentDirsBelow(const std::string& root) {
+  std::vector<std::string> out;
+  FindExperiments(root, "", &out);
+  return out;
 }
 
 }  // namespace carnet::reports

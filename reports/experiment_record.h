@@ -99,6 +99,11 @@ absl::StatusOr<FigureSpec> ParseFigureSpec(const nlohmann::json& j, const std::s
 absl::StatusOr<ExperimentRecord> ParseExperimentRecord(const nlohmann::json& j, const std::string& where);
 absl::StatusOr<ExperimentRecord> LoadExperimentRecord(const std::string& out_dir);
 
+// The directories below `root` that hold experiment.json, relative to it and
+// sorted ("." when root is one); an experiment's own subdirectories are not
+// searched.
+std::vector<std::string> ExperimentDirsBelow(const std::string& root);
+
 // The record as JSON; `tables` and `figures` are copied verbatim from the
 // experiment spec so that the record reads like it.
 nlohmann::json ExperimentRecordJson(const ExperimentRecord& record, const nlohmann::json& tables,

@@ -424,36 +424,11 @@ absl::StatusOr<RenderSummary> RenderExperiment(const std::string& out_dir, const
   return summary;
 }
 
-namespace {
-
-// Directories below `dir` (relative to `root`) holding experiment.json, sorted;
-// an experiment's own subdirectories are not searched.
-void FindExperiments(const std::string& root, const std::string& rel, std::vector<std::string>* out) {
-  const std::string dir = rel.empty() ? root : absl::StrCat(root, "/", rel);
-  if (access(absl::StrCat(dir, "/", kExperimentRecordFile).c_str(), F_OK) == 0) {
-    out->push_back(rel.empty() ? "." : rel);
-    return;
-  }
-  DIR* d = opendir(dir.c_str());
-  if (d == nullptr) return;
-  std::vector<std::string> children;
-  while (dirent* e = readdir(d)) {
-    const std::string name = e->d_name;
-    if (name == "." || name == ".." || e->d_type != DT_DIR) continue;
-    children.push_back(name);
-  }
-  closedir(d);
-  std::sort(children.begin(), children.end());
-  for (const std::string& c : children) FindExperiments(root, rel.empty() ? c : absl::StrCat(rel, "/", c), out);
-}
-
-}  // namespace
 
 absl::StatusOr<TreeSummary> RenderTree(const std::string& tree_dir, const Published& published,
                                        const GnuplotOptions& gnuplot) {
   TreeSummary tree;
-  std::vector<std::string> found;
-  FindExperiments(tree_dir, "", &found);
+  const std::vector<std::string> found = ExperimentDirsBelow(tree_dir);
   if (found.empty()) {
     return absl::NotFoundError(absl::StrCat(tree_dir, ": no experiment output directory (with ",
                                             kExperimentRecordFile, ") below it"));
