@@ -271,6 +271,7 @@ carnet_cc_binary(
     data = ["//reports/published"],
     deps = [
         "//core:user_path",
+        ":claims_index",
         ":power_plan",
         ":published",
         ":render_lib",

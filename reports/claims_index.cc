@@ -1,8 +1,10 @@
 #include "reports/claims_index.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -97,6 +99,56 @@ std::string FlagsCell(const ClaimResult& r) {
 
 }  // namespace
 
+namespace {
+
+// One claim's cells: for each of its parts (its first test), or each outside
+// answer, one entry; the "(1) " prefixes number a claim's parts.
+struct ClaimCells {
+  std::vector<std::string> where, effect, short_effect, paper, power, flags, verdict;
+  std::vector<std::pair<std::string, std::string>> pages;  // where it was tested: name, page relative to the tree
+  int more = 0;  // further tests of its parts, in the summary
+};
+
+ClaimCells CellsOf(const std::string& claim, const std::vector<SummaryEntry>& entries,
+                   const std::vector<OutsideClaim>& outside) {
+  ClaimCells c;
+  std::map<std::string, int> parts;  // part -> tests seen
+  for (const SummaryEntry& e : entries) {
+    const ClaimResult& r = e.result;
+    if (r.test.claim != claim) continue;
+    if (parts[r.test.part]++ > 0) {
+      ++c.more;
+      continue;
+    }
+    const std::string prefix = r.test.part.empty() ? "" : absl::StrCat("(", parts.size(), ") ");
+    c.where.push_back(absl::StrCat(prefix, r.test.part, r.test.part.empty() ? "" : ": ", "[", e.experiment, " / ",
+                                   r.table, "](", e.experiment, "/tables/", r.table, ".md)"));
+    c.effect.push_back(absl::StrCat(prefix, r.a_model, " - ", r.b_model, " = ", Effect(r)));
+    c.short_effect.push_back(absl::StrCat(prefix, Effect(r)));
+    c.paper.push_back(absl::StrCat(prefix, PaperEffect(r)));
+    c.power.push_back(absl::StrCat(prefix, PowerCell(r)));
+    c.flags.push_back(absl::StrCat(prefix, FlagsCell(r)));
+    c.verdict.push_back(absl::StrCat(prefix, r.label));
+    std::pair<std::string, std::string> page{e.experiment, e.experiment + "/README.md"};
+    if (std::find(c.pages.begin(), c.pages.end(), page) == c.pages.end()) c.pages.push_back(std::move(page));
+  }
+  for (const OutsideClaim& o : outside) {
+    if (o.claim != claim) continue;
+    c.where.push_back(absl::StrCat("[", o.where, "](", o.link, ")"));
+    c.effect.push_back(o.effect);
+    c.short_effect.push_back(o.effect);
+    c.verdict.push_back(o.verdict);
+    c.pages.push_back({o.where, o.link});
+  }
+  if (c.where.empty()) c.where.push_back("not tested by these experiments");
+  if (c.verdict.empty()) c.verdict.push_back("untested");
+  return c;
+}
+
+std::string Joined(const std::vector<std::string>& cells) { return Cell(absl::StrJoin(cells, "; ")); }
+
+}  // namespace
+
 std::string ClaimsIndexMarkdown(const std::vector<std::string>& claims, const std::vector<SummaryEntry>& entries,
                                 const std::vector<OutsideClaim>& outside) {
   std::string md = absl::StrCat(
@@ -110,51 +162,28 @@ std::string ClaimsIndexMarkdown(const std::vector<std::string>& claims, const st
       "| # | Claim | Tested in | Our effect | Paper's effect | Power at it | Flagged runs | Verdict |\n"
       "|--:|:--|:--|:--|:--|:--|:--|:--|\n");
   for (size_t i = 0; i < claims.size(); ++i) {
-    const std::string& claim = claims[i];
-    std::vector<std::string> where, effect, paper, power, flags, verdict;
-    std::map<std::string, int> parts;  // part -> tests seen
-    int more = 0;
-    for (const SummaryEntry& e : entries) {
-      const ClaimResult& r = e.result;
-      if (r.test.claim != claim) continue;
-      if (parts[r.test.part]++ > 0) {
-        ++more;
-        continue;
-      }
-      // A claim of several parts names each in "Tested in" as "(1) part: ..."; the other cells say "(1) ...".
-      const std::string prefix = r.test.part.empty() ? "" : absl::StrCat("(", parts.size(), ") ");
-      where.push_back(absl::StrCat(prefix, r.test.part, r.test.part.empty() ? "" : ": ", "[", e.experiment, " / ",
-                                   r.table, "](", e.experiment, "/tables/", r.table, ".md)"));
-      effect.push_back(absl::StrCat(prefix, r.a_model, " - ", r.b_model, " = ", Effect(r)));
-      paper.push_back(absl::StrCat(prefix, PaperEffect(r)));
-      power.push_back(absl::StrCat(prefix, PowerCell(r)));
-      flags.push_back(absl::StrCat(prefix, FlagsCell(r)));
-      verdict.push_back(absl::StrCat(prefix, r.label));
-    }
-    for (const OutsideClaim& o : outside) {
-      if (o.claim != claim) continue;
-      where.push_back(absl::StrCat("[", o.where, "](", o.link, ")"));
-      effect.push_back(o.effect);
-      paper.push_back("");
-      power.push_back("");
-      flags.push_back("");
-      verdict.push_back(o.verdict);
-    }
-    if (where.empty()) where.push_back("not tested by these experiments");
-    if (verdict.empty()) verdict.push_back("untested");
-    if (more > 0) where.back() += absl::StrCat(" (and ", more, " more test", more > 1 ? "s" : "", " below)");
-    // Empty cells (an outside claim's) are left out of the joins.
-    const auto join = [](const std::vector<std::string>& cells) {
-      std::vector<std::string> kept;
-      for (const std::string& c : cells) {
-        if (!c.empty()) kept.push_back(c);
-      }
-      return Cell(absl::StrJoin(kept, "; "));
-    };
-    absl::StrAppend(&md, "| ", i + 1, " | ", Cell(claim), " | ", Cell(absl::StrJoin(where, "; ")), " | ", join(effect),
-                    " | ", join(paper), " | ", join(power), " | ", join(flags), " | ", join(verdict), " |\n");
+    ClaimCells c = CellsOf(claims[i], entries, outside);
+    if (c.more > 0) c.where.back() += absl::StrCat(" (and ", c.more, " more test", c.more > 1 ? "s" : "", " below)");
+    absl::StrAppend(&md, "| ", i + 1, " | ", Cell(claims[i]), " | ", Joined(c.where), " | ", Joined(c.effect), " | ",
+                    Joined(c.paper), " | ", Joined(c.power), " | ", Joined(c.flags), " | ", Joined(c.verdict), " |\n");
   }
   return md + "\n";
+}
+
+std::string ShortClaimsMarkdown(const std::vector<std::string>& claims, const std::vector<SummaryEntry>& entries,
+                                const std::vector<OutsideClaim>& outside, const std::string& link_prefix) {
+  std::string md =
+      "| # | Claim | Our effect, CI | Paper's effect | Power at it | Flagged runs | Verdict |\n"
+      "|--:|:--|:--|:--|:--|:--|:--|\n";
+  for (size_t i = 0; i < claims.size(); ++i) {
+    const ClaimCells c = CellsOf(claims[i], entries, outside);
+    std::vector<std::string> links;
+    for (const auto& [name, page] : c.pages) links.push_back(absl::StrCat("[", name, "](", link_prefix, page, ")"));
+    absl::StrAppend(&md, "| ", i + 1, " | ", Cell(claims[i]), " | ", Joined(c.short_effect), " | ", Joined(c.paper),
+                    " | ", Joined(c.power), " | ", Joined(c.flags), " | ", Joined(c.verdict),
+                    links.empty() ? "" : absl::StrCat(" (", absl::StrJoin(links, ", "), ")"), " |\n");
+  }
+  return md;
 }
 
 absl::StatusOr<std::vector<OutsideClaim>> ReadParamClaims(const std::string& dir, const std::string& where) {

@@ -30,6 +30,13 @@ struct OutsideClaim {
 std::string ClaimsIndexMarkdown(const std::vector<std::string>& claims, const std::vector<SummaryEntry>& entries,
                                 const std::vector<OutsideClaim>& outside);
 
+// The same claims, short, for a page outside the tree (the top README): #,
+// claim, our effect and interval, the paper's effect, the power at it, the
+// flagged runs, the verdict with links to the experiments' READMEs
+// (`link_prefix` + "<experiment>/README.md", e.g. "reports/results/cpu/").
+std::string ShortClaimsMarkdown(const std::vector<std::string>& claims, const std::vector<SummaryEntry>& entries,
+                                const std::vector<OutsideClaim>& outside, const std::string& link_prefix);
+
 // <dir>/tables/params_claims.csv as outside claims ("where" = `where`); none
 // when the file does not exist.
 absl::StatusOr<std::vector<OutsideClaim>> ReadParamClaims(const std::string& dir, const std::string& where);

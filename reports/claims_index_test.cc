@@ -95,6 +95,23 @@ TEST(ClaimsIndexTest, ThePapersEffectThePowerAtItAndTheFlaggedRuns) {
   EXPECT_THAT(md, HasSubstr("| - | 80% at +-3.25 |")) << md;
 }
 
+TEST(ClaimsIndexTest, TheShortTableLinksTheExperimentsFromOutsideTheTree) {
+  SummaryEntry e = Entry("c1", "", "imitation_sim", "t_test", 6.5);
+  e.result.has_paper_diff = true;
+  e.result.paper_diff = 5.71;
+  e.result.power = {5.71, 0.62, 9};
+  const std::string md =
+      ShortClaimsMarkdown({"c1", "c2", "c3"}, {e}, {{"c2", "params", "params/tables/params.md", "2.61x", "reproduced"}},
+                          "reports/results/cpu/");
+  EXPECT_THAT(md, HasSubstr("| # | Claim | Our effect, CI | Paper's effect | Power at it | Flagged runs | Verdict |"));
+  EXPECT_THAT(md, HasSubstr("| 1 | c1 | +6.50 points, 95% CI [+5.50, +7.50] | +5.71 points | 0.62 (80%: 9 seeds) | none | "
+                            "not reproduced ([imitation_sim](reports/results/cpu/imitation_sim/README.md)) |"))
+      << md;
+  EXPECT_THAT(md, HasSubstr("| 2 | c2 | 2.61x |  |  |  | reproduced ([params](reports/results/cpu/params/tables/params.md)) |"))
+      << md;
+  EXPECT_THAT(md, HasSubstr("| 3 | c3 |  |  |  |  | untested |")) << md;
+}
+
 TEST(ClaimsIndexTest, ReadsTheParameterClaim) {
   const std::string dir = TestTempDir("params");
   EXPECT_TRUE(ReadParamClaims(dir, "params")->empty());

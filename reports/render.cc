@@ -457,7 +457,8 @@ absl::StatusOr<TreeSummary> RenderTree(const std::string& tree_dir, const Publis
   }
   ASSIGN_OR_RETURN(std::string summary, ClaimsSummaryMarkdown(claims, "this tree"));
   // The parameter ratio is answered by //tools:param_count, in params/.
-  ASSIGN_OR_RETURN(std::vector<OutsideClaim> outside, ReadParamClaims(absl::StrCat(tree_dir, "/params"), "params"));
+  ASSIGN_OR_RETURN(tree.outside, ReadParamClaims(absl::StrCat(tree_dir, "/params"), "params"));
+  const std::vector<OutsideClaim>& outside = tree.outside;
   const std::string md =
       absl::StrCat("# Paper claims across the experiments of this tree\n\n",
                    "Written by `bazel run //reports:render -- --tree=<this directory>` from the experiments below "

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "reports/claims_index.h"
 #include "reports/claims_summary.h"
 #include "reports/figures.h"
 #include "reports/published.h"
@@ -45,6 +46,7 @@ struct TreeSummary {
   std::vector<std::string> experiments;  // output directories rendered, relative to the tree
   std::vector<RenderSummary> rendered;   // in the same order
   std::vector<std::string> waiting;      // not rendered: a variant has no finished run yet
+  std::vector<OutsideClaim> outside;     // the claims answered outside the tables (params/)
 };
 
 // Renders every experiment output directory below `tree_dir` (each directory

@@ -7,6 +7,9 @@
 // claim test there (reports/power_plan.h): run it on a pilot before the long
 // run, to see what that run could decide and how many seeds it would need:
 //   bazel run //reports:render -- --tree=PILOT_OUT --plan_power
+// With --readme_claims (and --tree), it prints the claims table, short, with
+// links from the workspace root, for the top README's results section:
+//   bazel run //reports:render -- --tree=reports/results/cpu --readme_claims
 // Relative paths are taken from the workspace (BUILD_WORKSPACE_DIRECTORY).
 #include <cstdio>
 #include <cstdlib>
@@ -16,6 +19,7 @@
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
+#include "reports/claims_index.h"
 #include "reports/power_plan.h"
 #include "reports/published.h"
 #include "reports/render.h"
@@ -26,6 +30,8 @@ ABSL_FLAG(std::string, tree, "", "render every experiment output directory below
 ABSL_FLAG(std::string, published, carnet::reports::kDefaultPublishedPath, "the paper's numbers (published.json)");
 ABSL_FLAG(bool, plan_power, false,
           "also print the power at the paper's effect and the seeds 80% power would need, per claim test");
+ABSL_FLAG(bool, readme_claims, false,
+          "with --tree: also print the claims table, short, with links relative to the workspace root");
 
 int main(int argc, char** argv) {
   absl::ParseCommandLine(argc, argv);
@@ -40,6 +46,12 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "error: %s (pass --published=PATH)\n", published.status().ToString().c_str());
     return 1;
   }
+  const std::string tree_as_given = tree;
+  if (absl::GetFlag(FLAGS_readme_claims) && tree.empty()) {
+    std::fprintf(stderr, "usage: --readme_claims needs --tree=DIR\n");
+    return 2;
+  }
+  std::vector<carnet::reports::OutsideClaim> outside;
   std::vector<std::pair<std::string, carnet::reports::RenderSummary>> rendered;
   if (!out.empty()) {
     out = carnet::FromWorkspace(out);
@@ -56,6 +68,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "error: %s\n", summary.status().ToString().c_str());
       return 1;
     }
+    outside = summary->outside;
     for (size_t i = 0; i < summary->experiments.size(); ++i) {
       rendered.emplace_back(tree + "/" + summary->experiments[i], std::move(summary->rendered[i]));
     }
@@ -77,6 +90,12 @@ int main(int argc, char** argv) {
   if (absl::GetFlag(FLAGS_plan_power)) {
     const std::string plan = carnet::reports::PowerPlanMarkdown(claims);
     std::printf("\n%s", plan.empty() ? "No tested claim to plan for (a smoke run assesses none).\n" : plan.c_str());
+  }
+  if (absl::GetFlag(FLAGS_readme_claims)) {
+    // The links start as --tree did: from the workspace root when it was relative.
+    std::string prefix = tree_as_given;
+    while (!prefix.empty() && prefix.back() == '/') prefix.pop_back();
+    std::printf("\n%s", carnet::reports::ShortClaimsMarkdown(published->claims, claims, outside, prefix + "/").c_str());
   }
   return figure_errors ? 1 : 0;
 }
