@@ -417,12 +417,16 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
   const int jobs = std::clamp(common.jobs, 1, kMaxLocalJobs);
   summary.jobs = jobs;
   const double pool_start = MonotonicSeconds();
-  // Job-seconds / (wall seconds x jobs), the running processes included.
-  auto utilisation = [&] {
-    const double now = MonotonicSeconds();
+  // Job-seconds until `now`, the running processes' so far included.
+  auto busy_seconds = [&](double now) {
     double busy = summary.job_seconds;
     for (const auto& [pid, job] : running) busy += now - job.started;
-    return now > pool_start ? busy / ((now - pool_start) * jobs) : 0.0;
+    return busy;
+  };
+  // Job-seconds / (wall seconds x jobs).
+  auto utilisation = [&] {
+    const double now = MonotonicSeconds();
+    return now > pool_start ? busy_seconds(now) / ((now - pool_start) * jobs) : 0.0;
   };
   // The sitting's record: rewritten every sitting_record_interval_s while it runs
   // ("ended": false, the running processes' seconds so far counted), so a
@@ -434,8 +438,7 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
     const double now = MonotonicSeconds();
     summary.wall_seconds = now - pool_start;
     if (common.sittings_log.empty()) return absl::OkStatus();
-    double job_seconds = summary.job_seconds;
-    for (const auto& [pid, job] : running) job_seconds += now - job.started;
+    const double job_seconds = busy_seconds(now);
     const Json line{{"label", label},
                     {"jobs", jobs},
                     {"wall_seconds", summary.wall_seconds},
