@@ -78,7 +78,7 @@ std::string PaperEffect(const ClaimResult& r) {
 std::string PowerCell(const ClaimResult& r) {
   // No paper effect (a claim without a number): the smallest effect this test had 80 % power to see.
   if (std::isnan(r.power.power)) {
-    if (r.test.kind == ClaimKind::kNoGain || !std::isfinite(r.comparison.mde80)) return "-";
+    if (r.test.kind == ClaimKind::kNoGain || !std::isfinite(r.comparison.mde80)) return "-";  // untested
     return absl::StrFormat("80%% at +-%.*f", r.decimals, r.comparison.mde80);
   }
   std::string out = absl::StrFormat("%.2f", r.power.power);
@@ -157,7 +157,8 @@ std::string ClaimsIndexMarkdown(const std::vector<std::string>& claims, const st
       "interval is the one the verdict rests on (95% t, or TOST's 90% for \"no noticeable gain\"). The paper's "
       "effect is on our scale (a relative claim: the paper's relative difference times our mean of B); the power is "
       "that of our test at the paper's effect, with the seeds 80% power there would need (where the paper gives no "
-      "number: the smallest effect our test had 80% power to see); flagged runs failed a "
+      "number: the smallest effect our test had 80% power to see; for \"no noticeable gain\", whose paper effect is "
+      "none: the power of the equivalence test to show it were there no difference); flagged runs failed a "
       "health check (†, see the experiment's Health section) and are in the test, not dropped.\n\n",
       "| # | Claim | Tested in | Our effect | Paper's effect | Power at it | Flagged runs | Verdict |\n"
       "|--:|:--|:--|:--|:--|:--|:--|:--|\n");

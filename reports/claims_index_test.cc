@@ -87,6 +87,11 @@ TEST(ClaimsIndexTest, ThePapersEffectThePowerAtItAndTheFlaggedRuns) {
   e.result.power = {};
   md = ClaimsIndexMarkdown({"c1"}, {e}, {});
   EXPECT_THAT(md, HasSubstr("| none (margin +-2.00 points) | - |")) << md;
+  // Its power: the equivalence test's at no difference.
+  e.result.power = {0, 0.42, 9};
+  md = ClaimsIndexMarkdown({"c1"}, {e}, {});
+  EXPECT_THAT(md, HasSubstr("| none (margin +-2.00 points) | 0.42 (80%: 9 seeds) |")) << md;
+  e.result.power = {};
   // A claim the paper gives no number for: the smallest effect the test could see.
   e.result.test.kind = ClaimKind::kGreater;
   e.result.has_paper_diff = false;

@@ -11,8 +11,6 @@
 namespace carnet::reports {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
 std::string Num(double v, int decimals) { return std::isnan(v) ? "-" : absl::StrFormat("%.*f", decimals, v); }
 
 }  // namespace
@@ -34,14 +32,10 @@ std::vector<PowerPlanRow> PowerPlan(const std::vector<SummaryEntry>& entries) {
     const double planned_se = c.test.se * std::sqrt(static_cast<double>(row.n) / kPlannedSeeds);
     const double planned_df = c.paired ? kPlannedSeeds - 1 : 2.0 * (kPlannedSeeds - 1);
     row.mde_planned = MinimalDetectableEffect(planned_se, planned_df, 0.80, c.alpha);
-    if (r.test.kind == ClaimKind::kNoGain) {
-      row.effect = r.test.margin;
-      row.power_now = kNaN;
-    } else {
-      row.effect = r.power.effect;
-      row.power_now = r.power.power;
-      row.seeds_for_80 = std::isnan(r.power.effect) ? 0 : r.power.seeds_for_80;
-    }
+    // A no-gain claim's power is TOST's to show equivalence at no true difference (AssessClaim).
+    row.effect = r.test.kind == ClaimKind::kNoGain ? r.test.margin : r.power.effect;
+    row.power_now = r.power.power;
+    row.seeds_for_80 = std::isnan(r.power.power) ? 0 : r.power.seeds_for_80;
     rows.push_back(row);
   }
   return rows;
@@ -56,8 +50,8 @@ std::string PowerPlanMarkdown(const std::vector<SummaryEntry>& entries) {
       "seed's difference, the power of the test at the paper's effect with the seeds there are, the difference ",
       kPlannedSeeds,
       " seeds detect with 80% power, and the seeds 80% power at the paper's effect would need. For a \"no "
-      "noticeable gain\" claim the effect column is its equivalence margin: ",
-      kPlannedSeeds, " seeds settle it when their detectable difference is well inside the margin.\n\n",
+      "noticeable gain\" claim the effect column is its equivalence margin, and the power is that of its "
+      "equivalence test (TOST) to show it were there no difference at all.\n\n",
       "| Claim | Experiment / table | n | SD of a seed's difference | Paper's effect (margin) | Power now | "
       "Detectable at ",
       kPlannedSeeds, " seeds | Seeds for 80% power |\n|:--|:--|--:|--:|--:|--:|--:|--:|\n");
@@ -69,7 +63,7 @@ std::string PowerPlanMarkdown(const std::vector<SummaryEntry>& entries) {
     const std::string effect = std::isnan(row.effect) ? std::string("not given")
                                : equivalence           ? absl::StrFormat("±%.*f", d, row.effect)
                                                        : absl::StrFormat("%+.*f", d, row.effect);
-    const std::string seeds = equivalence || row.seeds_for_80 == 0 ? std::string("-")
+    const std::string seeds = row.seeds_for_80 == 0 ? std::string("-")
                               : row.seeds_for_80 > 1000          ? std::string("> 1000")
                                                                  : absl::StrCat(row.seeds_for_80);
     absl::StrAppend(&md, "| ", what, " | ", row.entry->experiment, " / ", r.table, " | ", row.n, " | ", Num(row.sd, d),

@@ -22,9 +22,9 @@ struct PowerPlanRow {
   int n = 0;               // pairs (paired) or the smaller side's runs
   double sd = 0;           // SD of the per-seed differences (paired), else the pooled SD of one run
   double effect = 0;       // the paper's effect (NaN: none), or the margin of a no_gain claim
-  double power_now = 0;    // at the paper's effect with n (NaN: no effect)
+  double power_now = 0;    // at the paper's effect with n (NaN: no effect); no_gain: TOST's at none
   double mde_planned = 0;  // detectable with 80% power at kPlannedSeeds seeds
-  int seeds_for_80 = 0;    // 80% power at the paper's effect (0: no effect)
+  int seeds_for_80 = 0;    // for 80% power there (0: no effect)
 };
 
 // One row per distinct tested superiority or equivalence comparison.

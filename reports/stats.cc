@@ -284,6 +284,47 @@ int SeedsForPower(double effect, double sd, double power, double alpha, int max_
   return max_n + 1;
 }
 
+double TostPower(double true_diff, double margin, double se, double df, double alpha) {
+  if (!(se > 0) || !(df > 0) || !(margin > 0)) return kNaN;
+  const double t = StudentTQuantile(1 - alpha, df);
+  auto phi = [](double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); };
+  // u = s / se: V = df u^2 ~ chi^2_df, so f(u) = 2 df u f_chi2(df u^2). TOST
+  // rejects both nulls only where margin - t s > 0, i.e. u < margin / (t se).
+  const double half_df = df / 2;
+  const double log_norm = std::log(2.0 * df) - half_df * std::log(2.0) - std::lgamma(half_df);
+  auto density = [&](double u) {
+    if (u <= 0) return df == 1 ? std::exp(log_norm) * std::sqrt(df) : 0.0;  // the limit u -> 0
+    const double v = df * u * u;
+    return std::exp(log_norm + std::log(u) + (half_df - 1) * std::log(v) - v / 2);
+  };
+  auto rejects = [&](double u) {
+    const double half_width = margin - t * se * u;
+    return half_width > 0 ? phi((half_width - true_diff) / se) - phi((-half_width - true_diff) / se) : 0.0;
+  };
+  // u keeps to 1 +- 10 / sqrt(df) but for a mass below 1e-20 (for df = 1, u = |Z|).
+  const double spread = 10 / std::sqrt(df);
+  const double lo = std::max(0.0, 1 - spread);
+  const double hi = std::min(margin / (t * se), 1 + spread);
+  if (!(hi > lo)) return 0;
+  constexpr int kIntervals = 4000;  // even, for Simpson's rule
+  const double h = (hi - lo) / kIntervals;
+  double sum = rejects(lo) * density(lo) + rejects(hi) * density(hi);
+  for (int i = 1; i < kIntervals; ++i) {
+    const double u = lo + i * h;
+    sum += (i % 2 == 1 ? 4 : 2) * rejects(u) * density(u);
+  }
+  return std::clamp(sum * h / 3, 0.0, 1.0);
+}
+
+int SeedsForTostPower(double margin, double sd, double power, double alpha, int max_n, bool two_samples) {
+  if (!(sd > 0)) return 2;
+  for (int n = 2; n <= max_n; ++n) {
+    const double df = two_samples ? 2.0 * (n - 1) : n - 1;
+    if (TostPower(0, margin, sd / std::sqrt(static_cast<double>(n)), df, alpha) >= power) return n;
+  }
+  return max_n + 1;
+}
+
 std::vector<double> HolmAdjust(const std::vector<double>& p) {
   const size_t k = p.size();
   std::vector<size_t> order(k);

@@ -117,6 +117,24 @@ double MinimalDetectableEffect(double se, double df, double power = 0.80, double
 int SeedsForPower(double effect, double sd, double power = 0.80, double alpha = 0.05, int max_n = 1000,
                   bool two_samples = false);
 
+// The power of TOST (two one-sided t-tests at level alpha each, the 90%
+// interval's test at alpha = 0.05) to show |diff| < margin when the true
+// difference is `true_diff` and the estimate has standard error `se` with
+// `df` degrees of freedom: P(|d| < margin - t s), t = t_{1 - alpha, df},
+// with d ~ N(true_diff, se^2) and the estimated standard error s
+// independent, s^2 / se^2 ~ chi^2_df / df (for Welch, Satterthwaite's
+// approximation). Exact (Owen's Q as a one-dimensional integral over s,
+// Simpson's rule), not the P1 + P2 - 1 shortcut, which goes negative for
+// small n. NaN when se <= 0, df <= 0 or margin <= 0.
+double TostPower(double true_diff, double margin, double se, double df, double alpha = 0.05);
+
+// SeedsForPower's count for TOST: the smallest n >= 2 at which it reaches
+// `power` to show equivalence within +-margin when there is no true
+// difference and its standard error is sd / sqrt(n) (df = n - 1, or with
+// `two_samples` 2 (n - 1)); max_n + 1 when even max_n does not.
+int SeedsForTostPower(double margin, double sd, double power = 0.80, double alpha = 0.05, int max_n = 1000,
+                      bool two_samples = false);
+
 // Holm's step-down adjustment of a family of p-values, in the input's order:
 // sort ascending, p_(i) * (k - i + 1) (1-based i), running maximum, capped at 1.
 std::vector<double> HolmAdjust(const std::vector<double>& p);

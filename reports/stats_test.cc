@@ -260,5 +260,34 @@ TEST(StatsTest, PowerSeedsAndDetectableEffectMatchR) {
   EXPECT_NEAR(TTestPower(MinimalDetectableEffect(10 / std::sqrt(5.0), 4), 10 / std::sqrt(5.0), 4), 0.80, 1e-9);
 }
 
+// reports/testdata/independent_tost_power.R: R's integrate() of the same
+// integral, and its seeded simulation of the test itself (2e6 draws, which
+// agree with it within 0.0003).
+TEST(StatsTest, TostPowerAndSeedsMatchR) {
+  struct Case {
+    double delta, margin, se, df, power;
+  };
+  for (const Case& c : {Case{0, 2, 0.787, 4, 0.420350035740465}, Case{0.5, 2, 0.5, 9, 0.866817703556805},
+                        Case{0, 1, 0.4, 2.5, 0.335356669597641}, Case{0, 2, 1.5, 2, 0.0638814574871174},
+                        Case{-1, 2, 0.3, 30, 0.946506623472698}}) {
+    EXPECT_NEAR(TostPower(c.delta, c.margin, c.se, c.df), c.power, 1e-7) << c.delta << " " << c.se << " " << c.df;
+    EXPECT_NEAR(TostPower(-c.delta, c.margin, c.se, c.df), c.power, 1e-7) << "symmetric in the true difference";
+  }
+  // Large df: s is se, and TOST is two z-tests at +-margin: Phi(m/se - z) - Phi(-m/se + z), z = 1.644854.
+  const double z = 1.6448536269514722;
+  const double by_hand = 0.5 * std::erfc(-(2.5 - z) / std::sqrt(2.0)) - 0.5 * std::erfc(-(-2.5 + z) / std::sqrt(2.0));
+  EXPECT_NEAR(TostPower(0, 2.5, 1, 1e6), by_hand, 1e-5);
+  // A margin the test cannot reach: the interval is wider than it on every draw but the rarest.
+  EXPECT_LT(TostPower(0, 0.1, 10, 3), 1e-6);
+  EXPECT_TRUE(std::isnan(TostPower(0, 0, 1, 4)));
+  EXPECT_TRUE(std::isnan(TostPower(0, 2, 0, 4)));
+  EXPECT_EQ(SeedsForTostPower(2, 1.76), 9);
+  EXPECT_EQ(SeedsForTostPower(1, 1), 11);
+  EXPECT_EQ(SeedsForTostPower(2, 3), 21);
+  EXPECT_EQ(SeedsForTostPower(2, 1.76, 0.80, 0.05, 1000, /*two_samples=*/true), 8);
+  EXPECT_EQ(SeedsForTostPower(1, 1, 0.80, 0.05, 1000, true), 10);
+  EXPECT_EQ(SeedsForTostPower(2, 3, 0.80, 0.05, 1000, true), 20);
+}
+
 }  // namespace
 }  // namespace carnet::reports

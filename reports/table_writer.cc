@@ -307,7 +307,8 @@ void AssessClaim(ClaimResult& r, const std::string& not_assessed) {
              : r.paper_b > 0 && our_b > 0 ? r.paper_diff / r.paper_b * our_b
                                           : std::numeric_limits<double>::quiet_NaN();
   }
-  r.power = PowerAtEffect(r.comparison, effect);
+  r.power = r.test.kind == ClaimKind::kNoGain ? PowerToShowEquivalence(r.comparison, r.test.margin)
+                                              : PowerAtEffect(r.comparison, effect);
   r.verdict =
       not_assessed.empty() ? Decide(r.test.kind, r.test.margin, r.comparison, effect) : Verdict::kNotAssessed;
   r.label = VerdictLabel(r.verdict, WithUnit(Fixed(r.test.margin, r.decimals), r.unit), not_assessed);
@@ -338,6 +339,13 @@ std::string ClaimEvidence(const ClaimResult& r) {
                     absl::StrFormat(" TOST: df = %.*f, ", c.paired ? 0 : 1, c.test.df), PValue(TostP(c, r.test.margin)));
     if (std::fabs(c.test.diff) > r.test.margin) {
       absl::StrAppend(&s, "; test of a difference beyond ±", margin, ": ", PValue(BeyondMarginP(c, r.test.margin)));
+    }
+    if (r.verdict == Verdict::kInconclusive && !std::isnan(r.power.power)) {
+      absl::StrAppend(&s, absl::StrFormat("; were there no difference, this test would show it with power %.2f",
+                                          r.power.power),
+                      ", 80% power needs ",
+                      r.power.seeds_for_80 > 1000 ? std::string("more than 1000") : absl::StrCat(r.power.seeds_for_80),
+                      " seeds");
     }
   } else {
     absl::StrAppend(&s, ", 95% CI ", Bracket(c.ci95, d), ", ", Bootstrap(c, d), "; ", test,

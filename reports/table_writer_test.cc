@@ -116,11 +116,13 @@ carnet256,CARNet (latent size = 256),1,77.5,,77.5,77.5,77.3,0.41,100,77.5,runs/c
 )txt");
   // Fewer than 5 runs per side: no bootstrap. The exact MDE (2.69454) and
   // the power at the paper's +5.71 (0.999859) are R's for se 0.707107 and
-  // Welch's df 3.857 (reports/testdata/independent_power.R's recipe).
+  // Welch's df 3.857 (reports/testdata/independent_power.R's recipe); a
+  // no-gain claim's power is TOST's at no difference, 0.533946 with 5
+  // seeds for 80% (independent_tost_power.R's function, same se and df).
   EXPECT_EQ(table->claims_csv, R"txt(claim,part,test,a,b,paired,n_a,n_b,diff,se,df,t,p,ci95_low,ci95_high,ci90_low,ci90_high,bootstrap95_low,bootstrap95_high,mde80,margin,tost_p,beyond_margin_p,paper_diff,paper_effect,power_at_paper_effect,seeds_for_80_power,verdict
 CARNet-128 beats World Models on simulated imitation accuracy (about +6 points),,greater,carnet128,wm,no,4,3,6,0.707107,3.85714,8.48528,0.00123971,4.00775,7.99225,4.47637,7.52363,,,2.69454,,,,5.71,5.71,0.999859,2,reproduced
-latent 256 gives no noticeable gain over 128 on simulated data,,no_gain,carnet256,carnet128,no,1,4,0.5,,,,,,,,,,,,2,,,0.22,,,,cannot be tested here
-convolutional self-attention gives no noticeable gain,,no_gain,carnet128,wm,no,4,3,6,0.707107,3.85714,8.48528,0.00123971,4.00775,7.99225,4.47637,7.52363,,,2.69454,2,0.997317,0.00268253,5.71,,,,contradicted (a difference larger than 2.00 points)
+latent 256 gives no noticeable gain over 128 on simulated data,,no_gain,carnet256,carnet128,no,1,4,0.5,,,,,,,,,,,,2,,,0.22,0,,,cannot be tested here
+convolutional self-attention gives no noticeable gain,,no_gain,carnet128,wm,no,4,3,6,0.707107,3.85714,8.48528,0.00123971,4.00775,7.99225,4.47637,7.52363,,,2.69454,2,0.997317,0.00268253,5.71,0,0.533946,5,contradicted (a difference larger than 2.00 points)
 )txt");
 }
 

@@ -127,6 +127,16 @@ PowerAt PowerAtEffect(const Comparison& c, double effect) {
   return p;
 }
 
+PowerAt PowerToShowEquivalence(const Comparison& c, double margin) {
+  PowerAt p;
+  p.effect = 0;
+  if (!c.tested || !(c.test.se > 0) || !(margin > 0)) return p;
+  p.power = TostPower(0, margin, c.test.se, c.test.df, c.alpha);
+  const double n_now = static_cast<double>(c.paired ? c.a.size() : std::min(c.a.size(), c.b.size()));
+  p.seeds_for_80 = SeedsForTostPower(margin, c.test.se * std::sqrt(n_now), 0.80, c.alpha, 1000, !c.paired);
+  return p;
+}
+
 Verdict Decide(ClaimKind kind, double margin, const Comparison& c, double paper_effect) {
   if (!c.tested) return Verdict::kUntestable;
   if (kind == ClaimKind::kNoGain) {

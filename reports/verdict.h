@@ -19,6 +19,8 @@
 //   reproduced (equivalent within +-m)        lies inside (-m, +m)
 //   inconclusive                              overlaps +-m
 //   contradicted (a difference larger than m) lies wholly beyond +m or -m
+// and the power beside it is TOST's to show equivalence if there is no true
+// difference (exact, reports/stats.h TostPower).
 // A difference is paired (mean, CIs and t of the per-seed differences) when
 // both variants ran on exactly the same seeds; otherwise Welch's test of two
 // independent samples. Bootstrap intervals exist only from kMinBootstrapRuns
@@ -79,6 +81,11 @@ struct PowerAt {
   int seeds_for_80 = 0;
 };
 PowerAt PowerAtEffect(const Comparison& c, double effect);
+// For a "no noticeable gain" claim, whose paper effect is none: the power of
+// TOST to show equivalence within +-margin when there is no true difference
+// (effect 0), and the seeds 80% power there would need (reports/stats.h
+// TostPower). NaN / 0 when untested.
+PowerAt PowerToShowEquivalence(const Comparison& c, double margin);
 
 // a[i] and b[i] come from the same seed.
 absl::StatusOr<Comparison> ComparePaired(const std::vector<double>& a, const std::vector<double>& b,

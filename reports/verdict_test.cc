@@ -93,6 +93,12 @@ TEST(VerdictTest, EquivalenceInconclusive) {
   EXPECT_EQ(Decide(ClaimKind::kNoGain, 2.0, c), Verdict::kInconclusive);
   EXPECT_GT(TostP(c, 2.0), 0.05);
   EXPECT_EQ(VerdictLabel(Verdict::kInconclusive, "2.00 points"), "inconclusive");
+  // What 5 such seeds could show were there no difference: R (reports/testdata/independent_tost_power.R).
+  const PowerAt at = PowerToShowEquivalence(c, 2.0);
+  EXPECT_EQ(at.effect, 0);
+  EXPECT_NEAR(at.power, 0.104036444454106, 1e-7);
+  EXPECT_EQ(at.seeds_for_80, 18);
+  EXPECT_TRUE(std::isnan(PowerToShowEquivalence(Comparison{}, 2.0).power));  // untested
 }
 
 TEST(VerdictTest, EquivalenceContradicted) {
