@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <set>
 #include <utility>
 
@@ -28,14 +29,51 @@ absl::StatusOr<double> Number(const json& object, const char* field, const std::
   return it->get<double>();
 }
 
-// The stages `run_json` (at `path`) trained itself, added to `time`; a stage
-// key already counted (`counted`) is not counted again.
+// The metrics.jsonl rows of `stages` beside run.json `path`, added to
+// `overhead` by stage name (rows without step_seconds, of older builds, are
+// left out).
+absl::Status AddEpochOverhead(const std::string& path, const std::set<std::string>& stages,
+                              std::map<std::string, EpochOverhead>* overhead) {
+  if (stages.empty()) return absl::OkStatus();
+  const std::string metrics = absl::StrCat(path.substr(0, path.rfind('/') + 1), "metrics.jsonl");
+  if (!std::filesystem::exists(metrics)) return absl::OkStatus();
+  ASSIGN_OR_RETURN(const std::string text, ReadFile(metrics));
+  std::set<std::string> seen;
+  int line_number = 0;
+  for (absl::string_view line : absl::StrSplit(text, '\n', absl::SkipEmpty())) {
+    ++line_number;
+    const std::string where = absl::StrCat(metrics, ": line ", line_number);
+    const json row = json::parse(line, nullptr, /*allow_exceptions=*/false);
+    if (!row.is_object()) return absl::DataLossError(absl::StrCat(where, " is not a JSON object"));
+    const std::string stage = row.value("stage", std::string());
+    if (stages.count(stage) == 0 || !row.contains("step_seconds")) continue;
+    ASSIGN_OR_RETURN(const double epoch, Number(row, "epoch", where));
+    ASSIGN_OR_RETURN(const double seconds, Number(row, "epoch_seconds", where));
+    ASSIGN_OR_RETURN(const double steps, Number(row, "step_seconds", where));
+    ASSIGN_OR_RETURN(const double eval, Number(row, "eval_seconds", where));
+    EpochOverhead& o = (*overhead)[stage];
+    o.stage = stage;
+    if (seen.insert(stage).second) ++o.stages;
+    ++o.epochs;
+    o.epoch_seconds += seconds;
+    o.work_seconds += steps + eval;
+    if (epoch > 1) {
+      o.later_epoch_seconds += seconds;
+      o.later_work_seconds += steps + eval;
+    }
+  }
+  return absl::OkStatus();
+}
+
+// The stages `run_json` (at `path`) trained itself, added to `time` and
+// `overhead`; a stage key already counted (`counted`) is not counted again.
 absl::Status AddTrainedStages(const json& run_json, const std::string& path, std::set<std::string>* counted,
-                              ExperimentTime* time) {
+                              ExperimentTime* time, std::map<std::string, EpochOverhead>* overhead) {
   const auto times = run_json.find("stage_times");
   if (times == run_json.end()) return absl::OkStatus();  // a build older than stage_times
   if (!times->is_object()) return absl::DataLossError(absl::StrCat(path, ": 'stage_times' is not an object"));
   const json shared = run_json.value("shared_stages", json::object());
+  std::set<std::string> trained_here;
   for (const auto& [stage, t] : times->items()) {
     const std::string where = absl::StrCat(path, ": stage_times.", stage);
     std::string key = absl::StrCat(path, "#", stage);  // not shared: its own
@@ -55,8 +93,9 @@ absl::Status AddTrainedStages(const json& run_json, const std::string& path, std
     if (t.contains("load_average_start") && t["load_average_start"].is_number()) {
       time->load_at_start.push_back(t["load_average_start"].get<double>());
     }
+    trained_here.insert(stage);
   }
-  return absl::OkStatus();
+  return AddEpochOverhead(path, trained_here, overhead);
 }
 
 absl::StatusOr<SittingsTime> ReadSittings(const std::string& path) {
@@ -97,11 +136,30 @@ std::string Row(const std::string& name, const ExperimentTime& t) {
                          std::isnan(median_load) ? std::string("-") : absl::StrFormat("%.1f", median_load));
 }
 
+std::string Ratio(double a, double b) { return b > 0 ? absl::StrFormat("%.2f", a / b) : std::string("-"); }
+
+std::string EpochOverheadMarkdown(const std::vector<EpochOverhead>& overhead) {
+  if (overhead.empty()) return "";
+  std::string md =
+      "\n## Epoch time against its steps and validation\n\n"
+      "Per stage, from the training runs' metrics.jsonl (each stage counted once): the epochs' wall time over the "
+      "time of their training steps and validation passes (1.00: nothing else). A stage's first epoch also does its "
+      "one-time set-up (a stage on frozen features encodes them there), so the last column leaves it out.\n\n"
+      "| Stage | Stages | Epochs | Epoch / (steps + validation) | After the first epoch |\n"
+      "|:--|--:|--:|--:|--:|\n";
+  for (const EpochOverhead& o : overhead) {
+    absl::StrAppend(&md, "| ", o.stage, " | ", o.stages, " | ", o.epochs, " | ", Ratio(o.epoch_seconds, o.work_seconds),
+                    " | ", Ratio(o.later_epoch_seconds, o.later_work_seconds), " |\n");
+  }
+  return md;
+}
+
 }  // namespace
 
 absl::StatusOr<SuiteTime> ReadSuiteTime(const std::string& tree) {
   SuiteTime suite;
   std::set<std::string> counted;  // stage keys, across experiments: a shared stage counts once
+  std::map<std::string, EpochOverhead> overhead;
   for (const std::string& rel : ExperimentDirsBelow(tree)) {
     const std::string out_dir = rel == "." ? tree : absl::StrCat(tree, "/", rel);
     ASSIGN_OR_RETURN(const ExperimentRecord record, LoadExperimentRecord(out_dir));
@@ -117,7 +175,7 @@ absl::StatusOr<SuiteTime> ReadSuiteTime(const std::string& tree) {
       const std::string training = outcome->value("train_run_dir", run_dir);
       const std::string training_json = absl::StrCat(out_dir, "/", training, "/run.json");
       ASSIGN_OR_RETURN(const json trained, ReadJsonFile(training_json));
-      RETURN_IF_ERROR(AddTrainedStages(trained, training_json, &counted, &time));
+      RETURN_IF_ERROR(AddTrainedStages(trained, training_json, &counted, &time, &overhead));
       if (training == run_dir) continue;
       const std::string dqn_json = absl::StrCat(out_dir, "/", run_dir, "/run.json");
       ASSIGN_OR_RETURN(const json dqn, ReadJsonFile(dqn_json));
@@ -130,6 +188,7 @@ absl::StatusOr<SuiteTime> ReadSuiteTime(const std::string& tree) {
     }
     suite.experiments.push_back(std::move(time));
   }
+  for (auto& [stage, o] : overhead) suite.overhead.push_back(std::move(o));
   ASSIGN_OR_RETURN(suite.sittings, ReadSittings(tree + "/sittings.jsonl"));
   return suite;
 }
@@ -165,7 +224,7 @@ std::string SuiteTimeMarkdown(const SuiteTime& time) {
   const SittingsTime& s = time.sittings;
   if (s.sittings == 0) {
     absl::StrAppend(&md, " The runner recorded no sitting here (no sittings.jsonl).\n");
-    return md;
+    return absl::StrCat(md, EpochOverheadMarkdown(time.overhead));
   }
   absl::StrAppend(
       &md, absl::StrFormat(" The runner recorded %d sitting%s (sittings.jsonl): %.2f h of wall time, %.2f job-hours on "
@@ -179,7 +238,7 @@ std::string SuiteTimeMarkdown(const SuiteTime& time) {
                                          s.killed));
   }
   absl::StrAppend(&md, ".\n");
-  return md;
+  return absl::StrCat(md, EpochOverheadMarkdown(time.overhead));
 }
 
 }  // namespace carnet::reports

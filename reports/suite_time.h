@@ -29,6 +29,18 @@ struct ExperimentTime {
   double dqn_seconds = 0, dqn_cpu_seconds = 0;  // run.json "dqn_speed", every segment
 };
 
+// One stage name's epochs (ae, joint, vae, ...), from the training runs'
+// metrics.jsonl rows that carry step_seconds: each epoch's wall time against
+// the time of its training steps and its validation pass. A stage's first
+// epoch also does its one-time set-up (a stage on frozen features encodes
+// them there), so its epochs after the first are summed apart too.
+struct EpochOverhead {
+  std::string stage;
+  int stages = 0, epochs = 0;
+  double epoch_seconds = 0, work_seconds = 0;  // work: steps + validation
+  double later_epoch_seconds = 0, later_work_seconds = 0;  // the epochs after each stage's first
+};
+
 struct SittingsTime {
   int sittings = 0, killed = 0;  // killed: its last record says "ended": false
   double wall_seconds = 0, job_seconds = 0;
@@ -37,15 +49,17 @@ struct SittingsTime {
 
 struct SuiteTime {
   std::vector<ExperimentTime> experiments;
+  std::vector<EpochOverhead> overhead;  // by stage name, each stage counted where it was trained
   SittingsTime sittings;  // zero when the tree has no sittings.jsonl
 };
 
 // Errors name the file and field: an unreadable run.json of a finished
-// run, a stage_times entry without its numbers, a damaged sittings.jsonl line.
+// run, a stage_times entry without its numbers, a damaged metrics.jsonl or
+// sittings.jsonl line.
 absl::StatusOr<SuiteTime> ReadSuiteTime(const std::string& tree);
 
 // "## Where the time went": a row per experiment and one for all, then the
-// recorded sittings.
+// recorded sittings and the epochs' time against their steps and validation.
 std::string SuiteTimeMarkdown(const SuiteTime& time);
 
 }  // namespace carnet::reports

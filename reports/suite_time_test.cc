@@ -44,6 +44,15 @@ std::string MakeTree() {
                "load_average_start": 4.0},
         "imitation": {"epoch_seconds": 100, "last_sitting_wall_seconds": 120, "last_sitting_cpu_seconds": 120,
                       "load_average_start": 2.0}}})");
+  // Its epochs: ae's first holds 15 s of set-up; a row of an older build without step_seconds is left out.
+  Write(x + "/runs/a/s0/r/metrics.jsonl",
+        R"({"stage": "ae", "epoch": 1, "epoch_seconds": 30, "step_seconds": 10, "eval_seconds": 5}
+{"stage": "ae", "epoch": 2, "epoch_seconds": 11, "step_seconds": 9, "eval_seconds": 1}
+{"stage": "ae", "epoch": 3, "epoch_seconds": 99}
+{"stage": "imitation", "epoch": 1, "epoch_seconds": 8, "step_seconds": 1, "eval_seconds": 1}
+{"stage": "imitation", "epoch": 2, "epoch_seconds": 2.2, "step_seconds": 1, "eval_seconds": 1}
+{"stage": "imitation", "epoch": 3, "epoch_seconds": 2.2, "step_seconds": 1, "eval_seconds": 1}
+)");
   // runs/a/s1 never finished: not counted.
   Write(x + "/runs/a/s1/run_spec.json", "{}");
   Write(y + "/experiment.json", Record("y", R"([{"variant": "a", "seed": 1, "dir": "runs/a/s0"}])"));
@@ -59,6 +68,12 @@ std::string MakeTree() {
         "ae": {"epoch_seconds": 3600, "last_sitting_wall_seconds": 1800, "last_sitting_cpu_seconds": 900},
         "joint": {"epoch_seconds": 700, "last_sitting_wall_seconds": 720, "last_sitting_cpu_seconds": 360,
                   "load_average_start": 3.0}}})");
+  // The reused ae's rows are x's epochs, not y's.
+  Write(y + "/runs/a/s0/r/metrics.jsonl",
+        R"({"stage": "ae", "epoch": 1, "epoch_seconds": 30, "step_seconds": 10, "eval_seconds": 5}
+{"stage": "joint", "epoch": 1, "epoch_seconds": 12, "step_seconds": 10, "eval_seconds": 2}
+{"stage": "joint", "epoch": 2, "epoch_seconds": 12, "step_seconds": 10, "eval_seconds": 1}
+)");
   Write(tree + "/sittings.jsonl",
         R"({"label": "s", "jobs": 2, "wall_seconds": 3600, "job_seconds": 5400, "ended": true}
 {"label": "s", "jobs": 2, "wall_seconds": 1800, "job_seconds": 1800, "ended": false}
@@ -90,6 +105,17 @@ TEST(SuiteTimeTest, CountsEachStageWhereItWasTrainedAndTheDqnSteps) {
   EXPECT_DOUBLE_EQ(time->sittings.wall_seconds, 5400);
   EXPECT_DOUBLE_EQ(time->sittings.job_seconds, 7200);
   EXPECT_EQ(time->sittings.jobs, 2);
+  ASSERT_EQ(time->overhead.size(), 3u);
+  EXPECT_EQ(time->overhead[0].stage, "ae");
+  EXPECT_EQ(time->overhead[0].stages, 1);
+  EXPECT_EQ(time->overhead[0].epochs, 2);
+  EXPECT_DOUBLE_EQ(time->overhead[0].epoch_seconds, 41);
+  EXPECT_DOUBLE_EQ(time->overhead[0].work_seconds, 25);
+  EXPECT_DOUBLE_EQ(time->overhead[0].later_epoch_seconds, 11);
+  EXPECT_DOUBLE_EQ(time->overhead[0].later_work_seconds, 10);
+  EXPECT_EQ(time->overhead[1].stage, "imitation");
+  EXPECT_EQ(time->overhead[2].stage, "joint");
+  EXPECT_EQ(time->overhead[2].epochs, 2);
 
   const std::string md = SuiteTimeMarkdown(*time);
   // x: 3720 s = 1.03 h; CPU / wall (900 + 120) / (1800 + 120) = 0.53; median load of 4 and 2 = 3.0.
@@ -101,6 +127,10 @@ TEST(SuiteTimeTest, CountsEachStageWhereItWasTrainedAndTheDqnSteps) {
   // 7200 / (5400 x 2) = 67%.
   EXPECT_NE(md.find("The runner recorded 2 sittings (sittings.jsonl): 1.50 h of wall time, 2.00 job-hours on 2 "
                     "slots, utilisation 67%; 1 of them ended without a final record"),
+            std::string::npos)
+      << md;
+  // ae 41 / 25 and 11 / 10; imitation 12.4 / 6 and 4.4 / 4; joint 24 / 23 and 12 / 11.
+  EXPECT_NE(md.find("| ae | 1 | 2 | 1.64 | 1.10 |\n| imitation | 1 | 3 | 2.07 | 1.10 |\n| joint | 1 | 2 | 1.04 | 1.09 |"),
             std::string::npos)
       << md;
 }
@@ -116,6 +146,11 @@ TEST(SuiteTimeTest, DamagedRecordsAreErrorsNamingTheFileAndField) {
   time = ReadSuiteTime(other);
   ASSERT_FALSE(time.ok());
   EXPECT_EQ(time.status().message(), other + "/sittings.jsonl: line 2 is not a JSON object");
+  const std::string third = MakeTree();
+  Write(third + "/y/runs/a/s0/r/metrics.jsonl", "{\"stage\": \"joint\", \"step_seconds\": 1, \"epoch\": 1}\n");
+  time = ReadSuiteTime(third);
+  ASSERT_FALSE(time.ok());
+  EXPECT_EQ(time.status().message(), third + "/y/runs/a/s0/r/metrics.jsonl: line 1: 'epoch_seconds' is not a number");
 }
 
 }  // namespace
