@@ -227,12 +227,35 @@ carnet_cc_test(
     ],
 )
 
+# CLAIMS.md's figure: every claim on the paper's scale.
+carnet_cc_library(
+    name = "claims_figure",
+    srcs = ["claims_figure.cc"],
+    hdrs = ["claims_figure.h"],
+    deps = [
+        ":claims_index",
+        ":claims_summary",
+        ":figures",
+        "@absl",
+    ],
+)
+
+carnet_cc_test(
+    name = "claims_figure_test",
+    srcs = ["claims_figure_test.cc"],
+    deps = [
+        "//core:testing",
+        ":claims_figure",
+    ],
+)
+
 carnet_cc_library(
     name = "render_lib",
     visibility = ["//visibility:public"],
     srcs = ["render.cc"],
     hdrs = ["render.h"],
     deps = [
+        ":claims_figure",
         ":claims_index",
         ":claims_summary",
         ":provenance_lib",

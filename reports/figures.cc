@@ -220,6 +220,61 @@ absl::Status PlotBars(const BarChart& chart, const std::string& png, const Gnupl
   return RunGnuplot(p, script, data, options);
 }
 
+std::string IntervalData(const IntervalPlot& plot) {
+  auto clamp = [&](double v) { return std::clamp(v, plot.x_min, plot.x_max); };
+  std::string data = "# row label estimate low high group\n";
+  for (size_t i = 0; i < plot.rows.size(); ++i) {
+    const IntervalRow& r = plot.rows[i];
+    absl::StrAppend(&data, absl::StrFormat("%d %s %.9g %.9g %.9g %d\n", static_cast<int>(i + 1), GpString(r.label),
+                                           clamp(r.estimate), clamp(r.low), clamp(r.high), r.group));
+  }
+  return data;
+}
+
+absl::Status PlotIntervals(const IntervalPlot& plot, const std::string& png, const GnuplotOptions& options) {
+  ASSIGN_OR_RETURN(PngPaths p, SplitPng(png));
+  if (plot.rows.empty()) return absl::InvalidArgumentError(absl::StrCat(png, ": a forest plot needs a row"));
+  if (!(plot.x_min < plot.x_max)) return absl::InvalidArgumentError(absl::StrCat(png, ": empty x range"));
+  if (!plot.colors.empty() && plot.colors.size() != plot.groups.size()) {
+    return absl::InvalidArgumentError(absl::StrCat(png, ": ", plot.colors.size(), " colours for ", plot.groups.size(),
+                                                   " groups"));
+  }
+  for (const IntervalRow& r : plot.rows) {
+    if (r.group < 0 || r.group >= static_cast<int>(plot.groups.size())) {
+      return absl::InvalidArgumentError(absl::StrCat(png, ": row '", r.label, "' has group ", r.group, " of ",
+                                                     plot.groups.size()));
+    }
+  }
+  GnuplotOptions sized = options;
+  sized.height = std::max(options.height / 2, 160 + 28 * static_cast<int>(plot.rows.size()));
+  std::string script = Preamble(p.stem, plot.title, sized);
+  const int n = static_cast<int>(plot.rows.size());
+  // Row 1 on top: y runs from n + 0.5 down to 0.5.
+  absl::StrAppend(&script, "set xlabel ", GpString(plot.x_label), "\n",
+                  absl::StrFormat("set xrange [%.9g:%.9g]\nset yrange [%d.5:0.5]\n", plot.x_min, plot.x_max, n),
+                  "set ytics scale 0\nset grid noytics\nset key outside bottom center horizontal samplen 2\n",
+                  plot.lines.empty() ? "" : "set tmargin 4\n");  // room for the lines' names under the title
+  for (const ReferenceLevel& line : plot.lines) {
+    absl::StrAppend(&script,
+                    absl::StrFormat("set arrow from %.9g, graph 0 to %.9g, graph 1 nohead dt 2 lc rgb '#808080'\n",
+                                    line.value, line.value),
+                    absl::StrFormat("set label %s at %.9g, graph 1 offset 0, 0.7 center\n", GpString(line.name),
+                                    line.value));
+  }
+  const std::string dat = GpString(p.stem + ".dat");
+  std::vector<std::string> items;
+  for (size_t g = 0; g < plot.groups.size(); ++g) {
+    // One item per group (its key entry); rows of other groups are NaN there.
+    items.push_back(absl::StrFormat("%s using ($6 == %d ? $3 : 1/0):1:4:5:ytic(2) with xerrorbars pt 7 ps 1.2 lw 2 "
+                                    "lc rgb '%s' title %s",
+                                    dat, static_cast<int>(g),
+                                    plot.colors.empty() ? kColors[g % std::size(kColors)] : plot.colors[g],
+                                    GpString(plot.groups[g])));
+  }
+  absl::StrAppend(&script, "plot \\\n  ", absl::StrJoin(items, ", \\\n  "), "\n");
+  return RunGnuplot(p, script, IntervalData(plot), options);
+}
+
 absl::StatusOr<StripRow> LoadStripRow(const std::string& label, const std::vector<std::string>& pngs) {
   StripRow row{label, {}};
   for (const std::string& path : pngs) {

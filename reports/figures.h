@@ -59,6 +59,27 @@ struct BarChart {
   std::vector<std::vector<double>> values;  // values[group][category]
 };
 
+// A forest plot: one row per item, the first at the top, its estimate and
+// interval drawn horizontally, coloured by its group (e.g. a verdict), with
+// dashed vertical reference lines (e.g. 0 and the paper's effect). Values
+// beyond [x_min, x_max] are drawn at the frame's edge: a caller that lets one
+// go there says so in the row's label.
+struct IntervalRow {
+  std::string label;
+  double estimate = 0, low = 0, high = 0;
+  int group = 0;  // index into IntervalPlot::groups
+};
+
+struct IntervalPlot {
+  std::string title;
+  std::string x_label;
+  std::vector<std::string> groups;  // the key
+  std::vector<std::string> colors;  // one per group ("#rrggbb"); empty: the palette's
+  std::vector<IntervalRow> rows;
+  std::vector<ReferenceLevel> lines;  // vertical, at x = value, named above the frame
+  double x_min = -1, x_max = 1;
+};
+
 struct GnuplotOptions {
   std::string gnuplot = "gnuplot";  // the binary, found on PATH
   int width = 800, height = 500;
@@ -70,6 +91,13 @@ absl::Status CheckGnuplot(const GnuplotOptions& options = {});
 // Write <png> (and <stem>.gp, <stem>.dat beside it).
 absl::Status PlotCurves(const CurvePlot& plot, const std::string& png, const GnuplotOptions& options = {});
 absl::Status PlotBars(const BarChart& chart, const std::string& png, const GnuplotOptions& options = {});
+
+// A forest plot's PNG (and .gp, .dat); its height grows with the rows.
+absl::Status PlotIntervals(const IntervalPlot& plot, const std::string& png, const GnuplotOptions& options = {});
+
+// Its data file: one line per row from the top (row index from 1, label,
+// estimate, low, high, each clamped to the x range, and group).
+std::string IntervalData(const IntervalPlot& plot);
 
 // The gnuplot data file of a curve plot: one block per series (columns epoch,
 // mean, low, high), blocks separated by two blank lines (gnuplot "index").

@@ -194,6 +194,48 @@ TEST(FiguresTest, PlotsGroupedBars) {
   EXPECT_FALSE(PlotBars(chart, png).ok());
 }
 
+TEST(FiguresTest, IntervalDataClampsToTheRangeTopRowFirst) {
+  IntervalPlot plot;
+  plot.groups = {"a", "b"};
+  plot.x_min = -3;
+  plot.x_max = 3;
+  plot.rows = {{"claim \"1\"", 1.25, 0.5, 2.0, 0}, {"far", 2.5, -10, 40, 1}};
+  EXPECT_EQ(IntervalData(plot),
+            "# row label estimate low high group\n1 \"claim \\\"1\\\"\" 1.25 0.5 2 0\n2 \"far\" 2.5 -3 3 1\n");
+}
+
+TEST(FiguresTest, PlotsIntervalsColouredByGroup) {
+  IntervalPlot plot;
+  plot.title = "Claims";
+  plot.x_label = "effect / the paper's";
+  plot.groups = {"reproduced", "inconclusive"};
+  plot.colors = {"#009E73", "#D55E00"};
+  plot.lines = {{"none", 0}, {"paper", 1}};
+  plot.x_min = -2;
+  plot.x_max = 3;
+  plot.rows = {{"1", 1.2, 0.9, 1.5, 0}, {"2", 0.4, -1.5, 2.3, 1}, {"3", 0.1, -0.6, 0.8, 1}};
+  const std::string png = OutDir() + "/intervals.png";
+  ASSERT_TRUE(PlotIntervals(plot, png).ok()) << PlotIntervals(plot, png);
+  cv::Mat image = cv::imread(png, cv::IMREAD_COLOR);
+  ASSERT_FALSE(image.empty());
+  EXPECT_GE(image.rows, 160 + 28 * 3);
+  // The same rows all in the first group: the second colour is left to its key entry.
+  IntervalPlot one = plot;
+  for (IntervalRow& r : one.rows) r.group = 0;
+  const std::string one_png = OutDir() + "/intervals_one_group.png";
+  ASSERT_TRUE(PlotIntervals(one, one_png).ok());
+  cv::Mat single = cv::imread(one_png, cv::IMREAD_COLOR);
+  ASSERT_FALSE(single.empty());
+  const cv::Vec3b vermillion(0, 0x5E, 0xD5), green(0x73, 0x9E, 0);  // BGR
+  EXPECT_GT(CountColor(image, vermillion), CountColor(single, vermillion) + 200);
+  EXPECT_GT(CountColor(single, green), CountColor(image, green) + 200);
+  plot.rows[0].group = 2;
+  EXPECT_EQ(PlotIntervals(plot, png).code(), absl::StatusCode::kInvalidArgument);
+  plot.rows[0].group = 0;
+  plot.colors.pop_back();
+  EXPECT_EQ(PlotIntervals(plot, png).code(), absl::StatusCode::kInvalidArgument);
+}
+
 TEST(FiguresTest, MissingGnuplotIsAClearError) {
   GnuplotOptions options;
   options.gnuplot = "gnuplot-that-is-not-installed";

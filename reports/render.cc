@@ -14,6 +14,7 @@
 #include "core/atomic_file.h"
 #include "core/json_fields.h"
 #include "core/status_macros.h"
+#include "reports/claims_figure.h"
 #include "reports/claims_index.h"
 #include "reports/experiment_record.h"
 #include "reports/power_plan.h"
@@ -459,11 +460,22 @@ absl::StatusOr<TreeSummary> RenderTree(const std::string& tree_dir, const Publis
   // The parameter ratio is answered by //tools:param_count, in params/.
   ASSIGN_OR_RETURN(tree.outside, ReadParamClaims(absl::StrCat(tree_dir, "/params"), "params"));
   const std::vector<OutsideClaim>& outside = tree.outside;
+  // The claims on the paper's scale, a figure under the index (none where nothing is tested, e.g. smoke).
+  const ClaimsFigure figure = MakeClaimsFigure(published.claims, claims, outside);
+  std::string figure_md;
+  if (!figure.plot.rows.empty()) {
+    const absl::Status plotted = PlotIntervals(figure.plot, absl::StrCat(tree_dir, "/", kClaimsFigure), gnuplot);
+    if (plotted.ok()) {
+      figure_md = ClaimsFigureMarkdown(figure);
+    } else {
+      tree.figure_errors.push_back(absl::StrCat(kClaimsFigure, ": ", plotted.ToString()));
+    }
+  }
   const std::string md =
       absl::StrCat("# Paper claims across the experiments of this tree\n\n",
                    "Written by `bazel run //reports:render -- --tree=<this directory>` from the experiments below "
                    "and their run directories alone.\n\n",
-                   index, "\n", ClaimsIndexMarkdown(published.claims, claims, outside),
+                   index, "\n", ClaimsIndexMarkdown(published.claims, claims, outside), figure_md,
                    summary.empty() ? "No table of these experiments tests a paper claim.\n" : summary, "\n",
                    PowerPlanMarkdown(claims));
   RETURN_IF_ERROR(WriteFileAtomically(absl::StrCat(tree_dir, "/CLAIMS.md"), md));

@@ -47,6 +47,7 @@ struct TreeSummary {
   std::vector<RenderSummary> rendered;   // in the same order
   std::vector<std::string> waiting;      // not rendered: a variant has no finished run yet
   std::vector<OutsideClaim> outside;     // the claims answered outside the tables (params/)
+  std::vector<std::string> figure_errors;  // CLAIMS.md's figure, when it failed (no gnuplot); the text is written
 };
 
 // Renders every experiment output directory below `tree_dir` (each directory

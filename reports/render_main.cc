@@ -53,6 +53,7 @@ int main(int argc, char** argv) {
   }
   std::vector<carnet::reports::OutsideClaim> outside;
   std::vector<std::pair<std::string, carnet::reports::RenderSummary>> rendered;
+  bool figure_errors = false;
   if (!out.empty()) {
     out = carnet::FromWorkspace(out);
     auto summary = carnet::reports::RenderExperiment(out, *published);
@@ -69,12 +70,13 @@ int main(int argc, char** argv) {
       return 1;
     }
     outside = summary->outside;
+    for (const std::string& e : summary->figure_errors) std::fprintf(stderr, "error: figure %s\n", e.c_str());
+    figure_errors = !summary->figure_errors.empty();
     for (size_t i = 0; i < summary->experiments.size(); ++i) {
       rendered.emplace_back(tree + "/" + summary->experiments[i], std::move(summary->rendered[i]));
     }
     std::printf("%s/CLAIMS.md: %zu experiments\n", tree.c_str(), rendered.size());
   }
-  bool figure_errors = false;
   std::vector<carnet::reports::SummaryEntry> claims;
   for (const auto& [dir, summary] : rendered) {
     for (carnet::reports::SummaryEntry e : summary.claims) {
