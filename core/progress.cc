@@ -32,11 +32,11 @@ Progress::~Progress() {
 }
 
 std::string Progress::FormatLine(std::string_view label, int64_t done, int64_t total, double elapsed_s,
-                                 std::string_view unit, std::string_view tail) {
+                                 std::string_view unit, std::string_view tail, std::optional<double> eta_s) {
   const double rate = elapsed_s > 0 ? done / elapsed_s : 0.0;
   std::string line = absl::StrFormat("%s %d/%d %.1f %s/s", std::string(label), done, total, rate, std::string(unit));
   if (done < total) {
-    const double eta = rate > 0 ? (total - done) / rate : -1;
+    const double eta = eta_s ? *eta_s : rate > 0 ? (total - done) / rate : -1;
     absl::StrAppend(&line, ", ETA ", FormatDuration(eta));
   } else {
     absl::StrAppend(&line, ", took ", FormatDuration(elapsed_s));
@@ -64,10 +64,13 @@ void Progress::Finish(std::string_view tail) {
   Print(true, tail);
 }
 
+void Progress::SetEta(std::function<double()> eta) { eta_ = std::move(eta); }
+
 void Progress::Print(bool final_line, std::string_view tail) {
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  const std::string line = FormatLine(label_, done_, total_, elapsed, unit_, tail);
+  const std::optional<double> eta = eta_ && done_ < total_ ? std::optional<double>(eta_()) : std::nullopt;
+  const std::string line = FormatLine(label_, done_, total_, elapsed, unit_, tail, eta);
   if (tty_) {
     std::fprintf(stderr, "\r\033[K%s%s", line.c_str(), final_line ? "\n" : "");
   } else {

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -25,9 +26,16 @@ class Progress {
   void Update(int64_t done, const std::function<std::string()>& tail);
   void Finish(std::string_view tail = "");
 
-  // "12.3 it/s, ETA 0:04:10" for the current state (exposed for tests).
+  // Replaces the ETA of the rate (items left / items per second), which is
+  // wrong when items differ in cost, with `eta()` seconds: called only when a
+  // line is printed; NaN or negative prints "ETA ?".
+  void SetEta(std::function<double()> eta);
+
+  // "12.3 it/s, ETA 0:04:10" for the current state (exposed for tests); with
+  // `eta_s`, that ETA instead of the rate's.
   static std::string FormatLine(std::string_view label, int64_t done, int64_t total, double elapsed_s,
-                                std::string_view unit, std::string_view tail);
+                                std::string_view unit, std::string_view tail,
+                                std::optional<double> eta_s = std::nullopt);
 
  private:
   void Print(bool final_line, std::string_view tail);
@@ -38,6 +46,7 @@ class Progress {
   bool tty_;
   bool finished_ = false;
   int64_t done_ = 0;
+  std::function<double()> eta_;  // empty: the rate's
   std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point last_print_;
 };

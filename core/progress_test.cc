@@ -1,5 +1,6 @@
 #include "core/progress.h"
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,27 @@ TEST(Progress, LineShowsRateAndEta) {
   EXPECT_EQ(Progress::FormatLine("rec", 3600, 3600, 3600.0, "step", ""),
             "rec 3600/3600 1.0 step/s, took 1:00:00");
   EXPECT_EQ(Progress::FormatLine("x", 0, 10, 0.0, "it", ""), "x 0/10 0.0 it/s, ETA ?");
+  // An estimate of the items' cost instead of the rate's.
+  EXPECT_EQ(Progress::FormatLine("runs", 2, 10, 60.0, "runs", "", 5400.0), "runs 2/10 0.0 runs/s, ETA 1:30:00");
+  EXPECT_EQ(Progress::FormatLine("runs", 2, 10, 60.0, "runs", "", std::nan("")), "runs 2/10 0.0 runs/s, ETA ?");
+}
+
+TEST(Progress, SetEtaReplacesTheRatesEstimate) {
+  ::testing::internal::CaptureStderr();
+  {
+    Progress p("pool", 4, "runs", 0.0);
+    p.SetEta([] { return 125.0; });
+    p.Update(1);
+    p.Update(4);  // done: no ETA
+    p.Finish();
+  }
+  const std::vector<std::string> lines =
+      absl::StrSplit(::testing::internal::GetCapturedStderr(), '\n', absl::SkipEmpty());
+  ASSERT_EQ(lines.size(), 3u) << absl::StrJoin(lines, "\n");
+  EXPECT_TRUE(absl::StrContains(lines[0], "pool 1/4 ")) << lines[0];
+  EXPECT_TRUE(absl::StrContains(lines[0], ", ETA 0:02:05")) << lines[0];
+  EXPECT_TRUE(absl::StrContains(lines[1], ", took ")) << lines[1];
+  EXPECT_TRUE(absl::StrContains(lines[2], ", took ")) << lines[2];
 }
 
 // Under bazel test stderr is a file, not a terminal: with a log interval of

@@ -17,7 +17,9 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <map>
+#include <numeric>
 #include <set>
 #include <thread>
 
@@ -361,6 +363,26 @@ pid_t WaitCallingMeanwhile(int* status, const std::function<void()>& meanwhile) 
 
 }  // namespace
 
+double EstimateSecondsLeft(const std::vector<std::string>& pending,
+                           const std::vector<std::pair<std::string, double>>& running,
+                           const std::map<std::string, std::vector<double>>& finished, int jobs) {
+  double all = 0;
+  int n = 0;
+  for (const auto& [kind, seconds] : finished) {
+    for (double s : seconds) all += s, ++n;
+  }
+  if (n == 0 || jobs < 1) return std::numeric_limits<double>::quiet_NaN();
+  auto cost = [&](const std::string& kind) {
+    const auto it = finished.find(kind);
+    if (it == finished.end() || it->second.empty()) return all / n;
+    return std::accumulate(it->second.begin(), it->second.end(), 0.0) / static_cast<double>(it->second.size());
+  };
+  double left = 0;
+  for (const std::string& kind : pending) left += cost(kind);
+  for (const auto& [kind, so_far] : running) left += std::max(0.0, cost(kind) - so_far);
+  return left / jobs;
+}
+
 absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const RunnerOptions& common,
                                              const std::string& label) {
   ExecutionSummary summary;
@@ -415,6 +437,17 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
   int done = 0;
   int interrupted = 0;
   const int jobs = std::clamp(common.jobs, 1, kMaxLocalJobs);
+  // The ETA from what the finished runs of each kind took (EstimateSecondsLeft).
+  auto kind_of = [](const WorkItem& w) { return absl::StrCat(w.out_dir, "|", w.run->variant); };
+  std::map<std::string, std::vector<double>> finished_seconds;
+  progress.SetEta([&] {
+    std::vector<std::string> left;
+    for (const WorkItem& w : pending) left.push_back(kind_of(w));
+    std::vector<std::pair<std::string, double>> now_running;
+    const double now = MonotonicSeconds();
+    for (const auto& [pid, job] : running) now_running.emplace_back(kind_of(job.item), now - job.run_started);
+    return EstimateSecondsLeft(left, now_running, finished_seconds, jobs);
+  });
   summary.jobs = jobs;
   const double pool_start = MonotonicSeconds();
   // Job-seconds until `now`, the running processes' so far included.
@@ -509,6 +542,7 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
     summary.job_seconds += ended - job.started;
     // A run's whole time, its training and DQN step, once it has no step left.
     auto run_ended = [&] {
+      finished_seconds[kind_of(job.item)].push_back(ended - job.run_started);
       if (ended - job.run_started > summary.longest_run_seconds) {
         summary.longest_run_seconds = ended - job.run_started;
         summary.longest_run = absl::StrCat(job.options.out_dir, "/", job.item.run->dir);

@@ -101,6 +101,17 @@ struct WorkItem {
 absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const RunnerOptions& options,
                                              const std::string& label);
 
+// The pool's ETA, in seconds: each pending run costs the mean time of this
+// sitting's finished runs of the same kind (`finished`: kind -> their
+// seconds; a kind is an experiment and variant), or of all finished runs
+// where none of its kind has finished; each running one that less its time
+// so far (`running`: kind, seconds); the sum over `jobs` slots. Runs differ
+// a hundredfold in cost (a reused pipeline, a DQN run), so runs per second
+// says little. NaN before any run has finished.
+double EstimateSecondsLeft(const std::vector<std::string>& pending,
+                           const std::vector<std::pair<std::string, double>>& running,
+                           const std::map<std::string, std::vector<double>>& finished, int jobs);
+
 // The number of distinct stages of the plans' runs (by PlannedRun::stage_ids).
 int DistinctStages(const std::vector<const Plan*>& plans);
 

@@ -2,7 +2,11 @@
 
 #include <sys/stat.h>
 
+#include <cmath>
 #include <cstdlib>
+#include <map>
+#include <string>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
@@ -13,6 +17,16 @@
 namespace carnet::experiments {
 namespace {
 
+
+TEST(RunnerTest, TheEtaCostsEachRunWhatItsKindTook) {
+  EXPECT_TRUE(std::isnan(EstimateSecondsLeft({"x|a"}, {}, {}, 2)));  // nothing finished yet: no estimate
+  const std::map<std::string, std::vector<double>> finished = {{"x|a", {100, 200}}, {"x|dqn", {1500}}};
+  // Pending: two x|a (150 each), one x|dqn (1500), one kind not seen yet (all runs' mean, 1800 / 3 = 600);
+  // running: an x|dqn 1000 s in (500 left) and an x|a past its kind's mean (0 left). Over 2 slots.
+  EXPECT_DOUBLE_EQ(EstimateSecondsLeft({"x|a", "x|a", "x|dqn", "y|b"}, {{"x|dqn", 1000}, {"x|a", 400}}, finished, 2),
+                   (150 + 150 + 1500 + 600 + 500 + 0) / 2.0);
+  EXPECT_DOUBLE_EQ(EstimateSecondsLeft({}, {}, finished, 1), 0);
+}
 
 TEST(RunnerTest, StateOfTellsNewInterruptedAndFinishedApart) {
   const std::string out = TestTempDir("state");
