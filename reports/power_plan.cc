@@ -31,7 +31,9 @@ std::vector<PowerPlanRow> PowerPlan(const std::vector<SummaryEntry>& entries) {
     row.sd = c.test.se * std::sqrt(static_cast<double>(row.n)) / (c.paired ? 1.0 : std::sqrt(2.0));
     const double planned_se = c.test.se * std::sqrt(static_cast<double>(row.n) / kPlannedSeeds);
     const double planned_df = c.paired ? kPlannedSeeds - 1 : 2.0 * (kPlannedSeeds - 1);
-    row.mde_planned = MinimalDetectableEffect(planned_se, planned_df, 0.80, c.alpha);
+    // What kPlannedSeeds could show: a difference, or for a no-gain claim a margin (at no true difference).
+    row.mde_planned = r.test.kind == ClaimKind::kNoGain ? NarrowestEquivalenceMargin(planned_se, planned_df, 0.80, c.alpha)
+                                                        : MinimalDetectableEffect(planned_se, planned_df, 0.80, c.alpha);
     // A no-gain claim's power is TOST's to show equivalence at no true difference (AssessClaim).
     row.effect = r.test.kind == ClaimKind::kNoGain ? r.test.margin : r.power.effect;
     row.power_now = r.power.power;
@@ -50,8 +52,9 @@ std::string PowerPlanMarkdown(const std::vector<SummaryEntry>& entries) {
       "seed's difference, the power of the test at the paper's effect with the seeds there are, the difference ",
       kPlannedSeeds,
       " seeds detect with 80% power, and the seeds 80% power at the paper's effect would need. For a \"no "
-      "noticeable gain\" claim the effect column is its equivalence margin, and the power is that of its "
-      "equivalence test (TOST) to show it were there no difference at all.\n\n",
+      "noticeable gain\" claim the effect column is its equivalence margin, the power is that of its "
+      "equivalence test (TOST) to show it were there no difference at all, and the detectable column the "
+      "narrowest margin ", kPlannedSeeds, " seeds show with 80% power then.\n\n",
       "| Claim | Experiment / table | n | SD of a seed's difference | Paper's effect (margin) | Power now | "
       "Detectable at ",
       kPlannedSeeds, " seeds | Seeds for 80% power |\n|:--|:--|--:|--:|--:|--:|--:|--:|\n");

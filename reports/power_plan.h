@@ -23,7 +23,7 @@ struct PowerPlanRow {
   double sd = 0;           // SD of the per-seed differences (paired), else the pooled SD of one run
   double effect = 0;       // the paper's effect (NaN: none), or the margin of a no_gain claim
   double power_now = 0;    // at the paper's effect with n (NaN: no effect); no_gain: TOST's at none
-  double mde_planned = 0;  // detectable with 80% power at kPlannedSeeds seeds
+  double mde_planned = 0;  // detectable with 80% power at kPlannedSeeds seeds (no_gain: the narrowest margin)
   int seeds_for_80 = 0;    // for 80% power there (0: no effect)
 };
 

@@ -54,6 +54,7 @@ TEST(PowerPlan, MatchesAnIndependentComputationAndCountsSharedRunsOnce) {
   // TOST's power to show +-2 with no true difference, and its seeds: R (reports/testdata/independent_tost_power.R).
   EXPECT_NEAR(rows[1].power_now, 0.104036444454106, 1e-7);
   EXPECT_EQ(rows[1].seeds_for_80, 18);
+  EXPECT_NEAR(rows[1].mde_planned, 4.32419843874337, 1e-6);  // the narrowest margin 5 such seeds show
 
   const std::string md = PowerPlanMarkdown(entries);
   EXPECT_NE(md.find("| CARNet-128 beats World Models on simulated imitation accuracy (about +6 points) | pilot_a / "
@@ -61,7 +62,7 @@ TEST(PowerPlan, MatchesAnIndependentComputationAndCountsSharedRunsOnce) {
             std::string::npos)
       << md;
   EXPECT_NE(md.find("| latent 256 gives no noticeable gain over 128 on simulated data | pilot_a / pilot_a | 5 | 2.70 | "
-                    "±2.00 | 0.10 | 4.54 | 18 |"),
+                    "±2.00 | 0.10 | 4.32 | 18 |"),
             std::string::npos)
       << md;
   // Without a paper effect there is nothing to plan for but the detectable difference.

@@ -316,6 +316,17 @@ double TostPower(double true_diff, double margin, double se, double df, double a
   return std::clamp(sum * h / 3, 0.0, 1.0);
 }
 
+double NarrowestEquivalenceMargin(double se, double df, double power, double alpha) {
+  if (!(se > 0) || !(df > 0)) return kNaN;
+  double lo = 0, hi = se;
+  while (TostPower(0, hi, se, df, alpha) < power && hi < 1e12 * se) hi *= 2;
+  for (int i = 0; i < 200 && hi - lo > 1e-12 * hi; ++i) {
+    const double mid = (lo + hi) / 2;
+    (TostPower(0, mid, se, df, alpha) < power ? lo : hi) = mid;
+  }
+  return (lo + hi) / 2;
+}
+
 int SeedsForTostPower(double margin, double sd, double power, double alpha, int max_n, bool two_samples) {
   if (!(sd > 0)) return 2;
   for (int n = 2; n <= max_n; ++n) {

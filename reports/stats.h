@@ -128,6 +128,11 @@ int SeedsForPower(double effect, double sd, double power = 0.80, double alpha = 
 // small n. NaN when se <= 0, df <= 0 or margin <= 0.
 double TostPower(double true_diff, double margin, double se, double df, double alpha = 0.05);
 
+// The narrowest margin TOST shows with `power` when there is no true
+// difference (by bisection on TostPower): MinimalDetectableEffect's
+// counterpart for an equivalence test. NaN when se <= 0 or df <= 0.
+double NarrowestEquivalenceMargin(double se, double df, double power = 0.80, double alpha = 0.05);
+
 // SeedsForPower's count for TOST: the smallest n >= 2 at which it reaches
 // `power` to show equivalence within +-margin when there is no true
 // difference and its standard error is sd / sqrt(n) (df = n - 1, or with

@@ -281,6 +281,11 @@ TEST(StatsTest, TostPowerAndSeedsMatchR) {
   EXPECT_LT(TostPower(0, 0.1, 10, 3), 1e-6);
   EXPECT_TRUE(std::isnan(TostPower(0, 0, 1, 4)));
   EXPECT_TRUE(std::isnan(TostPower(0, 2, 0, 4)));
+  // R's uniroot to 1e-12 on its integrate(): the two integrals agree to about 1e-8.
+  EXPECT_NEAR(NarrowestEquivalenceMargin(1, 4), 3.57873209138918, 1e-6);
+  EXPECT_NEAR(NarrowestEquivalenceMargin(0.787, 4), 2.81646215592328, 1e-6);
+  EXPECT_NEAR(NarrowestEquivalenceMargin(0.5, 9), 1.58856412159737, 1e-6);
+  EXPECT_NEAR(TostPower(0, NarrowestEquivalenceMargin(1, 4), 1, 4), 0.80, 1e-9);
   EXPECT_EQ(SeedsForTostPower(2, 1.76), 9);
   EXPECT_EQ(SeedsForTostPower(1, 1), 11);
   EXPECT_EQ(SeedsForTostPower(2, 3), 21);

@@ -27,3 +27,7 @@ for (a in list(c(2, 1.76), c(1, 1), c(2, 3))) cat("seeds", a, seeds(a[1], a[2]),
 # reports/power_plan_test.cc's noisy pairs, margin 2.
 a <- c(77.0, 74.0, 79.0, 75.0, 76.5); b <- c(75.0, 77.0, 75.0, 76.0, 75.5)
 cat("noisy pairs: power", tost_power(0, 2, sd(a - b) / sqrt(5), 4), "seeds", seeds(2, sd(a - b)), "\n")
+# The narrowest margin TOST shows with 80% power at no true difference.
+narrowest <- function(se, df) uniroot(function(m) tost_power(0, m, se, df) - 0.8, c(1e-6 * se, 100 * se), tol = 1e-12)$root
+for (x in list(c(1, 4), c(0.787, 4), c(0.5, 9))) cat("narrowest margin", x, narrowest(x[1], x[2]), "\n")
+cat("noisy pairs: narrowest margin at 5 seeds", narrowest(sd(a - b) / sqrt(5), 4), "\n")
