@@ -261,7 +261,7 @@ void AddAeStage(const std::string& run, bool capped) {
   result["stages"] = json::array({{{"name", "ae"}, {"kind", "ae_pretrain"}, {"epochs_run", 3}, {"best_epoch", 3},
                                    {"stopped_early", !capped}}});
   Write(run + "/result.json", result.dump());
-  Write(run + "/spec.json", json{{"stages", {{{"name", "ae"}, {"epochs", 3}}}}}.dump());
+  Write(run + "/spec.json", json{{"stages", {{{"name", "ae"}, {"epochs", 3}, {"patience_es", 2}}}}}.dump());
   std::string csv = *ReadFile(run + "/metrics.csv");
   csv.replace(csv.find('\n'), 1, ",val_ms_ssim\n");
   std::string rows;
@@ -296,10 +296,12 @@ TEST(RenderTest, RepresentationStagesGetTheirTableAndCurveAndAReadingIsLinked) {
   ASSERT_TRUE(summary.ok()) << summary.status();
   const std::string readme = *ReadFile(out + "/README.md");
   EXPECT_NE(readme.find("read by a person: [READING.md](READING.md)"), std::string::npos) << readme;
-  EXPECT_NE(readme.find("4 of 5 representation stages stopped on their patience; 1 reached their epoch cap."),
+  // The capped one fell from 0.5 to 0.3 over its last patience_es (2) epochs.
+  EXPECT_NE(readme.find("4 of 5 representation stages stopped on their patience; 1 reached their epoch cap, their best "
+                        "validation loss still falling by 40.00% to 40.00%"),
             std::string::npos)
       << readme;
-  EXPECT_NE(readme.find("| CARNet (latent size = 128) | s2 | ae | 3 / 3 | **cap** | 3 | 0.3000 | - | 0.001 |"),
+  EXPECT_NE(readme.find("| CARNet (latent size = 128) | s2 | ae | 3 / 3 | **cap** | 3 | 0.3000 | 40.00% in 2 | 0.001 |"),
             std::string::npos)
       << readme;
   EXPECT_NE(readme.find("![Stage ae (ae_pretrain): validation 1 - MS-SSIM](figures/stage_ae.png)"), std::string::npos)

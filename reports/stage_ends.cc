@@ -89,7 +89,7 @@ absl::StatusOr<std::vector<StageEnd>> RepresentationStageEnds(const RunRecord& r
 
 std::string StageEndsMarkdown(const std::vector<LabelledStageEnds>& runs) {
   std::string rows;
-  int total = 0, patient = 0, capped_with_fall = 0, epochs = 0, near_best = 0;
+  int total = 0, patient = 0, fixed = 0, capped_with_fall = 0, epochs = 0, near_best = 0;
   double fall_low = 0, fall_high = 0;
   for (const LabelledStageEnds& run : runs) {
     for (const StageEnd& e : run.ends) {
@@ -99,6 +99,8 @@ std::string StageEndsMarkdown(const std::vector<LabelledStageEnds>& runs) {
       std::string fall = "-";
       if (e.stopped_early) {
         ++patient;
+      } else if (e.FixedSchedule()) {
+        ++fixed;
       } else if (!std::isnan(e.recent_fall)) {
         fall = absl::StrFormat("%.2f%% in %d", 100 * e.recent_fall, e.patience);
         fall_low = capped_with_fall == 0 ? e.recent_fall : std::min(fall_low, e.recent_fall);
@@ -107,17 +109,23 @@ std::string StageEndsMarkdown(const std::vector<LabelledStageEnds>& runs) {
       }
       absl::StrAppend(&rows, "| ", run.model, " | s", run.repeat, " | ", e.stage, " | ", e.epochs_run, " / ",
                       e.epoch_cap > 0 ? absl::StrCat(e.epoch_cap) : "?", " | ",
-                      e.stopped_early ? "patience" : "**cap**", " | ", e.best_epoch, " | ",
+                      e.stopped_early ? "patience" : e.FixedSchedule() ? "all epochs" : "**cap**", " | ",
+                      e.best_epoch, " | ",
                       absl::StrFormat("%.4f", e.best_val_loss), " | ", fall, " | ",
                       absl::StrFormat("%.2g", e.final_lr), " | ", e.epochs_near_best, " |\n");
     }
   }
   if (total == 0) return "";
+  const int capped = total - patient - fixed;
   std::string summary = patient == total
                             ? absl::StrCat("All ", total, " representation stages stopped on their patience.")
-                            : absl::StrCat(patient, " of ", total, " representation stages stopped on their patience; ",
-                                           total - patient, " reached their epoch cap");
-  if (patient < total && capped_with_fall > 0) {
+                            : absl::StrCat(patient, " of ", total, " representation stages stopped on their patience");
+  if (fixed > 0) {
+    absl::StrAppend(&summary, "; ", fixed, " ran all their epochs, their patience_es at least as many (early "
+                              "stopping could not fire)");
+  }
+  if (capped > 0) absl::StrAppend(&summary, "; ", capped, " reached their epoch cap");
+  if (capped > 0 && capped_with_fall > 0) {
     absl::StrAppend(&summary, absl::StrFormat(", their best validation loss still falling by %.2f%% to %.2f%% over "
                                               "their last patience_es epochs",
                                               100 * fall_low, 100 * fall_high));
@@ -129,8 +137,9 @@ std::string StageEndsMarkdown(const std::vector<LabelledStageEnds>& runs) {
   return absl::StrCat(
       "## Representation stages: plateau or cap\n\n",
       "A stage stops on its patience when for `patience_es` epochs no epoch has beaten its best validation loss "
-      "by more than the fraction `min_improvement` (its spec): a plateau. Otherwise it runs to its epoch cap; "
-      "\"Fall\" is then how much its best validation loss fell over its last `patience_es` epochs. A stage two "
+      "by more than the fraction `min_improvement` (its spec): a plateau; a stage whose `patience_es` is at least "
+      "its epochs runs them all (\"all epochs\", a fixed schedule: early stopping cannot fire). Otherwise it "
+      "runs to its epoch cap; \"Fall\" is then how much its best validation loss fell over its last `patience_es` epochs. A stage two "
       "runs share (the stage store) appears under each. \"After 0.2%\" counts the epochs run after the first "
       "epoch whose validation loss was within 0.2% of the stage's final best: the schedule's cost of its last "
       "gains.\n\n",

@@ -41,6 +41,11 @@ struct StageEnd {
   // stop rule spent on the last 0.2 % (the suite-cost issue's measure of
   // epochs a schedule wastes).
   int epochs_near_best = 0;
+
+  // Its patience_es is at least its epochs, so early stopping cannot fire
+  // (the GRU/LSTM ablation's joint stages turn it off on purpose): it runs
+  // all its epochs, and reaching the last one is the plan, not a cap.
+  bool FixedSchedule() const { return epoch_cap > 0 && patience >= epoch_cap; }
 };
 
 // 0.2 %: an epoch within this fraction of the final best validation loss has

@@ -133,6 +133,19 @@ TEST(StageEndsTest, MarkdownListsEveryStageAndSummarisesTheCapped) {
       << md;
   EXPECT_NE(StageEndsMarkdown({{"m", 0, {patient}}}).find("All 1 representation stages stopped on their patience."),
             std::string::npos);
+  // Early stopping off (patience_es 1000 for 80 epochs): its last epoch is the plan, not a cap.
+  StageEnd fixed{"joint", "carnet_joint", 80, 80, false, 79, 0.1577, 1000, 0, std::nan(""), 0.001, 1};
+  EXPECT_TRUE(fixed.FixedSchedule());
+  EXPECT_FALSE(capped.FixedSchedule());
+  const std::string with_fixed = StageEndsMarkdown({{"GRU", 0, {patient, fixed}}, {"LSTM", 0, {capped}}});
+  EXPECT_NE(with_fixed.find("1 of 3 representation stages stopped on their patience; 1 ran all their epochs, their "
+                            "patience_es at least as many (early stopping could not fire); 1 reached their epoch cap, "
+                            "their best validation loss still falling by 0.86% to 0.86%"),
+            std::string::npos)
+      << with_fixed;
+  EXPECT_NE(with_fixed.find("| GRU | s0 | joint | 80 / 80 | all epochs | 79 | 0.1577 | - | 0.001 | 1 |"),
+            std::string::npos)
+      << with_fixed;
   EXPECT_EQ(StageEndsMarkdown({{"m", 0, {}}}), "");
 }
 
