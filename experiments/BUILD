@@ -58,6 +58,7 @@ carnet_cc_library(
         "//core:status_macros",
         "//reports:experiment_record",
         "//reports:run_dir",
+        "//reports:suite_time_lib",
         "@absl",
         "@nlohmann_json",
     ],

@@ -36,6 +36,7 @@
 #include "experiments/slurm_scripts.h"
 #include "reports/experiment_record.h"
 #include "reports/run_dir.h"
+#include "reports/suite_time.h"
 
 extern char** environ;
 
@@ -386,10 +387,17 @@ double EstimateSecondsLeft(const std::vector<std::string>& pending,
 absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const RunnerOptions& common,
                                              const std::string& label) {
   ExecutionSummary summary;
+  // The ETA from what the finished runs of each kind took (EstimateSecondsLeft):
+  // those of earlier sittings from their records, this sitting's as they end.
+  auto kind_of = [](const WorkItem& w) { return absl::StrCat(w.out_dir, "|", w.run->variant); };
+  std::map<std::string, std::vector<double>> finished_seconds;
   std::vector<WorkItem> unfinished;
   for (WorkItem& w : items) {
     if (StateOf(w.out_dir, *w.run) == RunState::kFinished) {
       ++summary.reused;
+      if (auto seconds = reports::FinishedRunJobSeconds(w.out_dir, w.run->dir); seconds.ok()) {
+        finished_seconds[kind_of(w)].push_back(*seconds);
+      }
     } else {
       unfinished.push_back(std::move(w));
     }
@@ -437,9 +445,6 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
   int done = 0;
   int interrupted = 0;
   const int jobs = std::clamp(common.jobs, 1, kMaxLocalJobs);
-  // The ETA from what the finished runs of each kind took (EstimateSecondsLeft).
-  auto kind_of = [](const WorkItem& w) { return absl::StrCat(w.out_dir, "|", w.run->variant); };
-  std::map<std::string, std::vector<double>> finished_seconds;
   progress.SetEta([&] {
     std::vector<std::string> left;
     for (const WorkItem& w : pending) left.push_back(kind_of(w));

@@ -101,9 +101,10 @@ struct WorkItem {
 absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const RunnerOptions& options,
                                              const std::string& label);
 
-// The pool's ETA, in seconds: each pending run costs the mean time of this
-// sitting's finished runs of the same kind (`finished`: kind -> their
-// seconds; a kind is an experiment and variant), or of all finished runs
+// The pool's ETA, in seconds: each pending run costs the mean time of the
+// finished runs of the same kind (`finished`: kind -> their job-seconds, from
+// the records of runs finished before the sitting and the wall time of this
+// sitting's; a kind is an experiment and variant), or of all finished runs
 // where none of its kind has finished; each running one that less its time
 // so far (`running`: kind, seconds); the sum over `jobs` slots. Runs differ
 // a hundredfold in cost (a reused pipeline, a DQN run), so runs per second

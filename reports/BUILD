@@ -370,6 +370,7 @@ sh_test(
 # Where a suite's time went, from its run records and sittings.jsonl.
 carnet_cc_library(
     name = "suite_time_lib",
+    visibility = ["//experiments:__pkg__"],  # the runner's ETA
     srcs = ["suite_time.cc"],
     hdrs = ["suite_time.h"],
     deps = [

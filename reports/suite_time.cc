@@ -154,7 +154,44 @@ std::string EpochOverheadMarkdown(const std::vector<EpochOverhead>& overhead) {
   return md;
 }
 
+// The finished run of planned directory `planned` below `out_dir`, added to
+// `time` (its trained stages, a stage key in `counted` not again, and its DQN
+// step) and `overhead`; false when it has not finished.
+absl::StatusOr<bool> AddFinishedRun(const std::string& out_dir, const std::string& planned,
+                                    std::set<std::string>* counted, ExperimentTime* time,
+                                    std::map<std::string, EpochOverhead>* overhead) {
+  auto outcome = ReadJsonFile(absl::StrCat(out_dir, "/", planned, "/", kOutcomeFile));
+  if (!outcome.ok() || !outcome->is_object() || !(*outcome)["run_dir"].is_string()) return false;
+  const std::string run_dir = (*outcome)["run_dir"].get<std::string>();
+  if (!RunFinished(absl::StrCat(out_dir, "/", run_dir))) return false;
+  ++time->runs;
+  // A DQN run's stages were trained by its backbone's training run.
+  const std::string training = outcome->value("train_run_dir", run_dir);
+  const std::string training_json = absl::StrCat(out_dir, "/", training, "/run.json");
+  ASSIGN_OR_RETURN(const json trained, ReadJsonFile(training_json));
+  RETURN_IF_ERROR(AddTrainedStages(trained, training_json, counted, time, overhead));
+  if (training == run_dir) return true;
+  const std::string dqn_json = absl::StrCat(out_dir, "/", run_dir, "/run.json");
+  ASSIGN_OR_RETURN(const json dqn, ReadJsonFile(dqn_json));
+  if (!dqn.contains("dqn_speed")) return true;  // a build older than dqn_speed
+  ASSIGN_OR_RETURN(const double seconds, Number(dqn["dqn_speed"], "seconds", dqn_json + ": dqn_speed"));
+  ASSIGN_OR_RETURN(const double cpu, Number(dqn["dqn_speed"], "cpu_seconds", dqn_json + ": dqn_speed"));
+  ++time->dqn_runs;
+  time->dqn_seconds += seconds;
+  time->dqn_cpu_seconds += cpu;
+  return true;
+}
+
 }  // namespace
+
+absl::StatusOr<double> FinishedRunJobSeconds(const std::string& out_dir, const std::string& planned_dir) {
+  std::set<std::string> counted;
+  ExperimentTime time;
+  std::map<std::string, EpochOverhead> overhead;
+  ASSIGN_OR_RETURN(const bool finished, AddFinishedRun(out_dir, planned_dir, &counted, &time, &overhead));
+  if (!finished) return absl::NotFoundError(absl::StrCat(out_dir, "/", planned_dir, ": not finished"));
+  return time.stage_seconds + time.dqn_seconds;
+}
 
 absl::StatusOr<SuiteTime> ReadSuiteTime(const std::string& tree) {
   SuiteTime suite;
@@ -166,25 +203,7 @@ absl::StatusOr<SuiteTime> ReadSuiteTime(const std::string& tree) {
     ExperimentTime time;
     time.experiment = rel;
     for (const PlannedRunRecord& planned : record.runs) {
-      auto outcome = ReadJsonFile(absl::StrCat(out_dir, "/", planned.dir, "/", kOutcomeFile));
-      if (!outcome.ok() || !outcome->is_object() || !(*outcome)["run_dir"].is_string()) continue;  // not finished
-      const std::string run_dir = (*outcome)["run_dir"].get<std::string>();
-      if (!RunFinished(absl::StrCat(out_dir, "/", run_dir))) continue;
-      ++time.runs;
-      // A DQN run's stages were trained by its backbone's training run.
-      const std::string training = outcome->value("train_run_dir", run_dir);
-      const std::string training_json = absl::StrCat(out_dir, "/", training, "/run.json");
-      ASSIGN_OR_RETURN(const json trained, ReadJsonFile(training_json));
-      RETURN_IF_ERROR(AddTrainedStages(trained, training_json, &counted, &time, &overhead));
-      if (training == run_dir) continue;
-      const std::string dqn_json = absl::StrCat(out_dir, "/", run_dir, "/run.json");
-      ASSIGN_OR_RETURN(const json dqn, ReadJsonFile(dqn_json));
-      if (!dqn.contains("dqn_speed")) continue;  // a build older than dqn_speed
-      ASSIGN_OR_RETURN(const double seconds, Number(dqn["dqn_speed"], "seconds", dqn_json + ": dqn_speed"));
-      ASSIGN_OR_RETURN(const double cpu, Number(dqn["dqn_speed"], "cpu_seconds", dqn_json + ": dqn_speed"));
-      ++time.dqn_runs;
-      time.dqn_seconds += seconds;
-      time.dqn_cpu_seconds += cpu;
+      RETURN_IF_ERROR(AddFinishedRun(out_dir, planned.dir, &counted, &time, &overhead).status());
     }
     suite.experiments.push_back(std::move(time));
   }

@@ -58,6 +58,13 @@ struct SuiteTime {
 // sittings.jsonl line.
 absl::StatusOr<SuiteTime> ReadSuiteTime(const std::string& tree);
 
+// One finished run's job-seconds (the planned directory `planned_dir` below
+// experiment output `out_dir`): the stages its training run trained, as
+// ExperimentTime counts them, and its DQN step. NotFound when it has not
+// finished; the runner's ETA reads it for the runs finished before its
+// sitting.
+absl::StatusOr<double> FinishedRunJobSeconds(const std::string& out_dir, const std::string& planned_dir);
+
 // "## Where the time went": a row per experiment and one for all, then the
 // recorded sittings and the epochs' time against their steps and validation.
 std::string SuiteTimeMarkdown(const SuiteTime& time);

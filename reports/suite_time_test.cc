@@ -135,6 +135,14 @@ TEST(SuiteTimeTest, CountsEachStageWhereItWasTrainedAndTheDqnSteps) {
       << md;
 }
 
+TEST(SuiteTimeTest, OneFinishedRunsJobSeconds) {
+  const std::string tree = MakeTree();
+  // x's run: its ae (3600 s of epochs) and imitation (120 s wall); y's: its joint (720 s) and DQN step (1800 s).
+  EXPECT_DOUBLE_EQ(*FinishedRunJobSeconds(tree + "/x", "runs/a/s0"), 3720);
+  EXPECT_DOUBLE_EQ(*FinishedRunJobSeconds(tree + "/y", "runs/a/s0"), 2520);
+  EXPECT_EQ(FinishedRunJobSeconds(tree + "/x", "runs/a/s1").status().code(), absl::StatusCode::kNotFound);
+}
+
 TEST(SuiteTimeTest, DamagedRecordsAreErrorsNamingTheFileAndField) {
   const std::string tree = MakeTree();
   Write(tree + "/x/runs/a/s0/r/run.json", R"({"stage_times": {"ae": {"epoch_seconds": "long"}}})");
