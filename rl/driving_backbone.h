@@ -4,8 +4,11 @@
 //                 head's input [l(T-2|T-3), l(T-1|T-2)] exactly as
 //                 models::ImitationController::Features (2L wide);
 //   World Models  VAE + MDN-RNN conditioned on the previous actions'
-//                 one-hots (conditioning = data::kNumActionClasses), the head's input [z_{T-1},
-//                 h_{T-1}] exactly as world_models::ControllerFeatures.
+//                 one-hots (conditioning = data::kNumActionClasses), the head's input [z_{T-2},
+//                 h after it] exactly as world_models::ControllerFeatures.
+// Both read the window's first T-1 frames, the same ones: the window ends at
+// the current step, whose frame neither head sees (as in imitation, where
+// the last frame is the label's).
 // Both are frozen (no parameter requires grad, eval mode) and run without
 // autograd, so nothing in them ever changes.
 #ifndef CARNET_RL_DRIVING_BACKBONE_H_

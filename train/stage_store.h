@@ -33,8 +33,9 @@ using Json = nlohmann::json;
 // World Models VAE's reference loss, each stage's health checks, and the
 // chosen epoch's test pass over the whole split. 4: the autoencoder's and the
 // joint stage's evaluations add the "sharpness" and "gradient_ratio" terms (a
-// stored stage's result would lack them).
-inline constexpr int kStageCodeVersion = 4;
+// stored stage's result would lack them). 5: the World Models controller
+// reads the window's first four frames, as CARNet's does, not the label's.
+inline constexpr int kStageCodeVersion = 5;
 
 // The run spec's "model" fields the numerics of a stage kind read, where it
 // reads only some: the autoencoder (AePretrainStage) is built from the

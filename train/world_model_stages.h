@@ -6,7 +6,7 @@
 //                  [] = all), reconstruction (1 - MS-SSIM, or MSE) + kl_weight * KL.
 //   wm_mdnrnn      the MDN-RNN on windows: -log p(z_{t+1} | z_<=t, c_<=t) with
 //                  z drawn from the frozen VAE.
-//   wm_controller  the controller MLP on [z_{T-1}, h_{T-1}], cross-entropy
+//   wm_controller  the controller MLP on [z_{T-2}, h after it] (ControllerFeatures: the four seen frames), cross-entropy
 //                  against the window's action class, selected by accuracy.
 // The conditioning c_t is the previous action's one-hot with model.actions
 // (as for RL, SPEC 4), else the sensors with model.sensors, else nothing.

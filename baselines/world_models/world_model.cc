@@ -126,7 +126,8 @@ absl::StatusOr<at::Tensor> ControllerFeaturesFromLatents(WorldModelImpl& model, 
   RETURN_IF_ERROR(CheckFrozen(*model.mdn_rnn(), "ControllerFeatures: the MDN-RNN"));
   torch::NoGradGuard no_grad;
   const MdnRnnOutput out = model.mdn_rnn()->Forward(RnnInputs(z, conditioning));
-  return torch::cat({z.select(1, z.size(1) - 1), out.hidden.select(1, out.hidden.size(1) - 1)}, -1);
+  // z of the last seen frame (T-2) and the state after it; frame T-1 is the label's.
+  return torch::cat({z.select(1, z.size(1) - 2), out.hidden.select(1, out.hidden.size(1) - 1)}, -1);
 }
 
 absl::StatusOr<ControllerBatch> ControllerBatchLoss(WorldModelImpl& model, const at::Tensor& frames,

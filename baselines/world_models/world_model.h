@@ -2,7 +2,7 @@
 // submodules, trained one after another with the earlier ones frozen:
 //   vae         VAE over single frames (models::Autoencoder + mu/log-sigma heads)
 //   mdn_rnn     MDN-RNN over the frozen VAE's latents: z_t (+ c_t) -> p(z_{t+1})
-//   controller  models::ImitationHead over [z_t, h_t] (L + 256 wide), SPEC 1.4's widths
+//   controller  models::ImitationHead over [z_t, h_{t+1}] of the last seen frame t (L + 256 wide), SPEC 1.4's widths
 // Parameter names (checkpoint keys) are "vae.*", "mdn_rnn.*", "controller.*".
 //
 // The per-batch functions below are what a training stage calls (the
@@ -96,11 +96,16 @@ absl::StatusOr<at::Tensor> SampleLatents(WorldModelImpl& model, const at::Tensor
 absl::StatusOr<at::Tensor> MdnRnnBatchLoss(WorldModelImpl& model, const at::Tensor& frames,
                                            const at::Tensor& conditioning, at::Generator& generator);
 
-// The controller's input for a window (B, T, 1, H, W): [z_{T-1}, h_{T-1}]
-// with z = the VAE mean (deterministic) and h the MDN-RNN hidden state after
-// consuming [z_t, c_t] for t = 0..T-2: the state that predicts z_{T-1}, so
-// the label frame's own action never enters. (B, L + rnn_hidden). Fails
-// unless the VAE and the MDN-RNN are frozen.
+// The controller's input for a window (B, T, 1, H, W) of which the first
+// T-1 frames are seen and the last is the label's (imitation: the action
+// of frame T-1 from the four frames before it): [z_{T-2}, h] with z = the
+// VAE mean (deterministic) and h the MDN-RNN hidden state after consuming
+// [z_t, c_t] for t = 0..T-2, the state that predicts z_{T-1}: the paper's
+// [z_t, h_{t+1}] (Sec. IV-B) on the same four images CARNet's controller
+// sees (l(3|2), l(4|3) from frames 0..3, models/controller.h). The last
+// frame never enters: with it, WM would classify the labelled frame's
+// action from that frame itself while CARNet forecasts it. (B, L +
+// rnn_hidden). Fails unless the VAE and the MDN-RNN are frozen.
 absl::StatusOr<at::Tensor> ControllerFeatures(WorldModelImpl& model, const at::Tensor& frames,
                                               const at::Tensor& conditioning);
 // The same from the frames' VAE means z (B, T, L), computed already (RL

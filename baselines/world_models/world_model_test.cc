@@ -170,7 +170,7 @@ TEST(WorldModel, LaterStagesRefuseAnUnfrozenEarlierStage) {
   EXPECT_NE(bad.message().find("vea."), std::string::npos);
 }
 
-TEST(WorldModel, ControllerFeaturesAreTheLastMeanAndTheStateBeforeIt) {
+TEST(WorldModel, ControllerFeaturesAreTheLastSeenMeanAndTheStateAfterIt) {
   torch::manual_seed(4);
   WorldModelOptions options = TinyOptions();
   options.conditioning = 3;
@@ -181,14 +181,21 @@ TEST(WorldModel, ControllerFeaturesAreTheLastMeanAndTheStateBeforeIt) {
   auto features = ControllerFeatures(*model, windows, actions);
   ASSERT_TRUE(features.ok()) << features.status();
   ASSERT_EQ(features->sizes(), (std::vector<int64_t>{2, 16 + 32}));
-  const at::Tensor mu_last = model->vae()->Encode(windows.select(1, 3)).mu;
-  EXPECT_TRUE(torch::equal(features->slice(1, 0, 16), mu_last));
-  // Changing the last frame changes z only; h never saw it.
-  at::Tensor changed = windows.clone();
-  changed.select(1, 3).fill_(0.5);
-  auto other = ControllerFeatures(*model, changed, actions);
+  // z is the last seen frame's (T-2 = 2); the last frame (3) is the label's.
+  const at::Tensor mu_seen = model->vae()->Encode(windows.select(1, 2)).mu;
+  EXPECT_TRUE(torch::equal(features->slice(1, 0, 16), mu_seen));
+  // Changing the label's frame changes nothing: neither z nor h sees it.
+  at::Tensor label_frame = windows.clone();
+  label_frame.select(1, 3).fill_(0.5);
+  auto same = ControllerFeatures(*model, label_frame, actions);
+  ASSERT_TRUE(same.ok());
+  EXPECT_TRUE(torch::equal(*features, *same));
+  // Changing the last seen frame changes both: h consumed it.
+  at::Tensor seen_frame = windows.clone();
+  seen_frame.select(1, 2).fill_(0.5);
+  auto other = ControllerFeatures(*model, seen_frame, actions);
   ASSERT_TRUE(other.ok());
-  EXPECT_TRUE(torch::equal(features->slice(1, 16), other->slice(1, 16)));
+  EXPECT_FALSE(torch::equal(features->slice(1, 16), other->slice(1, 16)));
   EXPECT_FALSE(torch::equal(features->slice(1, 0, 16), other->slice(1, 0, 16)));
   // Conditioning enters h.
   auto reordered = ControllerFeatures(*model, windows, actions.flip({1}));
