@@ -139,8 +139,8 @@ std::string StageEndsMarkdown(const std::vector<LabelledStageEnds>& runs) {
       "A stage stops on its patience when for `patience_es` epochs no epoch has beaten its best validation loss "
       "by more than the fraction `min_improvement` (its spec): a plateau; a stage whose `patience_es` is at least "
       "its epochs runs them all (\"all epochs\", a fixed schedule: early stopping cannot fire). Otherwise it "
-      "runs to its epoch cap; \"Fall\" is then how much its best validation loss fell over its last `patience_es` epochs. A stage two "
-      "runs share (the stage store) appears under each. \"After 0.2%\" counts the epochs run after the first "
+      "runs to its epoch cap; \"Fall\" is then how much its best validation loss fell over its last "
+      "`patience_es` epochs. A stage two runs share (the stage store) appears under each. \"After 0.2%\" counts the epochs run after the first "
       "epoch whose validation loss was within 0.2% of the stage's final best: the schedule's cost of its last "
       "gains.\n\n",
       summary, "\n\n",

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <set>
 #include <utility>
@@ -29,24 +30,34 @@ absl::StatusOr<double> Number(const json& object, const char* field, const std::
   return it->get<double>();
 }
 
+// Calls `row(object, where)` for each line of the JSON-lines file `path`
+// ("<path>: line <n>" as `where`); nothing when the file does not exist. A
+// line that is not a JSON object is an error naming it.
+absl::Status ForEachJsonLine(const std::string& path,
+                             const std::function<absl::Status(const json&, const std::string&)>& row) {
+  if (!std::filesystem::exists(path)) return absl::OkStatus();
+  ASSIGN_OR_RETURN(const std::string text, ReadFile(path));
+  int line_number = 0;
+  for (absl::string_view line : absl::StrSplit(text, '\n', absl::SkipEmpty())) {
+    const std::string where = absl::StrCat(path, ": line ", ++line_number);
+    const json j = json::parse(line, nullptr, /*allow_exceptions=*/false);
+    if (!j.is_object()) return absl::DataLossError(absl::StrCat(where, " is not a JSON object"));
+    RETURN_IF_ERROR(row(j, where));
+  }
+  return absl::OkStatus();
+}
+
 // The metrics.jsonl rows of `stages` beside run.json `path`, added to
 // `overhead` by stage name (rows without step_seconds, of older builds, are
 // left out).
 absl::Status AddEpochOverhead(const std::string& path, const std::set<std::string>& stages,
                               std::map<std::string, EpochOverhead>* overhead) {
   if (stages.empty()) return absl::OkStatus();
-  const std::string metrics = absl::StrCat(path.substr(0, path.rfind('/') + 1), "metrics.jsonl");
-  if (!std::filesystem::exists(metrics)) return absl::OkStatus();
-  ASSIGN_OR_RETURN(const std::string text, ReadFile(metrics));
   std::set<std::string> seen;
-  int line_number = 0;
-  for (absl::string_view line : absl::StrSplit(text, '\n', absl::SkipEmpty())) {
-    ++line_number;
-    const std::string where = absl::StrCat(metrics, ": line ", line_number);
-    const json row = json::parse(line, nullptr, /*allow_exceptions=*/false);
-    if (!row.is_object()) return absl::DataLossError(absl::StrCat(where, " is not a JSON object"));
+  const std::string metrics = absl::StrCat(path.substr(0, path.rfind('/') + 1), "metrics.jsonl");
+  return ForEachJsonLine(metrics, [&](const json& row, const std::string& where) -> absl::Status {
     const std::string stage = row.value("stage", std::string());
-    if (stages.count(stage) == 0 || !row.contains("step_seconds")) continue;
+    if (stages.count(stage) == 0 || !row.contains("step_seconds")) return absl::OkStatus();
     ASSIGN_OR_RETURN(const double epoch, Number(row, "epoch", where));
     ASSIGN_OR_RETURN(const double seconds, Number(row, "epoch_seconds", where));
     ASSIGN_OR_RETURN(const double steps, Number(row, "step_seconds", where));
@@ -61,12 +72,13 @@ absl::Status AddEpochOverhead(const std::string& path, const std::set<std::strin
       o.later_epoch_seconds += seconds;
       o.later_work_seconds += steps + eval;
     }
-  }
-  return absl::OkStatus();
+    return absl::OkStatus();
+  });
 }
 
 // The stages `run_json` (at `path`) trained itself, added to `time` and
-// `overhead`; a stage key already counted (`counted`) is not counted again.
+// `overhead` (null: not read); a stage key already counted (`counted`) is
+// not counted again.
 absl::Status AddTrainedStages(const json& run_json, const std::string& path, std::set<std::string>* counted,
                               ExperimentTime* time, std::map<std::string, EpochOverhead>* overhead) {
   const auto times = run_json.find("stage_times");
@@ -95,19 +107,12 @@ absl::Status AddTrainedStages(const json& run_json, const std::string& path, std
     }
     trained_here.insert(stage);
   }
-  return AddEpochOverhead(path, trained_here, overhead);
+  return overhead == nullptr ? absl::OkStatus() : AddEpochOverhead(path, trained_here, overhead);
 }
 
 absl::StatusOr<SittingsTime> ReadSittings(const std::string& path) {
   SittingsTime s;
-  if (!std::filesystem::exists(path)) return s;
-  ASSIGN_OR_RETURN(const std::string text, ReadFile(path));
-  int line_number = 0;
-  for (absl::string_view line : absl::StrSplit(text, '\n', absl::SkipEmpty())) {
-    ++line_number;
-    const std::string where = absl::StrCat(path, ": line ", line_number);
-    const json j = json::parse(line, nullptr, /*allow_exceptions=*/false);
-    if (!j.is_object()) return absl::DataLossError(absl::StrCat(where, " is not a JSON object"));
+  RETURN_IF_ERROR(ForEachJsonLine(path, [&](const json& j, const std::string& where) -> absl::Status {
     ASSIGN_OR_RETURN(const double wall, Number(j, "wall_seconds", where));
     ASSIGN_OR_RETURN(const double job, Number(j, "job_seconds", where));
     ASSIGN_OR_RETURN(const double jobs, Number(j, "jobs", where));
@@ -116,7 +121,8 @@ absl::StatusOr<SittingsTime> ReadSittings(const std::string& path) {
     s.job_seconds += job;
     s.jobs = std::max(s.jobs, static_cast<int>(jobs));
     if (!j.value("ended", true)) ++s.killed;
-  }
+    return absl::OkStatus();
+  }));
   return s;
 }
 
@@ -156,7 +162,7 @@ std::string EpochOverheadMarkdown(const std::vector<EpochOverhead>& overhead) {
 
 // The finished run of planned directory `planned` below `out_dir`, added to
 // `time` (its trained stages, a stage key in `counted` not again, and its DQN
-// step) and `overhead`; false when it has not finished.
+// step) and `overhead` (null: not read); false when it has not finished.
 absl::StatusOr<bool> AddFinishedRun(const std::string& out_dir, const std::string& planned,
                                     std::set<std::string>* counted, ExperimentTime* time,
                                     std::map<std::string, EpochOverhead>* overhead) {
@@ -187,8 +193,8 @@ absl::StatusOr<bool> AddFinishedRun(const std::string& out_dir, const std::strin
 absl::StatusOr<double> FinishedRunJobSeconds(const std::string& out_dir, const std::string& planned_dir) {
   std::set<std::string> counted;
   ExperimentTime time;
-  std::map<std::string, EpochOverhead> overhead;
-  ASSIGN_OR_RETURN(const bool finished, AddFinishedRun(out_dir, planned_dir, &counted, &time, &overhead));
+  // Its metrics rows are not read: the runner asks this of every finished run as it starts.
+  ASSIGN_OR_RETURN(const bool finished, AddFinishedRun(out_dir, planned_dir, &counted, &time, /*overhead=*/nullptr));
   if (!finished) return absl::NotFoundError(absl::StrCat(out_dir, "/", planned_dir, ": not finished"));
   return time.stage_seconds + time.dqn_seconds;
 }
