@@ -84,3 +84,17 @@ sh_test(
         "//train:run",
     ],
 )
+
+# A long suite run outside the work tree as a list of sittings that a later
+# session resumes with the same binaries (build, start, pause, cont, status).
+sh_binary(
+    name = "suite_sittings",
+    srcs = ["suite_sittings.sh"],
+)
+
+sh_test(
+    name = "suite_sittings_test",
+    size = "small",
+    srcs = ["suite_sittings_test.sh"],
+    data = ["suite_sittings.sh"],
+)
