@@ -7,7 +7,7 @@ set -euo pipefail
 script="${TEST_SRCDIR:-$(cd "$(dirname "$0")/.." && pwd)/..}/carnet_bench/tools/suite_sittings.sh"
 [[ -f "$script" ]] || script="$(cd "$(dirname "$0")" && pwd)/suite_sittings.sh"
 dir="$(mktemp -d "${TEST_TMPDIR:-/tmp}/suite_sittings.XXXXXX")"
-fail() { echo "FAIL: $*" >&2; exit 1; }
+fail() { echo "FAIL: $*" >&2; cat "$dir/steps.log" >&2; exit 1; }
 
 mkdir -p "$dir/bin" "$dir/out/exp/runs/v/s0/checkpoints"
 echo weights > "$dir/out/exp/runs/v/s0/checkpoints/last.pt"
@@ -52,9 +52,10 @@ status="$(bash "$script" "$dir" status)"
 # In the background: paused, the sitting's processes are stopped (state T).
 printf 'sitting 7 exp\n' > "$dir/plan"
 touch "$dir/hold"
+rm "$dir/start.pid"  # the foreground `work` calls above left theirs
 bash "$script" "$dir" start > /dev/null
 for _ in $(seq 100); do [[ -f "$dir/start.pid" ]] && break; sleep 0.1; done
-bash "$script" "$dir" pause "the test"
+bash "$script" "$dir" pause "the test" || fail "pause"
 sleep 0.5
 pgid="$(cat "$dir/start.pid")"
 states="$(ps -o stat= -g "$pgid" | cut -c1 | sort -u | tr -d '\n')"
