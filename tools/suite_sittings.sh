@@ -75,7 +75,9 @@ work() {
         rm -rf "$dir/${kind[1]}"
         mkdir -p "$dir/${kind[1]}"
         tar -C "$dir/out" --exclude=checkpoints --exclude=lock --exclude='*.tmp.*' -cf - . | tar -C "$dir/${kind[1]}" -xf -
-        "$dir/bin/render" --tree="$dir/${kind[1]}" --plan_power > "$dir/${kind[1]}.md"
+        # Outside `bazel run` the renderer needs the paper's numbers named: its build's own copy.
+        "$dir/bin/render" --tree="$dir/${kind[1]}" --plan_power \
+          --published="$dir/bin/render.runfiles/carnet_bench/reports/published/published.json" > "$dir/${kind[1]}.md"
         note "done ${kind[*]}"
         ;;
       *) note "failed ${kind[*]}: unknown step"; return 1 ;;

@@ -33,7 +33,7 @@ grep -q -- "--seeds=3 --suite_experiments=exp --out=$dir/out --data_root=$dir/da
 grep -q -- "--seeds=5 --suite_experiments=exp,other " "$dir/calls" || fail "second sitting: $(cat "$dir/calls")"
 [[ -f "$dir/snap/exp/runs/v/s0/result.json" ]] || fail "the snapshot lacks the run record"
 [[ ! -e "$dir/snap/exp/runs/v/s0/checkpoints" ]] || fail "the snapshot holds checkpoints"
-[[ "$(cat "$dir/snap.md")" == "power of --tree=$dir/snap --plan_power" ]] || fail "power table: $(cat "$dir/snap.md")"
+[[ "$(cat "$dir/snap.md")" == "power of --tree=$dir/snap --plan_power --published=$dir/bin/render.runfiles/carnet_bench/reports/published/published.json" ]] || fail "power table: $(cat "$dir/snap.md")"
 order="$(sed -n 's/^[^ ]* \(begin\|done\) //p' "$dir/steps.log" | tr '\n' '|')"
 [[ "$order" == "sitting 3 exp|sitting 3 exp|pilot snap|pilot snap|sitting 5 exp,other|sitting 5 exp,other|" ]] ||
   fail "steps out of order: $order"
