@@ -52,14 +52,21 @@ build() {
 
 step_done() { grep -q " done $1\$" "$log" 2> /dev/null; }  # names: [a-z_,0-9 ]
 
+# The plan's steps, one per line, comments and blank lines left out.
+plan_steps() {
+  local line words
+  while read -r line; do
+    read -r -a words <<< "${line%%#*}"
+    [[ ${#words[@]} -eq 0 ]] || echo "${words[*]}"
+  done < "$dir/plan"
+}
+
 # Runs the plan's steps that are not done yet, in order.
 work() {
-  local line kind
-  while read -r line; do
-    line="${line%%#*}"
-    read -r -a kind <<< "$line"
-    [[ ${#kind[@]} -gt 0 ]] || continue
-    step_done "${kind[*]}" && continue
+  local step kind
+  while read -r step; do
+    read -r -a kind <<< "$step"
+    step_done "$step" && continue
     note "begin ${kind[*]}"
     case "${kind[0]}" in
       sitting)
@@ -82,7 +89,7 @@ work() {
         ;;
       *) note "failed ${kind[*]}: unknown step"; return 1 ;;
     esac
-  done < "$dir/plan"
+  done < <(plan_steps)
 }
 
 # The process group of the running `start` (setsid makes its pid the group).
@@ -102,12 +109,9 @@ case "$command" in
   cont) pid="$(group)" || { echo "suite_sittings: not running" >&2; exit 1; }
     kill -CONT -- "-$pid"; note "resumed" ;;
   status)
-    while read -r line; do
-      line="${line%%#*}"
-      read -r -a kind <<< "$line"
-      [[ ${#kind[@]} -gt 0 ]] || continue
-      if step_done "${kind[*]}"; then echo "done     ${kind[*]}"; else echo "to do    ${kind[*]}"; fi
-    done < "$dir/plan"
+    while read -r step; do
+      if step_done "$step"; then echo "done     $step"; else echo "to do    $step"; fi
+    done < <(plan_steps)
     if pid="$(group)"; then echo "running (pid $pid)"; else echo "not running"; fi
     [[ ! -f "$dir/progress.log" ]] || tail -c 400 "$dir/progress.log" | tr '\r' '\n' | grep -v '^$' | tail -1 || true
     ;;

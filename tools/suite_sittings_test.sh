@@ -12,8 +12,8 @@ fail() { echo "FAIL: $*" >&2; cat "$dir/steps.log" >&2; exit 1; }
 mkdir -p "$dir/bin" "$dir/out/exp/runs/v/s0/checkpoints"
 echo weights > "$dir/out/exp/runs/v/s0/checkpoints/last.pt"
 echo '{}' > "$dir/out/exp/runs/v/s0/result.json"
-# The stand-in suite logs its arguments, waits for $dir/go while it is asked
-# to, and fails on the experiment "broken".
+# The stand-in suite logs its arguments, waits while $dir/hold exists, and
+# fails on the experiment "broken".
 cat > "$dir/bin/suite" << EOF
 #!/usr/bin/env bash
 echo "suite \$*" >> "$dir/calls"
