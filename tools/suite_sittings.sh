@@ -71,7 +71,7 @@ work() {
     case "${kind[0]}" in
       sitting)
         if "$dir/bin/suite" --suite --profile=cpu --jobs=2 --seeds="${kind[1]}" --suite_experiments="${kind[2]}" \
-            --out="$dir/out" --data_root="$dir/data" >> "$dir/progress.log" 2>&1; then
+            --out="$dir/out" --data_root="$dir/data" < /dev/null >> "$dir/progress.log" 2>&1; then  # stdin: the plan
           note "done ${kind[*]}"
         else
           note "failed ${kind[*]} rc=$?"
