@@ -54,6 +54,16 @@ at::Tensor ImitationControllerImpl::FeaturesFromLatents(const at::Tensor& latent
   return LastTwo(backbone_->PredictFromLatents(latents, sensors, actions).pred_latents);
 }
 
+at::Tensor ImitationControllerImpl::EncoderFeatures(const at::Tensor& frames) {
+  torch::NoGradGuard no_grad;
+  TORCH_CHECK(frames.dim() == 5 && frames.size(1) >= 3, "ImitationController: frames must be (B, T>=3, C, H, W), got ",
+              frames.sizes());
+  const int64_t steps = frames.size(1);
+  const at::Tensor z =
+      backbone_->autoencoder()->Encode(frames.flatten(0, 1)).view({frames.size(0), steps, backbone_->latent_dim()});
+  return torch::cat({z.select(1, steps - 3), z.select(1, steps - 2)}, 1);
+}
+
 at::Tensor ImitationControllerImpl::forward(const at::Tensor& frames, const at::Tensor& sensors,
                                             const at::Tensor& actions) {
   return imitation_(Features(frames, sensors, actions));

@@ -46,6 +46,11 @@ class ImitationControllerImpl : public torch::nn::Module {
   // The same from the frames' latents (B, T, L) (Carnet::PredictFromLatents).
   at::Tensor FeaturesFromLatents(const at::Tensor& latents, const at::Tensor& sensors = {},
                                  const at::Tensor& actions = {});
+  // A probe, not the paper's controller: the encoder's codes of the two
+  // frames the GRU read last, [z(T-3), z(T-2)] (B, 2L), the same frames
+  // as Features' without the GRU, so a head on them says what the
+  // recurrent predictions add or lose.
+  at::Tensor EncoderFeatures(const at::Tensor& frames);
 
   // Keeps the backbone in eval mode whatever `on` is.
   void train(bool on = true) override;

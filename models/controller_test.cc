@@ -50,6 +50,22 @@ TEST(ImitationController, OnlyTheHeadLearns) {
   EXPECT_EQ(CountParameters(*controller), 128 * 128 + 128 + 128 * 128 + 128 + 128 * 64 + 64 + 64 * 9 + 9);
 }
 
+TEST(ImitationController, EncoderFeaturesAreTheCodesOfTheFramesTheGruReadLast) {
+  torch::manual_seed(5);
+  ImitationController controller(Carnet(*BuiltinArchitecture("ae_64_64")));
+  const at::Tensor frames = torch::rand({3, 5, 1, 64, 64});
+  const at::Tensor features = controller->EncoderFeatures(frames);
+  ASSERT_EQ(features.sizes(), (std::vector<int64_t>{3, 128}));
+  // Independently: each of frames 2 and 3 through the (eval-mode) encoder alone.
+  torch::NoGradGuard no_grad;
+  Autoencoder& encoder = controller->backbone()->autoencoder();
+  const at::Tensor z2 = encoder->Encode(frames.select(1, 2).contiguous());
+  const at::Tensor z3 = encoder->Encode(frames.select(1, 3).contiguous());
+  EXPECT_TRUE(torch::allclose(features, torch::cat({z2, z3}, 1), 1e-5, 1e-6));
+  // And not the predictions the paper's head reads.
+  EXPECT_FALSE(torch::allclose(features, controller->Features(frames), 1e-3, 1e-3));
+}
+
 TEST(ImitationLoss, ClassWeightsAreTheWeightedMean) {
   const at::Tensor logits = torch::tensor({{2.0f, 0.0f, -1.0f}, {0.5f, 0.5f, 0.0f}});
   const at::Tensor labels = torch::tensor({0, 2}, torch::kLong);

@@ -4,6 +4,8 @@
 #include <torch/utils.h>
 
 #include <functional>
+#include <string>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "core/image_strip.h"
@@ -199,19 +201,29 @@ class CarnetJointStage : public Stage {
 
 class ImitationStage : public Stage {
  public:
-  ImitationStage(ModelSpec spec, std::unique_ptr<StageData> data, bool cache_features, uint64_t shuffle_seed,
+  // options.features: "predictions", the paper's [l(T-2|T-3), l(T-1|T-2)];
+  // "encoder", a probe: the encoder's codes of the same two frames the GRU
+  // read last, [z(T-3), z(T-2)] (ImitationController::EncoderFeatures).
+  static const std::vector<std::string>& FeatureChoices() {
+    static const auto* choices = new std::vector<std::string>{"predictions", "encoder"};
+    return *choices;
+  }
+
+  ImitationStage(ModelSpec spec, std::unique_ptr<StageData> data, const ClassifierSettings& settings,
                  c10::Device device)
       : spec_(std::move(spec)),
         model_(models::Carnet(spec_.architecture, spec_.carnet), models::ControllerOptions()),
         classifier_(
             std::move(data),
-            [this, device](const data::Batch& batch) -> absl::StatusOr<at::Tensor> {
+            [this, device, encoder = settings.features == "encoder"](
+                const data::Batch& batch) -> absl::StatusOr<at::Tensor> {
+              if (encoder) return model_->EncoderFeatures(batch.frames.to(device));
               const RecurrentInputs in = InputsFor(batch, spec_.carnet, classifier_.data().options().classes, device);
               return model_->Features(batch.frames.to(device), in.sensors, in.actions);
             },
             [this](const at::Tensor& features) { return model_->head()->forward(features); },
-            spec_.class_weights.empty() ? at::Tensor() : torch::tensor(spec_.class_weights), cache_features,
-            shuffle_seed, device) {
+            spec_.class_weights.empty() ? at::Tensor() : torch::tensor(spec_.class_weights), settings.cache_features,
+            settings.shuffle_seed, device) {
     model_->to(device);
   }
   std::shared_ptr<torch::nn::Module> model() override { return model_.ptr(); }
@@ -238,11 +250,11 @@ class ImitationStage : public Stage {
 }  // namespace
 
 absl::Status RegisterCarnetStages(StageRegistry& registry) {
-  StageKind ae{"ae_pretrain", MakeStageDefaults(PretrainSchedule(), RealStageOptions(SampleView::kSingleFrames, false)),
+  StageKind ae{"ae_pretrain", MakeStageDefaults(PretrainSchedule(), RealStageOptions(SampleView::kSingleFrames)),
                RealStageFactory<AePretrainStage>(SampleView::kSingleFrames)};
-  StageKind joint{"carnet_joint", MakeStageDefaults(RecurrentSchedule(), RealStageOptions(SampleView::kWindows, false)),
+  StageKind joint{"carnet_joint", MakeStageDefaults(RecurrentSchedule(), RealStageOptions(SampleView::kWindows)),
                   RealStageFactory<CarnetJointStage>(SampleView::kWindows)};
-  StageKind imitation{"imitation", MakeStageDefaults(ControllerSchedule(), RealStageOptions(SampleView::kWindows, true)),
+  StageKind imitation{"imitation", MakeStageDefaults(ControllerSchedule(), ClassifierStageOptions(ImitationStage::FeatureChoices())),
                       RealStageFactory<ImitationStage, /*kClassifier=*/true>(SampleView::kWindows)};
   for (StageKind* kind : {&ae, &joint, &imitation}) RETURN_IF_ERROR(registry.Add(std::move(*kind)));
   return absl::OkStatus();

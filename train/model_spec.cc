@@ -1,6 +1,9 @@
 #include "train/model_spec.h"
 
+#include <algorithm>
+
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "core/status_macros.h"
 #include "data/model_input.h"
 #include "data/splits.h"
@@ -145,11 +148,30 @@ const Json& ControllerSchedule() {
   return *s;
 }
 
-Json RealStageOptions(SampleView view, bool classifier) {
+Json RealStageOptions(SampleView view) {
   Json o{{"dataset", ""}};
   if (view == SampleView::kSingleFrames) o["cameras"] = Json{{"$array_of", "string"}, {"default", Json::array()}};
-  if (classifier) o["cache_features"] = true;
   return o;
+}
+
+Json ClassifierStageOptions(const std::vector<std::string>& feature_choices) {
+  Json o = RealStageOptions(SampleView::kWindows);
+  o["cache_features"] = true;
+  o["features"] = feature_choices.at(0);
+  return o;
+}
+
+absl::StatusOr<ClassifierSettings> ParseClassifierSettings(const StageContext& ctx,
+                                                          const std::vector<std::string>& choices) {
+  ClassifierSettings settings;
+  settings.cache_features = ctx.stage->options.at("cache_features").get<bool>();
+  settings.features = ctx.stage->options.at("features").get<std::string>();
+  settings.shuffle_seed = ctx.shuffle_seed;
+  if (std::find(choices.begin(), choices.end(), settings.features) == choices.end()) {
+    return absl::InvalidArgumentError(absl::StrCat(StageWhere(ctx), ": options.features: \"", settings.features,
+                                                   "\" is not one of \"", absl::StrJoin(choices, "\", \""), "\""));
+  }
+  return settings;
 }
 
 absl::StatusOr<std::unique_ptr<StageData>> OpenStageData(const StageContext& ctx, SampleView view, int image_size) {

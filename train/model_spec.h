@@ -78,25 +78,43 @@ const Json& RecurrentSchedule();
 const Json& ControllerSchedule();
 
 // The options of a real stage kind: "dataset" (every kind), "cameras"
-// (single-frame views), "cache_features" (controllers).
-Json RealStageOptions(SampleView view, bool classifier);
+// (single-frame views).
+Json RealStageOptions(SampleView view);
+// The options of a classifier (controller) kind, on windows: "dataset",
+// "cache_features" (true) and "features", what the head reads: one of
+// `feature_choices`, the first by default (the paper's input; the others
+// are probes that say where a controller's accuracy comes from).
+Json ClassifierStageOptions(const std::vector<std::string>& feature_choices);
+
+// A classifier stage's settings from its options and context.
+struct ClassifierSettings {
+  bool cache_features = true;
+  std::string features;  // one of the kind's FeatureChoices()
+  uint64_t shuffle_seed = 0;
+};
 
 // Opens a stage's data (errors name the stage and the dataset).
 absl::StatusOr<std::unique_ptr<StageData>> OpenStageData(const StageContext& ctx, SampleView view, int image_size);
 
+// options.features checked against `choices` (the error names the stage,
+// the key and the value).
+absl::StatusOr<ClassifierSettings> ParseClassifierSettings(const StageContext& ctx,
+                                                          const std::vector<std::string>& choices);
+
 // The factory of a real stage kind: the run's model spec and the stage's
 // data in `view`, then StageT(spec, data, device). A classifier kind
-// (RealStageOptions(view, true)) also gets options.cache_features and the
-// shuffle seed: StageT(spec, data, cache_features, shuffle_seed, device).
+// (ClassifierStageOptions(StageT::FeatureChoices())) gets its settings too:
+// StageT(spec, data, settings, device).
 template <typename StageT, bool kClassifier = false>
 StageFactory RealStageFactory(SampleView view) {
   return [view](const StageContext& ctx) -> absl::StatusOr<std::unique_ptr<Stage>> {
     ASSIGN_OR_RETURN(ModelSpec spec, ParseModelSpec(ctx.run->model));
-    ASSIGN_OR_RETURN(auto data, OpenStageData(ctx, view, spec.image_size()));
     if constexpr (kClassifier) {
-      const bool cache = ctx.stage->options.at("cache_features").get<bool>();
-      return std::unique_ptr<Stage>(new StageT(std::move(spec), std::move(data), cache, ctx.shuffle_seed, ctx.device));
+      ASSIGN_OR_RETURN(ClassifierSettings settings, ParseClassifierSettings(ctx, StageT::FeatureChoices()));
+      ASSIGN_OR_RETURN(auto data, OpenStageData(ctx, view, spec.image_size()));
+      return std::unique_ptr<Stage>(new StageT(std::move(spec), std::move(data), settings, ctx.device));
     } else {
+      ASSIGN_OR_RETURN(auto data, OpenStageData(ctx, view, spec.image_size()));
       return std::unique_ptr<Stage>(new StageT(std::move(spec), std::move(data), ctx.device));
     }
   };

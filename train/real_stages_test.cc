@@ -209,6 +209,32 @@ TEST(RealStages, WorldModelsPipelineFreezesEachEarlierStage) {
   EXPECT_TRUE(ReadFile(outcome->run_dir + "/samples/dreams/mdnrnn.png").ok());
 }
 
+// The controller probes (options.features) run through the same stages:
+// CARNet's head on the encoder's codes, World Models' on h alone.
+TEST(RealStages, ControllerProbesTrainOnTheirFeatures) {
+  const std::string carnet = absl::StrReplaceAll(
+      WithData(kCarnetSpec, SyntheticDataset()),
+      {{"\"kind\": \"imitation\",", "\"kind\": \"imitation\", \"options\": {\"features\": \"encoder\"},"}});
+  const std::string wm = WithData(R"({
+    "name": "wm_probe", "seed": 12,
+    "model": {"architecture": "ae_64_64", "ms_ssim_levels": 3, "wm_rnn_hidden": 32},
+    "data": {"dataset": "$DATA"},
+    "stages": [
+      {"name": "vae", "kind": "wm_vae", "batch_size": 8, "epochs": 1, "max_train_batches": 3, "max_eval_batches": 1},
+      {"name": "mdnrnn", "kind": "wm_mdnrnn", "init_from": "vae", "batch_size": 4, "epochs": 1,
+       "max_train_batches": 3, "max_eval_batches": 1},
+      {"name": "imitation", "kind": "wm_controller", "init_from": "mdnrnn", "batch_size": 16, "epochs": 2,
+       "options": {"features": "h"}}
+    ]})", SyntheticDataset());
+  for (const std::string& text : {carnet, wm}) {
+    auto outcome = Train(text, TestTempDir("controller_probe"));
+    ASSERT_TRUE(outcome.ok()) << outcome.status();
+    const double accuracy = outcome->result.at("metrics").at("test_accuracy").get<double>();
+    EXPECT_GE(accuracy, 0.0);
+    EXPECT_LE(accuracy, 100.0);
+  }
+}
+
 // A tiny simulator dataset: the front camera at 64x64, autopilot episodes
 // (recorded once per test binary).
 std::string SimulatorDataset() {
@@ -296,6 +322,9 @@ TEST(RealStages, BadSpecsAndDataFailNamingTheCauseAndWriteNothing) {
                "model.ms_ssim_levels: 5 is not in 1..3");
   expect_error(absl::StrReplaceAll(good, {{"\"ms_ssim_levels\": 3", "\"ms_ssim_levels\": 3, \"rnn\": \"rnn\""}}),
                "model.rnn: \"rnn\" is not");
+  // A controller probe that does not exist: the error names the stage, the key and the choices.
+  expect_error(absl::StrReplaceAll(good, {{"\"kind\": \"imitation\",", "\"kind\": \"imitation\", \"options\": {\"features\": \"z\"},"}}),
+               "stage \"imitation\" (imitation): options.features: \"z\" is not one of \"predictions\", \"encoder\"");
   // Unknown keys stop at parsing, naming the key path.
   auto unknown = Spec(absl::StrReplaceAll(good, {{"\"ms_ssim_levels\": 3", "\"ms_ssim_level\": 3"}}));
   ASSERT_FALSE(unknown.ok());

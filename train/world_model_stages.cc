@@ -169,18 +169,28 @@ class MdnRnnStage : public WorldModelStageBase {
 
 class ControllerStage : public WorldModelStageBase {
  public:
-  ControllerStage(ModelSpec spec, std::unique_ptr<StageData> data, bool cache_features, uint64_t shuffle_seed,
+  // options.features: "z_h", the paper's [z, h]; "z" and "h", probes that
+  // zero the other part (world_models::KeepControllerInput), so the head
+  // keeps its width and says what each part carries.
+  static const std::vector<std::string>& FeatureChoices() {
+    static const auto* choices = new std::vector<std::string>{"z_h", "z", "h"};
+    return *choices;
+  }
+
+  ControllerStage(ModelSpec spec, std::unique_ptr<StageData> data, const ClassifierSettings& settings,
                   c10::Device device)
       : WorldModelStageBase(WorldModelStage::kController, std::move(spec), device),
         classifier_(
             std::move(data),
-            [this](const data::Batch& batch) -> absl::StatusOr<at::Tensor> {
+            [this, keep = KeptInput(settings.features)](const data::Batch& batch) -> absl::StatusOr<at::Tensor> {
               const at::Tensor c = Conditioning(batch, spec_.world_model, classifier_.data().options().classes, device_);
-              return world_models::ControllerFeatures(*model_, batch.frames.to(device_), c);
+              ASSIGN_OR_RETURN(const at::Tensor features,
+                               world_models::ControllerFeatures(*model_, batch.frames.to(device_), c));
+              return world_models::KeepControllerInput(features, model_->vae()->latent_dim(), keep);
             },
             [this](const at::Tensor& features) { return model_->controller()->forward(features); },
-            spec_.class_weights.empty() ? at::Tensor() : torch::tensor(spec_.class_weights), cache_features,
-            shuffle_seed, device) {}
+            spec_.class_weights.empty() ? at::Tensor() : torch::tensor(spec_.class_weights), settings.cache_features,
+            settings.shuffle_seed, device) {}
   bool selects_by_accuracy() const override { return true; }
   absl::StatusOr<int64_t> BeginPass(Split split, int epoch) override { return classifier_.BeginPass(split, epoch); }
   absl::StatusOr<BatchOutput> NextBatch() override { return classifier_.NextBatch(); }
@@ -190,6 +200,12 @@ class ControllerStage : public WorldModelStageBase {
   absl::StatusOr<std::vector<HealthCheck>> Health(const Json& best) override { return ClassifierHealth(best); }
 
  private:
+  static world_models::ControllerInput KeptInput(const std::string& features) {
+    if (features == "z") return world_models::ControllerInput::kZ;
+    if (features == "h") return world_models::ControllerInput::kH;
+    return world_models::ControllerInput::kZH;
+  }
+
   FrozenFeatureClassifier classifier_;
 };
 
@@ -199,11 +215,11 @@ class ControllerStage : public WorldModelStageBase {
 
 absl::Status RegisterWorldModelStages(StageRegistry& registry) {
   StageKind vae{"wm_vae",
-                MakeStageDefaults(PretrainSchedule(), RealStageOptions(SampleView::kSingleFrames, false)),
+                MakeStageDefaults(PretrainSchedule(), RealStageOptions(SampleView::kSingleFrames)),
                 RealStageFactory<VaeStage>(SampleView::kSingleFrames)};
-  StageKind mdn_rnn{"wm_mdnrnn", MakeStageDefaults(RecurrentSchedule(), RealStageOptions(SampleView::kWindows, false)),
+  StageKind mdn_rnn{"wm_mdnrnn", MakeStageDefaults(RecurrentSchedule(), RealStageOptions(SampleView::kWindows)),
                     RealStageFactory<MdnRnnStage>(SampleView::kWindows)};
-  StageKind control{"wm_controller", MakeStageDefaults(ControllerSchedule(), RealStageOptions(SampleView::kWindows, true)),
+  StageKind control{"wm_controller", MakeStageDefaults(ControllerSchedule(), ClassifierStageOptions(ControllerStage::FeatureChoices())),
                     RealStageFactory<ControllerStage, /*kClassifier=*/true>(SampleView::kWindows)};
   for (StageKind* kind : {&vae, &mdn_rnn, &control}) RETURN_IF_ERROR(registry.Add(std::move(*kind)));
   return absl::OkStatus();

@@ -130,6 +130,14 @@ absl::StatusOr<at::Tensor> ControllerFeaturesFromLatents(WorldModelImpl& model, 
   return torch::cat({z.select(1, z.size(1) - 2), out.hidden.select(1, out.hidden.size(1) - 1)}, -1);
 }
 
+at::Tensor KeepControllerInput(const at::Tensor& features, int64_t latent_dim, ControllerInput keep) {
+  if (keep == ControllerInput::kZH) return features;
+  at::Tensor kept = features.clone();
+  if (keep == ControllerInput::kZ) kept.narrow(1, latent_dim, features.size(1) - latent_dim).zero_();
+  if (keep == ControllerInput::kH) kept.narrow(1, 0, latent_dim).zero_();
+  return kept;
+}
+
 absl::StatusOr<ControllerBatch> ControllerBatchLoss(WorldModelImpl& model, const at::Tensor& frames,
                                                     const at::Tensor& conditioning, const at::Tensor& labels,
                                                     const at::Tensor& class_weights) {

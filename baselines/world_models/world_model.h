@@ -113,6 +113,14 @@ absl::StatusOr<at::Tensor> ControllerFeatures(WorldModelImpl& model, const at::T
 absl::StatusOr<at::Tensor> ControllerFeaturesFromLatents(WorldModelImpl& model, const at::Tensor& z,
                                                          const at::Tensor& conditioning);
 
+// Which part of ControllerFeatures' [z, h] a controller reads: both (the
+// paper), or, as a probe, one with the other set to zero (the head keeps
+// its width: a zero input adds nothing to a linear layer's output or to
+// its weights' gradient).
+enum class ControllerInput { kZH, kZ, kH };
+// `features` (B, latent_dim + rnn_hidden) with the part `keep` drops zeroed.
+at::Tensor KeepControllerInput(const at::Tensor& features, int64_t latent_dim, ControllerInput keep);
+
 struct ControllerBatch {
   at::Tensor loss;    // cross-entropy, mean over the batch (class-weighted if weights given)
   at::Tensor logits;  // (B, classes)

@@ -205,6 +205,17 @@ TEST(WorldModel, ControllerFeaturesAreTheLastSeenMeanAndTheStateAfterIt) {
   EXPECT_NE(ControllerFeatures(*model, windows, {}).status().message().find("(B, T-1, 3)"), std::string::npos);
 }
 
+TEST(WorldModel, KeepControllerInputZeroesExactlyTheDroppedPart) {
+  // [z | h] with L = 2, H = 3: z = (1, 2), h = (3, 4, 5) in row 0, negated in row 1.
+  const at::Tensor features = torch::tensor({{1.f, 2.f, 3.f, 4.f, 5.f}, {-1.f, -2.f, -3.f, -4.f, -5.f}});
+  EXPECT_TRUE(torch::equal(KeepControllerInput(features, 2, ControllerInput::kZH), features));
+  EXPECT_TRUE(torch::equal(KeepControllerInput(features, 2, ControllerInput::kZ),
+                           torch::tensor({{1.f, 2.f, 0.f, 0.f, 0.f}, {-1.f, -2.f, 0.f, 0.f, 0.f}})));
+  EXPECT_TRUE(torch::equal(KeepControllerInput(features, 2, ControllerInput::kH),
+                           torch::tensor({{0.f, 0.f, 3.f, 4.f, 5.f}, {0.f, 0.f, -3.f, -4.f, -5.f}})));
+  EXPECT_EQ(features[0][0].item<float>(), 1.f);  // the input is not changed in place
+}
+
 TEST(WorldModel, HasThePaperSizedParameterCount) {
   ASSERT_OK_AND_ASSIGN_WM(const models::Architecture arch, models::BuiltinArchitecture("ae_256_128"));
   WorldModel model(arch);
