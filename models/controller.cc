@@ -28,11 +28,21 @@ ImitationControllerImpl::ImitationControllerImpl(Carnet backbone, ControllerOpti
 
 namespace {
 
-// The head's input from the predicted latents (B, T-1, L): the last two.
-at::Tensor LastTwo(const at::Tensor& pred) {
-  TORCH_CHECK(pred.size(1) >= 2, "ImitationController: needs windows of at least 3 frames");
-  const int64_t steps = pred.size(1);
-  return torch::cat({pred.select(1, steps - 2), pred.select(1, steps - 1)}, 1);
+// The head's input from the latents (B, T, L) and the predictions (B, T-1, L).
+at::Tensor Select(const CarnetOutput& out, ControllerInput input) {
+  const at::Tensor& z = out.latents;
+  const at::Tensor& pred = out.pred_latents;
+  TORCH_CHECK(z.size(1) >= 3, "ImitationController: needs windows of at least 3 frames");
+  const int64_t steps = z.size(1);  // pred holds l(t|t-1) for t = 1..T-1 at index t-1
+  switch (input) {
+    case ControllerInput::kPredictions:
+      return torch::cat({pred.select(1, steps - 3), pred.select(1, steps - 2)}, 1);
+    case ControllerInput::kCodes:
+      return torch::cat({z.select(1, steps - 3), z.select(1, steps - 2)}, 1);
+    case ControllerInput::kCodeAndPrediction:
+      return torch::cat({z.select(1, steps - 2), pred.select(1, steps - 2)}, 1);
+  }
+  TORCH_CHECK(false, "ImitationController: unknown input");
 }
 
 }  // namespace
@@ -43,25 +53,15 @@ void ImitationControllerImpl::train(bool on) {
 }
 
 at::Tensor ImitationControllerImpl::Features(const at::Tensor& frames, const at::Tensor& sensors,
-                                             const at::Tensor& actions) {
+                                             const at::Tensor& actions, ControllerInput input) {
   torch::NoGradGuard no_grad;
-  return LastTwo(backbone_->PredictLatents(frames, sensors, actions).pred_latents);
+  return Select(backbone_->PredictLatents(frames, sensors, actions), input);
 }
 
 at::Tensor ImitationControllerImpl::FeaturesFromLatents(const at::Tensor& latents, const at::Tensor& sensors,
-                                                        const at::Tensor& actions) {
+                                                        const at::Tensor& actions, ControllerInput input) {
   torch::NoGradGuard no_grad;
-  return LastTwo(backbone_->PredictFromLatents(latents, sensors, actions).pred_latents);
-}
-
-at::Tensor ImitationControllerImpl::EncoderFeatures(const at::Tensor& frames) {
-  torch::NoGradGuard no_grad;
-  TORCH_CHECK(frames.dim() == 5 && frames.size(1) >= 3, "ImitationController: frames must be (B, T>=3, C, H, W), got ",
-              frames.sizes());
-  const int64_t steps = frames.size(1);
-  const at::Tensor z =
-      backbone_->autoencoder()->Encode(frames.flatten(0, 1)).view({frames.size(0), steps, backbone_->latent_dim()});
-  return torch::cat({z.select(1, steps - 3), z.select(1, steps - 2)}, 1);
+  return Select(backbone_->PredictFromLatents(latents, sensors, actions), input);
 }
 
 at::Tensor ImitationControllerImpl::forward(const at::Tensor& frames, const at::Tensor& sensors,

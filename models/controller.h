@@ -16,6 +16,18 @@
 
 namespace carnet::models {
 
+// What the head reads, (B, 2L) each. kPredictions is the controller of
+// SPEC 1.4 (the reference code); the others are probes, not in the paper,
+// that say where its accuracy comes from. z(t) is the encoder's code of
+// frame t, l(t|t-1) the GRU's prediction of it; the GRU reads frames up to
+// T-2 and the label is frame T-1's action.
+enum class ControllerInput {
+  kPredictions,        // [l(T-2|T-3), l(T-1|T-2)]: the last two GRU outputs
+  kCodes,              // [z(T-3), z(T-2)]: the same frames' codes, without the GRU
+  kCodeAndPrediction,  // [z(T-2), l(T-1|T-2)]: the paper's text's "previous and predicted"
+                       // latents, the form of World Models' [z, h]
+};
+
 struct ControllerOptions {
   std::vector<int> hidden = {128, 128, 64};
   int num_actions = 9;  // SPEC 4's discrete actions
@@ -41,16 +53,13 @@ class ImitationControllerImpl : public torch::nn::Module {
   // logits (B, num_actions). The backbone runs without autograd.
   at::Tensor forward(const at::Tensor& frames, const at::Tensor& sensors = {}, const at::Tensor& actions = {});
 
-  // The head's input: [l(T-2|T-3), l(T-1|T-2)], (B, 2L).
-  at::Tensor Features(const at::Tensor& frames, const at::Tensor& sensors = {}, const at::Tensor& actions = {});
+  // The head's input (B, 2L), by default [l(T-2|T-3), l(T-1|T-2)].
+  at::Tensor Features(const at::Tensor& frames, const at::Tensor& sensors = {}, const at::Tensor& actions = {},
+                      ControllerInput input = ControllerInput::kPredictions);
   // The same from the frames' latents (B, T, L) (Carnet::PredictFromLatents).
   at::Tensor FeaturesFromLatents(const at::Tensor& latents, const at::Tensor& sensors = {},
-                                 const at::Tensor& actions = {});
-  // A probe, not the paper's controller: the encoder's codes of the two
-  // frames the GRU read last, [z(T-3), z(T-2)] (B, 2L), the same frames
-  // as Features' without the GRU, so a head on them says what the
-  // recurrent predictions add or lose.
-  at::Tensor EncoderFeatures(const at::Tensor& frames);
+                                 const at::Tensor& actions = {},
+                                 ControllerInput input = ControllerInput::kPredictions);
 
   // Keeps the backbone in eval mode whatever `on` is.
   void train(bool on = true) override;

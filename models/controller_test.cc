@@ -50,20 +50,26 @@ TEST(ImitationController, OnlyTheHeadLearns) {
   EXPECT_EQ(CountParameters(*controller), 128 * 128 + 128 + 128 * 128 + 128 + 128 * 64 + 64 + 64 * 9 + 9);
 }
 
-TEST(ImitationController, EncoderFeaturesAreTheCodesOfTheFramesTheGruReadLast) {
+TEST(ImitationController, EachInputIsItsLatentsComputedIndependently) {
   torch::manual_seed(5);
   ImitationController controller(Carnet(*BuiltinArchitecture("ae_64_64")));
   const at::Tensor frames = torch::rand({3, 5, 1, 64, 64});
-  const at::Tensor features = controller->EncoderFeatures(frames);
-  ASSERT_EQ(features.sizes(), (std::vector<int64_t>{3, 128}));
-  // Independently: each of frames 2 and 3 through the (eval-mode) encoder alone.
+  // Independently: each frame through the (eval-mode) encoder alone, and the
+  // GRU's predictions from the whole window's forward pass.
   torch::NoGradGuard no_grad;
   Autoencoder& encoder = controller->backbone()->autoencoder();
   const at::Tensor z2 = encoder->Encode(frames.select(1, 2).contiguous());
   const at::Tensor z3 = encoder->Encode(frames.select(1, 3).contiguous());
-  EXPECT_TRUE(torch::allclose(features, torch::cat({z2, z3}, 1), 1e-5, 1e-6));
-  // And not the predictions the paper's head reads.
-  EXPECT_FALSE(torch::allclose(features, controller->Features(frames), 1e-3, 1e-3));
+  const at::Tensor pred = controller->backbone()->forward(frames).pred_latents;  // l(1|0) .. l(4|3)
+  const at::Tensor l32 = pred.select(1, 2), l43 = pred.select(1, 3);
+  auto close = [](const at::Tensor& a, const at::Tensor& b) { return torch::allclose(a, b, 1e-5, 1e-6); };
+  const at::Tensor predictions = controller->Features(frames);
+  ASSERT_EQ(predictions.sizes(), (std::vector<int64_t>{3, 128}));
+  EXPECT_TRUE(close(predictions, torch::cat({l32, l43}, 1)));
+  EXPECT_TRUE(close(controller->Features(frames, {}, {}, ControllerInput::kCodes), torch::cat({z2, z3}, 1)));
+  EXPECT_TRUE(close(controller->Features(frames, {}, {}, ControllerInput::kCodeAndPrediction), torch::cat({z3, l43}, 1)));
+  // The codes are not the predictions of the same frames.
+  EXPECT_FALSE(torch::allclose(z3, l32, 1e-3, 1e-3));
 }
 
 TEST(ImitationLoss, ClassWeightsAreTheWeightedMean) {

@@ -202,10 +202,10 @@ class CarnetJointStage : public Stage {
 class ImitationStage : public Stage {
  public:
   // options.features: "predictions", the paper's [l(T-2|T-3), l(T-1|T-2)];
-  // "encoder", a probe: the encoder's codes of the same two frames the GRU
-  // read last, [z(T-3), z(T-2)] (ImitationController::EncoderFeatures).
+  // probes: "codes", [z(T-3), z(T-2)], and "code_and_prediction",
+  // [z(T-2), l(T-1|T-2)] (models::ControllerInput).
   static const std::vector<std::string>& FeatureChoices() {
-    static const auto* choices = new std::vector<std::string>{"predictions", "encoder"};
+    static const auto* choices = new std::vector<std::string>{"predictions", "codes", "code_and_prediction"};
     return *choices;
   }
 
@@ -215,11 +215,9 @@ class ImitationStage : public Stage {
         model_(models::Carnet(spec_.architecture, spec_.carnet), models::ControllerOptions()),
         classifier_(
             std::move(data),
-            [this, device, encoder = settings.features == "encoder"](
-                const data::Batch& batch) -> absl::StatusOr<at::Tensor> {
-              if (encoder) return model_->EncoderFeatures(batch.frames.to(device));
+            [this, device, input = Input(settings.features)](const data::Batch& batch) -> absl::StatusOr<at::Tensor> {
               const RecurrentInputs in = InputsFor(batch, spec_.carnet, classifier_.data().options().classes, device);
-              return model_->Features(batch.frames.to(device), in.sensors, in.actions);
+              return model_->Features(batch.frames.to(device), in.sensors, in.actions, input);
             },
             [this](const at::Tensor& features) { return model_->head()->forward(features); },
             spec_.class_weights.empty() ? at::Tensor() : torch::tensor(spec_.class_weights), settings.cache_features,
@@ -240,6 +238,12 @@ class ImitationStage : public Stage {
   absl::StatusOr<std::vector<HealthCheck>> Health(const Json& best) override { return ClassifierHealth(best); }
 
  private:
+  static models::ControllerInput Input(const std::string& features) {
+    if (features == "codes") return models::ControllerInput::kCodes;
+    if (features == "code_and_prediction") return models::ControllerInput::kCodeAndPrediction;
+    return models::ControllerInput::kPredictions;
+  }
+
   ModelSpec spec_;
   models::ImitationController model_;
   FrozenFeatureClassifier classifier_;

@@ -210,11 +210,11 @@ TEST(RealStages, WorldModelsPipelineFreezesEachEarlierStage) {
 }
 
 // The controller probes (options.features) run through the same stages:
-// CARNet's head on the encoder's codes, World Models' on h alone.
+// CARNet's head on the latest code and prediction, World Models' on h alone.
 TEST(RealStages, ControllerProbesTrainOnTheirFeatures) {
   const std::string carnet = absl::StrReplaceAll(
       WithData(kCarnetSpec, SyntheticDataset()),
-      {{"\"kind\": \"imitation\",", "\"kind\": \"imitation\", \"options\": {\"features\": \"encoder\"},"}});
+      {{"\"kind\": \"imitation\",", "\"kind\": \"imitation\", \"options\": {\"features\": \"code_and_prediction\"},"}});
   const std::string wm = WithData(R"({
     "name": "wm_probe", "seed": 12,
     "model": {"architecture": "ae_64_64", "ms_ssim_levels": 3, "wm_rnn_hidden": 32},
@@ -324,7 +324,7 @@ TEST(RealStages, BadSpecsAndDataFailNamingTheCauseAndWriteNothing) {
                "model.rnn: \"rnn\" is not");
   // A controller probe that does not exist: the error names the stage, the key and the choices.
   expect_error(absl::StrReplaceAll(good, {{"\"kind\": \"imitation\",", "\"kind\": \"imitation\", \"options\": {\"features\": \"z\"},"}}),
-               "stage \"imitation\" (imitation): options.features: \"z\" is not one of \"predictions\", \"encoder\"");
+               "stage \"imitation\" (imitation): options.features: \"z\" is not one of \"predictions\", \"codes\", \"code_and_prediction\"");
   // Unknown keys stop at parsing, naming the key path.
   auto unknown = Spec(absl::StrReplaceAll(good, {{"\"ms_ssim_levels\": 3", "\"ms_ssim_level\": 3"}}));
   ASSERT_FALSE(unknown.ok());

@@ -170,7 +170,7 @@ class MdnRnnStage : public WorldModelStageBase {
 class ControllerStage : public WorldModelStageBase {
  public:
   // options.features: "z_h", the paper's [z, h]; "z" and "h", probes that
-  // zero the other part (world_models::KeepControllerInput), so the head
+  // zero the other part (world_models::KeepControllerInput), so that the head
   // keeps its width and says what each part carries.
   static const std::vector<std::string>& FeatureChoices() {
     static const auto* choices = new std::vector<std::string>{"z_h", "z", "h"};
