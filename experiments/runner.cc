@@ -364,6 +364,11 @@ pid_t WaitCallingMeanwhile(int* status, const std::function<void()>& meanwhile) 
 
 }  // namespace
 
+std::string VariantOfKind(const std::string& kind) {
+  const size_t bar = kind.rfind('|');
+  return bar == std::string::npos ? kind : kind.substr(bar + 1);
+}
+
 double EstimateSecondsLeft(const std::vector<std::string>& pending,
                            const std::vector<std::pair<std::string, double>>& running,
                            const std::map<std::string, std::vector<double>>& finished, int jobs) {
@@ -373,10 +378,23 @@ double EstimateSecondsLeft(const std::vector<std::string>& pending,
     for (double s : seconds) all += s, ++n;
   }
   if (n == 0 || jobs < 1) return std::numeric_limits<double>::quiet_NaN();
+  // Mean job-seconds by variant across experiments: the fallback of a kind
+  // none of whose runs has finished (a variant costs about the same in
+  // every experiment; the mean of all runs mixes reused pipelines with
+  // full ones and DQN).
+  std::map<std::string, std::pair<double, int>> by_variant;
+  for (const auto& [kind, seconds] : finished) {
+    auto& [sum, count] = by_variant[VariantOfKind(kind)];
+    for (double s : seconds) sum += s, ++count;
+  }
   auto cost = [&](const std::string& kind) {
     const auto it = finished.find(kind);
-    if (it == finished.end() || it->second.empty()) return all / n;
-    return std::accumulate(it->second.begin(), it->second.end(), 0.0) / static_cast<double>(it->second.size());
+    if (it != finished.end() && !it->second.empty()) {
+      return std::accumulate(it->second.begin(), it->second.end(), 0.0) / static_cast<double>(it->second.size());
+    }
+    const auto v = by_variant.find(VariantOfKind(kind));
+    if (v != by_variant.end() && v->second.second > 0) return v->second.first / v->second.second;
+    return all / n;
   };
   double left = 0;
   for (const std::string& kind : pending) left += cost(kind);

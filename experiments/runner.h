@@ -104,14 +104,16 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
 // The pool's ETA, in seconds: each pending run costs the mean time of the
 // finished runs of the same kind (`finished`: kind -> their job-seconds, from
 // the records of runs finished before the sitting and the wall time of this
-// sitting's; a kind is an experiment and variant), or of all finished runs
-// where none of its kind has finished; each running one that less its time
-// so far (`running`: kind, seconds); the sum over `jobs` slots. Runs differ
-// a hundredfold in cost (a reused pipeline, a DQN run), so runs per second
-// says little. NaN before any run has finished.
+// sitting's; a kind is "<experiment>|<variant>"), else of the same variant
+// in other experiments, else of all finished runs; each running one that
+// less its time so far (`running`: kind, seconds); the sum over `jobs`
+// slots. Runs differ a hundredfold in cost (a reused pipeline, a DQN run),
+// so runs per second says little. NaN before any run has finished.
 double EstimateSecondsLeft(const std::vector<std::string>& pending,
                            const std::vector<std::pair<std::string, double>>& running,
                            const std::map<std::string, std::vector<double>>& finished, int jobs);
+// The variant of an ETA kind: what follows its last '|'.
+std::string VariantOfKind(const std::string& kind);
 
 // The number of distinct stages of the plans' runs (by PlannedRun::stage_ids).
 int DistinctStages(const std::vector<const Plan*>& plans);

@@ -21,11 +21,16 @@ namespace {
 TEST(RunnerTest, TheEtaCostsEachRunWhatItsKindTook) {
   EXPECT_TRUE(std::isnan(EstimateSecondsLeft({"x|a"}, {}, {}, 2)));  // nothing finished yet: no estimate
   const std::map<std::string, std::vector<double>> finished = {{"x|a", {100, 200}}, {"x|dqn", {1500}}};
-  // Pending: two x|a (150 each), one x|dqn (1500), one kind not seen yet (all runs' mean, 1800 / 3 = 600);
+  // Pending: two x|a (150 each), one x|dqn (1500), one variant not seen yet (all runs' mean, 1800 / 3 = 600);
   // running: an x|dqn 1000 s in (500 left) and an x|a past its kind's mean (0 left). Over 2 slots.
   EXPECT_DOUBLE_EQ(EstimateSecondsLeft({"x|a", "x|a", "x|dqn", "y|b"}, {{"x|dqn", 1000}, {"x|a", 400}}, finished, 2),
                    (150 + 150 + 1500 + 600 + 500 + 0) / 2.0);
   EXPECT_DOUBLE_EQ(EstimateSecondsLeft({}, {}, finished, 1), 0);
+  // A kind not finished in its experiment costs what its variant took in the others:
+  // y|a is x|a's 150, y|dqn x|dqn's 1500; z|c, a variant not seen anywhere, the mean of all (600).
+  EXPECT_DOUBLE_EQ(EstimateSecondsLeft({"y|a", "y|dqn", "z|c"}, {}, finished, 1), 150 + 1500 + 600);
+  EXPECT_EQ(VariantOfKind("/out/imitation_real|carnet256"), "carnet256");
+  EXPECT_EQ(VariantOfKind("carnet256"), "carnet256");
 }
 
 TEST(RunnerTest, StateOfTellsNewInterruptedAndFinishedApart) {
