@@ -48,7 +48,7 @@ def main():
         acc[(r["experiment"], r["model"], r["features"], int(r["seed"]))] = float(r["test_accuracy"])
         if r["features"] in ("z_h", "predictions"):
             assert float(r["test_accuracy"]) == float(r["suite_test_accuracy"]), f"control differs from the suite: {r}"
-    experiments = sorted({k[0] for k in acc})
+    experiments = list(dict.fromkeys(r["experiment"] for r in rows))  # in the order run_probes ran them
     commits = sorted({r["commit"] for r in rows})
     print(f"From {len(rows)} probes of train/run at {', '.join(c[:7] for c in commits)} "
           f"(clean: {all(r['clean'] == 'True' for r in rows)}); every control equals the suite's run bitwise.\n")
