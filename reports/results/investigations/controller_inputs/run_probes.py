@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The controller-input probes of claims 1 and 2, on a finished suite tree.
 
-For each imitation experiment, seed and model (World Models, CARNet-128) of
+For each imitation experiment, seed and model (World Models, CARNet-128,
+and where the experiment has it World Models with MS-SSIM reconstruction) of
 SUITE_OUT, the suite's own run spec again with only its controller stage's
 options.features changed: World Models' head on [z, h] (the paper's input,
 a control that must give the suite's number), on z alone and on h alone;
@@ -26,7 +27,10 @@ import os
 import subprocess
 import sys
 
-FEATURES = {"wm": ["z_h", "z", "h"], "carnet128": ["predictions", "codes", "code_and_prediction"]}
+FEATURES = {"wm": ["z_h", "z", "h"], "carnet128": ["predictions", "codes", "code_and_prediction"],
+            # World Models with CARNet's image loss (imitation_sim only): a VAE's code against an
+            # autoencoder's under the same reconstruction loss.
+            "wm_ms_ssim": ["z_h", "z", "h"]}
 
 
 def suite_spec(suite_out, experiment, model, seed):
@@ -87,7 +91,7 @@ def main():
     p.add_argument("--seeds", default="0,1,2")
     args = p.parse_args()
     todo = [(e, m, int(s), f) for e in args.experiments.split(",") for m in FEATURES
-            for s in args.seeds.split(",") for f in FEATURES[m]]
+            if glob.glob(os.path.join(args.suite_out, e, "runs", m)) for s in args.seeds.split(",") for f in FEATURES[m]]
     with concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
         rows = list(pool.map(lambda t: probe(args, *t), todo))
     path = os.path.join(args.out, "probes.csv")

@@ -16,6 +16,9 @@ T975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8
 LABEL = {("wm", "z_h"): "World Models, [z, h] (the paper's input)",
          ("wm", "z"): "World Models, z alone",
          ("wm", "h"): "World Models, h alone",
+         ("wm_ms_ssim", "z_h"): "World Models, MS-SSIM reconstruction (not in the paper), [z, h]",
+         ("wm_ms_ssim", "z"): "World Models, MS-SSIM reconstruction, z alone",
+         ("wm_ms_ssim", "h"): "World Models, MS-SSIM reconstruction, h alone",
          ("carnet128", "predictions"): "CARNet-128, [l(3\\|2), l(4\\|3)] (the paper's input)",
          ("carnet128", "codes"): "CARNet-128, its encoder's [z(2), z(3)]",
          ("carnet128", "code_and_prediction"): "CARNet-128, [z(3), l(4\\|3)]"}
@@ -29,6 +32,8 @@ DIFFERENCES = [
     (("carnet128", "code_and_prediction"), ("carnet128", "predictions"), "CARNet-128: [z(3), l(4\\|3)] - GRU predictions"),
     (("wm", "z_h"), ("carnet128", "code_and_prediction"), "same form, [code, recurrent state]: World Models - CARNet-128"),
     (("wm", "z"), ("carnet128", "codes"), "codes alone: World Models' z(3) - CARNet's [z(2), z(3)]"),
+    (("wm_ms_ssim", "z"), ("carnet128", "codes"),
+     "codes alone, same image loss: MS-SSIM World Models' z(3) - CARNet's [z(2), z(3)]"),
 ]
 
 
@@ -67,6 +72,8 @@ def main():
         print("| difference | mean | 95% CI | " + " | ".join(f"s{s}" for s in seeds) + " |")
         print("|:--|--:|:--|" + "--:|" * len(seeds))
         for a, b, label in DIFFERENCES:
+            if any((e, *x, s) not in acc for x in (a, b) for s in seeds):
+                continue  # a model this experiment does not have
             d = [acc[(e, *a, s)] - acc[(e, *b, s)] for s in seeds]
             mean, lo, hi = interval(d)
             print(f"| {label} | {mean:+.2f} | [{lo:+.2f}, {hi:+.2f}] | " + " | ".join(f"{x:+.2f}" for x in d) + " |")
