@@ -1,10 +1,10 @@
-set terminal pngcairo size 800,250 noenhanced font 'DejaVu Sans,10'
+set terminal pngcairo size 800,300 noenhanced font 'DejaVu Sans,10'
 set output 'claims.png.tmp'
 set title "The paper's claims on its own scale"
 set grid
 set xlabel "our effect / the paper's effect (no-gain claims: / the equivalence margin)"
 set xrange [-3:4]
-set yrange [3.5:0.5]
+set yrange [5.5:0.5]
 set ytics scale 0
 set grid noytics
 set key outside bottom center horizontal samplen 2
