@@ -274,6 +274,7 @@ carnet_cc_library(
     srcs = ["frozen_feature_classifier.cc"],
     hdrs = ["frozen_feature_classifier.h"],
     deps = [
+        ":health",
         ":stage",
         ":stage_data",
         "//core:seeding",

@@ -199,54 +199,43 @@ class CarnetJointStage : public Stage {
 
 // ---- imitation --------------------------------------------------------------
 
-class ImitationStage : public Stage {
+class ImitationStage : public ClassifierStage<Stage> {
  public:
   // options.features: "predictions", the paper's [l(T-2|T-3), l(T-1|T-2)];
   // probes: "codes", [z(T-3), z(T-2)], and "code_and_prediction",
   // [z(T-2), l(T-1|T-2)] (models::ControllerInput).
-  static const std::vector<std::string>& FeatureChoices() {
-    static const auto* choices = new std::vector<std::string>{"predictions", "codes", "code_and_prediction"};
+  static const FeatureChoices<models::ControllerInput>& Features() {
+    static const auto* choices = new FeatureChoices<models::ControllerInput>{
+        {"predictions", models::ControllerInput::kPredictions},
+        {"codes", models::ControllerInput::kCodes},
+        {"code_and_prediction", models::ControllerInput::kCodeAndPrediction}};
     return *choices;
   }
 
   ImitationStage(ModelSpec spec, std::unique_ptr<StageData> data, const ClassifierSettings& settings,
                  c10::Device device)
       : spec_(std::move(spec)),
-        model_(models::Carnet(spec_.architecture, spec_.carnet), models::ControllerOptions()),
-        classifier_(
-            std::move(data),
-            [this, device, input = Input(settings.features)](const data::Batch& batch) -> absl::StatusOr<at::Tensor> {
-              const RecurrentInputs in = InputsFor(batch, spec_.carnet, classifier_.data().options().classes, device);
-              return model_->Features(batch.frames.to(device), in.sensors, in.actions, input);
-            },
-            [this](const at::Tensor& features) { return model_->head()->forward(features); },
-            spec_.class_weights.empty() ? at::Tensor() : torch::tensor(spec_.class_weights), settings.cache_features,
-            settings.shuffle_seed, device) {
+        model_(models::Carnet(spec_.architecture, spec_.carnet), models::ControllerOptions()) {
     model_->to(device);
+    const models::ControllerInput input = Features().at(settings.features).second;
+    classifier_ = std::make_unique<FrozenFeatureClassifier>(
+        std::move(data),
+        [this, device, input](const data::Batch& batch) -> absl::StatusOr<at::Tensor> {
+          const RecurrentInputs in = InputsFor(batch, spec_.carnet, classifier_->data().options().classes, device);
+          return model_->Features(batch.frames.to(device), in.sensors, in.actions, input);
+        },
+        [this](const at::Tensor& features) { return model_->head()->forward(features); }, spec_.class_weights,
+        settings.cache_features, settings.shuffle_seed, device);
   }
   std::shared_ptr<torch::nn::Module> model() override { return model_.ptr(); }
   std::vector<std::string> frozen_prefixes() const override { return {"backbone."}; }
   std::string warm_start_prefix(const std::string& source_kind) const override {
     return source_kind == "carnet_joint" ? "backbone." : "";
   }
-  bool selects_by_accuracy() const override { return true; }
-  absl::StatusOr<int64_t> BeginPass(Split split, int epoch) override { return classifier_.BeginPass(split, epoch); }
-  absl::StatusOr<BatchOutput> NextBatch() override { return classifier_.NextBatch(); }
-  absl::Status WriteArtifacts(const std::string& run_dir) override {
-    return classifier_.data().WriteSplitSummary(run_dir + "/splits.json");
-  }
-  absl::StatusOr<std::vector<HealthCheck>> Health(const Json& best) override { return ClassifierHealth(best); }
 
  private:
-  static models::ControllerInput Input(const std::string& features) {
-    if (features == "codes") return models::ControllerInput::kCodes;
-    if (features == "code_and_prediction") return models::ControllerInput::kCodeAndPrediction;
-    return models::ControllerInput::kPredictions;
-  }
-
   ModelSpec spec_;
   models::ImitationController model_;
-  FrozenFeatureClassifier classifier_;
 };
 
 // ---- registration -----------------------------------------------------------
@@ -258,7 +247,9 @@ absl::Status RegisterCarnetStages(StageRegistry& registry) {
                RealStageFactory<AePretrainStage>(SampleView::kSingleFrames)};
   StageKind joint{"carnet_joint", MakeStageDefaults(RecurrentSchedule(), RealStageOptions(SampleView::kWindows)),
                   RealStageFactory<CarnetJointStage>(SampleView::kWindows)};
-  StageKind imitation{"imitation", MakeStageDefaults(ControllerSchedule(), ClassifierStageOptions(ImitationStage::FeatureChoices())),
+  StageKind imitation{"imitation",
+                      MakeStageDefaults(ControllerSchedule(),
+                                        ClassifierStageOptions(FeatureNames(ImitationStage::Features()))),
                       RealStageFactory<ImitationStage, /*kClassifier=*/true>(SampleView::kWindows)};
   for (StageKind* kind : {&ae, &joint, &imitation}) RETURN_IF_ERROR(registry.Add(std::move(*kind)));
   return absl::OkStatus();

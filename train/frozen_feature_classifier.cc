@@ -11,12 +11,12 @@
 namespace carnet::train {
 
 FrozenFeatureClassifier::FrozenFeatureClassifier(std::unique_ptr<StageData> data, FeaturesFn features, HeadFn head,
-                                                 at::Tensor class_weights, bool cache_features, uint64_t shuffle_seed,
-                                                 c10::Device device)
+                                                 const std::vector<float>& class_weights, bool cache_features,
+                                                 uint64_t shuffle_seed, c10::Device device)
     : data_(std::move(data)),
       features_(std::move(features)),
       head_(std::move(head)),
-      class_weights_(class_weights.defined() ? class_weights.to(device) : class_weights),
+      class_weights_(class_weights.empty() ? at::Tensor() : torch::tensor(class_weights).to(device)),
       cache_features_(cache_features),
       shuffle_seed_(shuffle_seed),
       device_(device) {}

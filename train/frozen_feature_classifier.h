@@ -16,12 +16,14 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <ATen/core/Tensor.h>
 
 #include "absl/status/statusor.h"
 #include "data/loader.h"
+#include "train/health.h"
 #include "train/stage.h"
 #include "train/stage_data.h"
 
@@ -34,8 +36,11 @@ class FrozenFeatureClassifier {
   // The head's logits (B, classes) of features (B, F).
   using HeadFn = std::function<at::Tensor(const at::Tensor& features)>;
 
-  FrozenFeatureClassifier(std::unique_ptr<StageData> data, FeaturesFn features, HeadFn head, at::Tensor class_weights,
-                          bool cache_features, uint64_t shuffle_seed, c10::Device device);
+  // `class_weights`: one per action class for the cross-entropy; none (empty)
+  // is the reference code's unweighted loss.
+  FrozenFeatureClassifier(std::unique_ptr<StageData> data, FeaturesFn features, HeadFn head,
+                          const std::vector<float>& class_weights, bool cache_features, uint64_t shuffle_seed,
+                          c10::Device device);
 
   absl::StatusOr<int64_t> BeginPass(Split split, int epoch);
   absl::StatusOr<BatchOutput> NextBatch();
@@ -60,6 +65,27 @@ class FrozenFeatureClassifier {
   const Cached* pass_cache_ = nullptr;
   std::vector<std::vector<int64_t>> pass_batches_;
   size_t next_ = 0;
+};
+
+// The Stage side of a controller kind, over Base (a Stage that holds the
+// model): every pass is its classifier's, the epoch is chosen by validation
+// accuracy, the health check is the majority-class bar, and the artifact is
+// the split summary. The derived stage makes `classifier_` in its
+// constructor, where its features and head are known.
+template <typename Base>
+class ClassifierStage : public Base {
+ public:
+  using Base::Base;
+  bool selects_by_accuracy() const override { return true; }
+  absl::StatusOr<int64_t> BeginPass(Split split, int epoch) override { return classifier_->BeginPass(split, epoch); }
+  absl::StatusOr<BatchOutput> NextBatch() override { return classifier_->NextBatch(); }
+  absl::Status WriteArtifacts(const std::string& run_dir) override {
+    return classifier_->data().WriteSplitSummary(run_dir + "/splits.json");
+  }
+  absl::StatusOr<std::vector<HealthCheck>> Health(const Json& best) override { return ClassifierHealth(best); }
+
+ protected:
+  std::unique_ptr<FrozenFeatureClassifier> classifier_;
 };
 
 }  // namespace carnet::train

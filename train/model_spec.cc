@@ -154,23 +154,26 @@ Json RealStageOptions(SampleView view) {
   return o;
 }
 
-Json ClassifierStageOptions(const std::vector<std::string>& feature_choices) {
+Json ClassifierStageOptions(const std::vector<std::string>& feature_names) {
   Json o = RealStageOptions(SampleView::kWindows);
   o["cache_features"] = true;
-  o["features"] = feature_choices.at(0);
+  o["features"] = feature_names.at(0);
   return o;
 }
 
 absl::StatusOr<ClassifierSettings> ParseClassifierSettings(const StageContext& ctx,
-                                                          const std::vector<std::string>& choices) {
+                                                          const std::vector<std::string>& feature_names) {
   ClassifierSettings settings;
   settings.cache_features = ctx.stage->options.at("cache_features").get<bool>();
-  settings.features = ctx.stage->options.at("features").get<std::string>();
   settings.shuffle_seed = ctx.shuffle_seed;
-  if (std::find(choices.begin(), choices.end(), settings.features) == choices.end()) {
-    return absl::InvalidArgumentError(absl::StrCat(StageWhere(ctx), ": options.features: \"", settings.features,
-                                                   "\" is not one of \"", absl::StrJoin(choices, "\", \""), "\""));
+  const std::string features = ctx.stage->options.at("features").get<std::string>();
+  const auto found = std::find(feature_names.begin(), feature_names.end(), features);
+  if (found == feature_names.end()) {
+    return absl::InvalidArgumentError(absl::StrCat(StageWhere(ctx), ": options.features: \"", features,
+                                                   "\" is not one of \"", absl::StrJoin(feature_names, "\", \""),
+                                                   "\""));
   }
+  settings.features = static_cast<size_t>(found - feature_names.begin());
   return settings;
 }
 

@@ -7,6 +7,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -80,37 +81,52 @@ const Json& ControllerSchedule();
 // The options of a real stage kind: "dataset" (every kind), "cameras"
 // (single-frame views).
 Json RealStageOptions(SampleView view);
-// The options of a classifier (controller) kind, on windows: "dataset",
-// "cache_features" (true) and "features", what the head reads: one of
-// `feature_choices`, the first by default (the paper's input; the others
-// are probes that say where a controller's accuracy comes from).
-Json ClassifierStageOptions(const std::vector<std::string>& feature_choices);
+// What a classifier (controller) kind's head can read: each name that
+// options.features accepts, with the kind's own selector; the first is the
+// paper's input and the default, the others are probes that say where a
+// controller's accuracy comes from. One table, so that a name and what it
+// selects cannot drift apart.
+template <typename Input>
+using FeatureChoices = std::vector<std::pair<std::string, Input>>;
+
+template <typename Input>
+std::vector<std::string> FeatureNames(const FeatureChoices<Input>& choices) {
+  std::vector<std::string> names;
+  for (const auto& choice : choices) names.push_back(choice.first);
+  return names;
+}
+
+// The options of a classifier kind, on windows: "dataset",
+// "cache_features" (true) and "features", one of `feature_names`, the first
+// by default.
+Json ClassifierStageOptions(const std::vector<std::string>& feature_names);
 
 // A classifier stage's settings from its options and context.
 struct ClassifierSettings {
   bool cache_features = true;
-  std::string features;  // one of the kind's FeatureChoices()
+  size_t features = 0;  // the index of options.features in the kind's FeatureChoices
   uint64_t shuffle_seed = 0;
 };
 
 // Opens a stage's data (errors name the stage and the dataset).
 absl::StatusOr<std::unique_ptr<StageData>> OpenStageData(const StageContext& ctx, SampleView view, int image_size);
 
-// options.features checked against `choices` (the error names the stage,
-// the key and the value).
+// options.features looked up in `feature_names` (the error names the stage,
+// the key, the value and the choices).
 absl::StatusOr<ClassifierSettings> ParseClassifierSettings(const StageContext& ctx,
-                                                          const std::vector<std::string>& choices);
+                                                          const std::vector<std::string>& feature_names);
 
 // The factory of a real stage kind: the run's model spec and the stage's
 // data in `view`, then StageT(spec, data, device). A classifier kind
-// (ClassifierStageOptions(StageT::FeatureChoices())) gets its settings too:
+// (ClassifierStageOptions(FeatureNames(StageT::Features()))) gets its
+// settings too:
 // StageT(spec, data, settings, device).
 template <typename StageT, bool kClassifier = false>
 StageFactory RealStageFactory(SampleView view) {
   return [view](const StageContext& ctx) -> absl::StatusOr<std::unique_ptr<Stage>> {
     ASSIGN_OR_RETURN(ModelSpec spec, ParseModelSpec(ctx.run->model));
     if constexpr (kClassifier) {
-      ASSIGN_OR_RETURN(ClassifierSettings settings, ParseClassifierSettings(ctx, StageT::FeatureChoices()));
+      ASSIGN_OR_RETURN(ClassifierSettings settings, ParseClassifierSettings(ctx, FeatureNames(StageT::Features())));
       ASSIGN_OR_RETURN(auto data, OpenStageData(ctx, view, spec.image_size()));
       return std::unique_ptr<Stage>(new StageT(std::move(spec), std::move(data), settings, ctx.device));
     } else {

@@ -167,46 +167,34 @@ class MdnRnnStage : public WorldModelStageBase {
 
 // ---- wm_controller ----------------------------------------------------------
 
-class ControllerStage : public WorldModelStageBase {
+class ControllerStage : public ClassifierStage<WorldModelStageBase> {
  public:
   // options.features: "z_h", the paper's [z, h]; "z" and "h", probes that
   // zero the other part (world_models::KeepControllerInput), so that the head
   // keeps its width and says what each part carries.
-  static const std::vector<std::string>& FeatureChoices() {
-    static const auto* choices = new std::vector<std::string>{"z_h", "z", "h"};
+  static const FeatureChoices<world_models::ControllerInput>& Features() {
+    static const auto* choices = new FeatureChoices<world_models::ControllerInput>{
+        {"z_h", world_models::ControllerInput::kZH},
+        {"z", world_models::ControllerInput::kZ},
+        {"h", world_models::ControllerInput::kH}};
     return *choices;
   }
 
   ControllerStage(ModelSpec spec, std::unique_ptr<StageData> data, const ClassifierSettings& settings,
                   c10::Device device)
-      : WorldModelStageBase(WorldModelStage::kController, std::move(spec), device),
-        classifier_(
-            std::move(data),
-            [this, keep = KeptInput(settings.features)](const data::Batch& batch) -> absl::StatusOr<at::Tensor> {
-              const at::Tensor c = Conditioning(batch, spec_.world_model, classifier_.data().options().classes, device_);
-              ASSIGN_OR_RETURN(const at::Tensor features,
-                               world_models::ControllerFeatures(*model_, batch.frames.to(device_), c));
-              return world_models::KeepControllerInput(features, model_->vae()->latent_dim(), keep);
-            },
-            [this](const at::Tensor& features) { return model_->controller()->forward(features); },
-            spec_.class_weights.empty() ? at::Tensor() : torch::tensor(spec_.class_weights), settings.cache_features,
-            settings.shuffle_seed, device) {}
-  bool selects_by_accuracy() const override { return true; }
-  absl::StatusOr<int64_t> BeginPass(Split split, int epoch) override { return classifier_.BeginPass(split, epoch); }
-  absl::StatusOr<BatchOutput> NextBatch() override { return classifier_.NextBatch(); }
-  absl::Status WriteArtifacts(const std::string& run_dir) override {
-    return classifier_.data().WriteSplitSummary(run_dir + "/splits.json");
+      : ClassifierStage(WorldModelStage::kController, std::move(spec), device) {
+    const world_models::ControllerInput keep = Features().at(settings.features).second;
+    classifier_ = std::make_unique<FrozenFeatureClassifier>(
+        std::move(data),
+        [this, keep](const data::Batch& batch) -> absl::StatusOr<at::Tensor> {
+          const at::Tensor c = Conditioning(batch, spec_.world_model, classifier_->data().options().classes, device_);
+          ASSIGN_OR_RETURN(const at::Tensor features,
+                           world_models::ControllerFeatures(*model_, batch.frames.to(device_), c));
+          return world_models::KeepControllerInput(features, model_->vae()->latent_dim(), keep);
+        },
+        [this](const at::Tensor& features) { return model_->controller()->forward(features); }, spec_.class_weights,
+        settings.cache_features, settings.shuffle_seed, device);
   }
-  absl::StatusOr<std::vector<HealthCheck>> Health(const Json& best) override { return ClassifierHealth(best); }
-
- private:
-  static world_models::ControllerInput KeptInput(const std::string& features) {
-    if (features == "z") return world_models::ControllerInput::kZ;
-    if (features == "h") return world_models::ControllerInput::kH;
-    return world_models::ControllerInput::kZH;
-  }
-
-  FrozenFeatureClassifier classifier_;
 };
 
 // ---- registration -----------------------------------------------------------
@@ -219,7 +207,9 @@ absl::Status RegisterWorldModelStages(StageRegistry& registry) {
                 RealStageFactory<VaeStage>(SampleView::kSingleFrames)};
   StageKind mdn_rnn{"wm_mdnrnn", MakeStageDefaults(RecurrentSchedule(), RealStageOptions(SampleView::kWindows)),
                     RealStageFactory<MdnRnnStage>(SampleView::kWindows)};
-  StageKind control{"wm_controller", MakeStageDefaults(ControllerSchedule(), ClassifierStageOptions(ControllerStage::FeatureChoices())),
+  StageKind control{"wm_controller",
+                    MakeStageDefaults(ControllerSchedule(),
+                                      ClassifierStageOptions(FeatureNames(ControllerStage::Features()))),
                     RealStageFactory<ControllerStage, /*kClassifier=*/true>(SampleView::kWindows)};
   for (StageKind* kind : {&vae, &mdn_rnn, &control}) RETURN_IF_ERROR(registry.Add(std::move(*kind)));
   return absl::OkStatus();
