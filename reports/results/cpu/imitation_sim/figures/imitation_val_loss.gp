@@ -7,12 +7,12 @@ set ylabel "validation cross-entropy"
 set key outside bottom center vertical
 plot \
   "imitation_val_loss.dat" index 0 using 1:3:4 with filledcurves lc rgb '#0072B2' fs transparent solid 0.2 noborder notitle, \
-  "imitation_val_loss.dat" index 0 using 1:2 with linespoints lc rgb '#0072B2' lw 2 pt 7 ps 0.6 title "World Models (n=3)", \
+  "imitation_val_loss.dat" index 0 using 1:2 with linespoints lc rgb '#0072B2' lw 2 pt 7 ps 0.6 title "World Models (n=5)", \
   "imitation_val_loss.dat" index 1 using 1:3:4 with filledcurves lc rgb '#D55E00' fs transparent solid 0.2 noborder notitle, \
-  "imitation_val_loss.dat" index 1 using 1:2 with linespoints lc rgb '#D55E00' lw 2 pt 7 ps 0.6 title "World Models, KL weight 1/128 (not in the paper) (n=3)", \
+  "imitation_val_loss.dat" index 1 using 1:2 with linespoints lc rgb '#D55E00' lw 2 pt 7 ps 0.6 title "World Models, MS-SSIM reconstruction (not in the paper) (n=5)", \
   "imitation_val_loss.dat" index 2 using 1:3:4 with filledcurves lc rgb '#009E73' fs transparent solid 0.2 noborder notitle, \
-  "imitation_val_loss.dat" index 2 using 1:2 with linespoints lc rgb '#009E73' lw 2 pt 7 ps 0.6 title "CARNet (latent size = 128) (n=3)", \
+  "imitation_val_loss.dat" index 2 using 1:2 with linespoints lc rgb '#009E73' lw 2 pt 7 ps 0.6 title "CARNet (latent size = 128) (n=5)", \
   "imitation_val_loss.dat" index 3 using 1:3:4 with filledcurves lc rgb '#CC79A7' fs transparent solid 0.2 noborder notitle, \
-  "imitation_val_loss.dat" index 3 using 1:2 with linespoints lc rgb '#CC79A7' lw 2 pt 7 ps 0.6 title "CARNet (latent size = 256) (n=3)", \
+  "imitation_val_loss.dat" index 3 using 1:2 with linespoints lc rgb '#CC79A7' lw 2 pt 7 ps 0.6 title "CARNet (latent size = 256) (n=5)", \
   "imitation_val_loss.dat" index 4 using 1:3:4 with filledcurves lc rgb '#E69F00' fs transparent solid 0.2 noborder notitle, \
-  "imitation_val_loss.dat" index 4 using 1:2 with linespoints lc rgb '#E69F00' lw 2 pt 7 ps 0.6 title "CARNet (latent size = 128) + Conv. self-attention (n=3)"
+  "imitation_val_loss.dat" index 4 using 1:2 with linespoints lc rgb '#E69F00' lw 2 pt 7 ps 0.6 title "CARNet (latent size = 128) + Conv. self-attention (n=5)"
