@@ -293,7 +293,6 @@ carnet_cc_library(
     deps = [
         "//data:model_input",
         ":frozen_feature_classifier",
-        ":health",
         ":model_spec",
         ":stage",
         ":stage_data",

@@ -19,7 +19,6 @@
 #include "models/controller.h"
 #include "models/dream.h"
 #include "train/frozen_feature_classifier.h"
-#include "train/health.h"
 #include "train/model_spec.h"
 #include "train/stage_data.h"
 
