@@ -372,20 +372,24 @@ std::string VariantOfKind(const std::string& kind) {
 double EstimateSecondsLeft(const std::vector<std::string>& pending,
                            const std::vector<std::pair<std::string, double>>& running,
                            const std::map<std::string, std::vector<double>>& finished, int jobs) {
+  constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
+  if (jobs < 1) return kUnknown;
+  // The fallbacks of a kind none of whose runs has finished: the mean by
+  // variant across experiments (a variant costs about the same in every
+  // experiment), else the mean of all runs. Both leave out runs that trained
+  // nothing (every stage from the stage store: 0 s), which say nothing of
+  // what a run that trains costs; the mean of all still mixes pipelines
+  // with DQN.
   double all = 0;
   int n = 0;
-  for (const auto& [kind, seconds] : finished) {
-    for (double s : seconds) all += s, ++n;
-  }
-  if (n == 0 || jobs < 1) return std::numeric_limits<double>::quiet_NaN();
-  // Mean job-seconds by variant across experiments: the fallback of a kind
-  // none of whose runs has finished (a variant costs about the same in
-  // every experiment; the mean of all runs mixes reused pipelines with
-  // full ones and DQN).
   std::map<std::string, std::pair<double, int>> by_variant;
   for (const auto& [kind, seconds] : finished) {
     auto& [sum, count] = by_variant[VariantOfKind(kind)];
-    for (double s : seconds) sum += s, ++count;
+    for (double s : seconds) {
+      if (s <= 0) continue;
+      all += s, ++n;
+      sum += s, ++count;
+    }
   }
   auto cost = [&](const std::string& kind) {
     const auto it = finished.find(kind);
@@ -394,12 +398,15 @@ double EstimateSecondsLeft(const std::vector<std::string>& pending,
     }
     const auto v = by_variant.find(VariantOfKind(kind));
     if (v != by_variant.end() && v->second.second > 0) return v->second.first / v->second.second;
-    return all / n;
+    return n > 0 ? all / n : kUnknown;
   };
   double left = 0;
   for (const std::string& kind : pending) left += cost(kind);
-  for (const auto& [kind, so_far] : running) left += std::max(0.0, cost(kind) - so_far);
-  return left / jobs;
+  for (const auto& [kind, so_far] : running) {
+    const double c = cost(kind);
+    left += std::isnan(c) ? c : std::max(0.0, c - so_far);  // std::max would drop a NaN
+  }
+  return left / jobs;  // NaN where some run's cost is unknown
 }
 
 absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const RunnerOptions& common,
@@ -565,7 +572,10 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
     summary.job_seconds += ended - job.started;
     // A run's whole time, its training and DQN step, once it has no step left.
     auto run_ended = [&] {
-      finished_seconds[kind_of(job.item)].push_back(ended - job.run_started);
+      // Its records' time where they are readable (0 for a run that trained
+      // nothing), as for the runs finished before the sitting; else its wall time.
+      const auto recorded = reports::FinishedRunJobSeconds(job.options.out_dir, job.item.run->dir);
+      finished_seconds[kind_of(job.item)].push_back(recorded.ok() ? *recorded : ended - job.run_started);
       if (ended - job.run_started > summary.longest_run_seconds) {
         summary.longest_run_seconds = ended - job.run_started;
         summary.longest_run = absl::StrCat(job.options.out_dir, "/", job.item.run->dir);

@@ -105,10 +105,12 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
 // finished runs of the same kind (`finished`: kind -> their job-seconds, from
 // the records of runs finished before the sitting and the wall time of this
 // sitting's; a kind is "<experiment>|<variant>"), else of the same variant
-// in other experiments, else of all finished runs; each running one that
-// less its time so far (`running`: kind, seconds); the sum over `jobs`
-// slots. Runs differ a hundredfold in cost (a reused pipeline, a DQN run),
-// so runs per second says little. NaN before any run has finished.
+// in other experiments, else of all finished runs, these two fallbacks
+// without the runs that trained nothing (0 s: every stage from the store);
+// each running one that less its time so far (`running`: kind, seconds);
+// the sum over `jobs` slots. Runs differ a hundredfold in cost (a reused
+// pipeline, a DQN run), so runs per second says little. NaN while some
+// run's cost has no estimate (no run that trained has finished).
 double EstimateSecondsLeft(const std::vector<std::string>& pending,
                            const std::vector<std::pair<std::string, double>>& running,
                            const std::map<std::string, std::vector<double>>& finished, int jobs);

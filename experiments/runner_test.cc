@@ -29,6 +29,14 @@ TEST(RunnerTest, TheEtaCostsEachRunWhatItsKindTook) {
   // A kind not finished in its experiment costs what its variant took in the others:
   // y|a is x|a's 150, y|dqn x|dqn's 1500; z|c, a variant not seen anywhere, the mean of all (600).
   EXPECT_DOUBLE_EQ(EstimateSecondsLeft({"y|a", "y|dqn", "z|c"}, {}, finished, 1), 150 + 1500 + 600);
+  // Runs that trained nothing (0 s) are their kind's cost but no fallback's: b, a variant whose only
+  // finished run reused every stage, and w|d, one not seen, cost the trained runs' mean (1800 / 3).
+  std::map<std::string, std::vector<double>> reused = finished;
+  reused["x|b"] = {0};
+  reused["x|c"] = {0, 0};
+  EXPECT_DOUBLE_EQ(EstimateSecondsLeft({"x|c", "y|b", "w|d"}, {}, reused, 1), 0 + 600 + 600);
+  EXPECT_TRUE(std::isnan(EstimateSecondsLeft({"y|c"}, {}, {{"x|c", {0, 0}}}, 1)));  // only reused runs: no estimate
+  EXPECT_DOUBLE_EQ(EstimateSecondsLeft({"x|c"}, {}, {{"x|c", {0, 0}}}, 1), 0);
   EXPECT_EQ(VariantOfKind("/out/imitation_real|carnet256"), "carnet256");
   EXPECT_EQ(VariantOfKind("carnet256"), "carnet256");
 }
