@@ -103,8 +103,8 @@ absl::StatusOr<ExecutionSummary> ExecuteWork(std::vector<WorkItem> items, const 
 
 // The pool's ETA, in seconds: each pending run costs the mean time of the
 // finished runs of the same kind (`finished`: kind -> their job-seconds, from
-// the records of runs finished before the sitting and the wall time of this
-// sitting's; a kind is "<experiment>|<variant>"), else of the same variant
+// their records (reports::FinishedRunJobSeconds), else a run's wall time; a
+// kind is "<experiment>|<variant>"), else of the same variant
 // in other experiments, else of all finished runs, these two fallbacks
 // without the runs that trained nothing (0 s: every stage from the store);
 // each running one that less its time so far (`running`: kind, seconds);
