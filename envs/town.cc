@@ -42,6 +42,16 @@ absl::StatusOr<std::string> ResolveSpecPath(const std::string& name_or_path, con
 }
 
 // A finite number within [min, max]; errors name the file and field.
+// Town and appearance specs share this: the parser's own message names the
+// offset, `what` names the file.
+absl::StatusOr<json> ParseJson(const std::string& json_text, const std::string& what) {
+  try {
+    return json::parse(json_text);
+  } catch (const std::exception& e) {
+    return absl::InvalidArgumentError(absl::StrCat(what, ": not JSON: ", e.what()));
+  }
+}
+
 absl::Status InRange(const std::string& what, const char* field, double v, double min, double max) {
   if (!(v >= min && v <= max)) {  // also false for NaN
     return absl::InvalidArgumentError(
@@ -121,12 +131,7 @@ SegClass ClassOfGeomName(const std::string& name) {
 }
 
 absl::StatusOr<TownSpec> ParseTownSpec(const std::string& json_text, const std::string& what) {
-  json j;
-  try {
-    j = json::parse(json_text);
-  } catch (const std::exception& e) {
-    return absl::InvalidArgumentError(absl::StrCat(what, ": not JSON: ", e.what()));
-  }
+  ASSIGN_OR_RETURN(const json j, ParseJson(json_text, what));
   // Strict: a misspelt key is an error, not a silent default.
   const JsonFields f(j, what);
   RETURN_IF_ERROR(f.Check(
@@ -173,12 +178,7 @@ absl::StatusOr<TownSpec> ParseTownSpec(const std::string& json_text, const std::
 }
 
 absl::StatusOr<Appearance> ParseAppearance(const std::string& json_text, const std::string& what) {
-  json j;
-  try {
-    j = json::parse(json_text);
-  } catch (const std::exception& e) {
-    return absl::InvalidArgumentError(absl::StrCat(what, ": not JSON: ", e.what()));
-  }
+  ASSIGN_OR_RETURN(const json j, ParseJson(json_text, what));
   const JsonFields f(j, what);
   RETURN_IF_ERROR(f.Check(
       {"name", "sky_top", "sky_horizon", "ground", "road", "marking", "sidewalk", "trunk", "crown", "pole",

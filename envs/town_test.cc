@@ -66,6 +66,16 @@ TEST(TownTest, SpecsAreStrictAboutKeys) {
   EXPECT_NE(std::string(a.status().message()).find("a.json.sky: unknown key"), std::string::npos) << a.status();
 }
 
+TEST(TownTest, TextThatIsNotJsonIsRefusedNamingTheFile) {
+  const auto town = ParseTownSpec(R"({"name":"x",)", "t.json");
+  ASSERT_FALSE(town.ok());
+  EXPECT_EQ(town.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(town.status().message()), ::testing::StartsWith("t.json: not JSON: "));
+  const auto appearance = ParseAppearance("[1, 2", "a.json");
+  ASSERT_FALSE(appearance.ok());
+  EXPECT_THAT(std::string(appearance.status().message()), ::testing::StartsWith("a.json: not JSON: "));
+}
+
 TEST(TownTest, Town01GridHasTwoLanesPerStreetAndConnectedLanes) {
   auto spec = LoadTownSpec("town01");
   ASSERT_TRUE(spec.ok());
