@@ -41,7 +41,6 @@ absl::StatusOr<std::string> ResolveSpecPath(const std::string& name_or_path, con
   return FromRunfiles(absl::StrCat("envs/", dir, "/", name_or_path, ".json"));
 }
 
-// A finite number within [min, max]; errors name the file and field.
 // Town and appearance specs share this: the parser's own message names the
 // offset, `what` names the file.
 absl::StatusOr<json> ParseJson(const std::string& json_text, const std::string& what) {
@@ -52,6 +51,7 @@ absl::StatusOr<json> ParseJson(const std::string& json_text, const std::string& 
   }
 }
 
+// A finite number within [min, max]; errors name the file and field.
 absl::Status InRange(const std::string& what, const char* field, double v, double min, double max) {
   if (!(v >= min && v <= max)) {  // also false for NaN
     return absl::InvalidArgumentError(
