@@ -7,6 +7,6 @@ set ylabel "validation 1 - MS-SSIM"
 set key outside bottom center vertical
 plot \
   "stage_ae.dat" index 0 using 1:3:4 with filledcurves lc rgb '#0072B2' fs transparent solid 0.2 noborder notitle, \
-  "stage_ae.dat" index 0 using 1:2 with linespoints lc rgb '#0072B2' lw 2 pt 7 ps 0.6 title "CARNet-128, GRU (n=3)", \
+  "stage_ae.dat" index 0 using 1:2 with linespoints lc rgb '#0072B2' lw 2 pt 7 ps 0.6 title "CARNet-128, GRU (n=5)", \
   "stage_ae.dat" index 1 using 1:3:4 with filledcurves lc rgb '#D55E00' fs transparent solid 0.2 noborder notitle, \
-  "stage_ae.dat" index 1 using 1:2 with linespoints lc rgb '#D55E00' lw 2 pt 7 ps 0.6 title "CARNet-128, LSTM (n=3)"
+  "stage_ae.dat" index 1 using 1:2 with linespoints lc rgb '#D55E00' lw 2 pt 7 ps 0.6 title "CARNet-128, LSTM (n=5)"
